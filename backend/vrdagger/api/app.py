@@ -1,0 +1,47 @@
+"""The FastAPI application: REST control plane, websocket data plane, and the built page at /."""
+
+from __future__ import annotations
+
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from fastapi.responses import HTMLResponse
+from fastapi.staticfiles import StaticFiles
+
+import vrdagger
+from vrdagger.api.live_hub import LiveHub
+from vrdagger.api.routes import health, scenes, session_socket, sessions
+from vrdagger.data.database import Database
+from vrdagger.data.migrate import upgrade
+from vrdagger.settings import Settings, get_settings
+
+NOT_BUILT = """<!doctype html><title>vrdagger</title><h1>vrdagger API is running</h1>
+<p>The page is not built: run <code>make up</code> (or <code>npm ci && npm run build</code> in frontend/).</p>"""
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        settings.ensure_dirs()
+        upgrade(settings.resolved_database_url)  # idempotent: at head it does nothing
+        app.state.database = Database(settings.resolved_database_url)
+        app.state.live_hub = LiveHub()
+        yield
+        await app.state.live_hub.close()
+        app.state.database.dispose()
+
+    app = FastAPI(title="vrdagger", version=vrdagger.__version__, lifespan=lifespan)
+    app.state.settings = settings
+    for module in (health, scenes, sessions, session_socket):
+        app.include_router(module.router)
+
+    if (settings.frontend_dist / "index.html").exists():
+        app.mount("/", StaticFiles(directory=settings.frontend_dist, html=True), name="page")
+    else:
+        @app.get("/", include_in_schema=False)
+        def page_not_built() -> HTMLResponse:
+            return HTMLResponse(NOT_BUILT)
+
+    return app

@@ -1,0 +1,53 @@
+"""WS /ws/sessions/{session_id}: the binary data plane (docs/protocol.md)."""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+
+from fastapi import APIRouter, WebSocket
+from starlette.concurrency import run_in_threadpool
+
+from vrdagger.data.models import OperatorSession
+
+router = APIRouter()
+
+CLOSE_UNKNOWN_SESSION = 4404
+
+
+def _lookup_scene(database, session_id: str) -> str | None:
+    with database.session() as db:
+        row = db.get(OperatorSession, session_id)
+        return None if row is None else row.scene_id
+
+
+@router.websocket("/ws/sessions/{session_id}")
+async def session_socket(websocket: WebSocket, session_id: str) -> None:
+    await websocket.accept()
+    scene_id = await run_in_threadpool(_lookup_scene, websocket.app.state.database, session_id)
+    if scene_id is None:
+        await websocket.close(code=CLOSE_UNKNOWN_SESSION, reason=f"unknown session {session_id[:64]!r}")
+        return
+    hub = websocket.app.state.live_hub
+    live, outbox = hub.attach(session_id, scene_id)
+    outbox.push(live.hello())
+
+    async def send_loop() -> None:
+        while True:
+            await websocket.send_bytes(await outbox.get())
+
+    sender = asyncio.create_task(send_loop())
+    try:
+        while True:
+            message = await websocket.receive()
+            if message["type"] == "websocket.disconnect":
+                break
+            payload = message.get("bytes")
+            reply = live.handle_client_frame(payload if payload is not None else message.get("text", ""))
+            if reply is not None:
+                outbox.push(reply)
+    finally:
+        sender.cancel()
+        with contextlib.suppress(asyncio.CancelledError, Exception):
+            await sender
+        hub.detach(live, outbox)

@@ -1,0 +1,122 @@
+"""The `vrdagger` command line: run the app, run a worker, migrate the database."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from importlib import metadata
+
+import typer
+
+import vrdagger
+from vrdagger.settings import get_settings
+
+app = typer.Typer(help="vrdagger: VR teleoperation and uncertainty-guided DAgger for dexterous hands.",
+                  no_args_is_help=True, add_completion=False)
+db_app = typer.Typer(help="Database migrations.", no_args_is_help=True)
+app.add_typer(db_app, name="db")
+
+WORKER_MODULE = "vrdagger_worker.app"  # started as a process by name; vrdagger never imports the worker
+
+
+def _fail(message: str) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code=1)
+
+
+@app.command()
+def version() -> None:
+    """Print the versions that matter."""
+    typer.echo(f"vrdagger {vrdagger.__version__}")
+    for package in ("mujoco", "torch"):
+        try:
+            typer.echo(f"{package} {metadata.version(package)}")
+        except metadata.PackageNotFoundError:
+            typer.echo(f"{package} not installed")
+
+
+@db_app.command("upgrade")
+def db_upgrade(revision: str = typer.Argument("head", help="target revision")) -> None:
+    """Apply migrations up to REVISION (default: head)."""
+    from vrdagger.data.migrate import current_revision, upgrade
+
+    settings = get_settings()
+    settings.ensure_dirs()
+    url = settings.resolved_database_url
+    try:
+        upgrade(url, revision)
+    except Exception as error:  # noqa: BLE001 - one line for the operator, not a traceback
+        _fail(f"migration to {revision} failed on {settings.database_kind}: {error}")
+    typer.echo(f"database {settings.database_kind} at revision {current_revision(url)}")
+
+
+def _die_with_parent() -> None:
+    """Linux: the child gets SIGTERM when `vrdagger up` dies, even by SIGKILL, so no worker is orphaned."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+def worker_command(concurrency: int, queues: str, pool: str) -> list[str]:
+    return [sys.executable, "-m", "celery", "-A", WORKER_MODULE, "worker", f"--concurrency={concurrency}",
+            f"--pool={pool}", f"--queues={queues}", "--loglevel=INFO", "--without-gossip", "--without-mingle"]
+
+
+@app.command()
+def worker(concurrency: int = typer.Option(2, min=1), queues: str = "default,live",
+           pool: str = typer.Option("prefork", help="prefork | threads | solo")) -> None:
+    """Run a Celery worker on the configured broker (embedded SQLite or Redis)."""
+    os.execv(sys.executable, worker_command(concurrency, queues, pool))
+
+
+@app.command()
+def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.0.1)"),
+       port: int = typer.Option(None, help="port (default PORT or 8000)"),
+       with_worker: bool = typer.Option(True, "--worker/--no-worker", help="also start a Celery worker"),
+       concurrency: int = typer.Option(1, min=1, help="worker processes")) -> None:
+    """Migrate, then serve the API and the page, with a Celery worker beside it. Ctrl-C stops both."""
+    import uvicorn
+
+    from vrdagger.api.app import create_app
+    from vrdagger.data.migrate import upgrade
+
+    settings = get_settings()
+    settings.ensure_dirs()
+    host = host or settings.host
+    port = port or settings.port
+    try:
+        upgrade(settings.resolved_database_url)
+    except Exception as error:  # noqa: BLE001
+        _fail(f"cannot migrate the {settings.database_kind} database: {error}")
+
+    worker_process = None
+    if with_worker:
+        # its own process group: Ctrl-C in the terminal reaches it once, through us, not twice
+        worker_process = subprocess.Popen(worker_command(concurrency, "default,live", "prefork"),
+                                          start_new_session=True, preexec_fn=_die_with_parent)
+    # uvicorn re-raises SIGTERM after its graceful shutdown; turn it into SystemExit so `finally` runs
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+    typer.echo(f"vrdagger on http://{host}:{port}  (database {settings.database_kind}, "
+               f"broker {settings.broker_kind}, data {settings.data_dir})")
+    try:
+        uvicorn.run(create_app(settings), host=host, port=port, log_level="info", ws_max_size=1 << 20)
+    finally:
+        if worker_process is not None and worker_process.poll() is None:
+            worker_process.send_signal(signal.SIGTERM)
+            try:
+                worker_process.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                worker_process.kill()
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Database models, migrations and the episode store. Imports no other vrdagger package."""

@@ -1,0 +1,64 @@
+"""All configuration in one place, from environment variables (pydantic-settings).
+
+Embedded defaults need nothing installed: SQLite and a SQLite-backed Celery broker under ./var/. Setting
+REDIS_URL switches the broker (and the live-session bus) to Redis; DATABASE_URL switches to PostgreSQL.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="", extra="ignore")
+
+    database_url: str = Field(default="", description="SQLAlchemy URL; empty means SQLite under DATA_DIR/..")
+    redis_url: str | None = Field(default=None, description="Redis URL; unset means the embedded broker")
+    data_dir: Path = Field(default=REPO_ROOT / "var" / "data", description="episode store and media")
+    secret_key: str = Field(default="dev-insecure-change-me", description="signs session tokens")
+    host: str = "127.0.0.1"
+    port: int = 8000
+    frontend_dist: Path = Field(default=REPO_ROOT / "frontend" / "dist", description="built page served at /")
+
+    @property
+    def var_dir(self) -> Path:
+        """Where embedded state lives: the parent of DATA_DIR (./var by default)."""
+        return self.data_dir.parent
+
+    @property
+    def resolved_database_url(self) -> str:
+        return self.database_url or f"sqlite:///{self.var_dir / 'vrdagger.db'}"
+
+    @property
+    def database_kind(self) -> str:
+        return self.resolved_database_url.split(":", 1)[0].split("+", 1)[0]
+
+    @property
+    def broker_url(self) -> str:
+        return self.redis_url or f"sqla+sqlite:///{self.var_dir / 'celery-broker.db'}"
+
+    @property
+    def result_backend(self) -> str:
+        return self.redis_url or f"db+sqlite:///{self.var_dir / 'celery-results.db'}"
+
+    @property
+    def broker_kind(self) -> str:
+        return "redis" if self.redis_url else "sqla+sqlite"
+
+    def ensure_dirs(self) -> None:
+        self.data_dir.mkdir(parents=True, exist_ok=True)
+
+
+# Names of the environment variables the deployment must know about (docker-compose is checked against it).
+ENV_VARS = tuple(name.upper() for name in Settings.model_fields)
+
+
+@lru_cache
+def get_settings() -> Settings:
+    return Settings()

@@ -1,0 +1,1 @@
+"""MuJoCo embodiments, tasks, batched rollouts and scene export/import."""

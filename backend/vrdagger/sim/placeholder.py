@@ -1,0 +1,87 @@
+"""The walking skeleton's scene: a table, a hand-like body on a mocap-welded wrist, and a free cube.
+
+The real embodiments and tasks live in their own modules; this one exists so the data plane can be tested
+end to end with something that moves.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+TABLETOP_XML = """
+<mujoco model="tabletop">
+  <option timestep="0.002" gravity="0 0 -9.81"/>
+  <visual><global offwidth="256" offheight="256"/></visual>
+  <default>
+    <geom friction="1 0.01 0.001" condim="4"/>
+    <default class="finger"><geom type="capsule" size="0.009" rgba="0.85 0.7 0.6 1"/></default>
+  </default>
+  <worldbody>
+    <light pos="0 0 2" dir="0 0 -1" directional="true"/>
+    <geom name="floor" type="plane" size="2 2 0.05" rgba="0.35 0.37 0.4 1"/>
+    <body name="table" pos="0 0 0.375">
+      <geom name="table_top" type="box" size="0.5 0.35 0.025" pos="0 0 0.35" rgba="0.55 0.4 0.25 1"/>
+      <geom type="box" size="0.025 0.025 0.35" pos="0.45 0.3 0" rgba="0.45 0.32 0.2 1"/>
+      <geom type="box" size="0.025 0.025 0.35" pos="-0.45 0.3 0" rgba="0.45 0.32 0.2 1"/>
+      <geom type="box" size="0.025 0.025 0.35" pos="0.45 -0.3 0" rgba="0.45 0.32 0.2 1"/>
+      <geom type="box" size="0.025 0.025 0.35" pos="-0.45 -0.3 0" rgba="0.45 0.32 0.2 1"/>
+    </body>
+    <body name="wrist_target" mocap="true" pos="0 0 1.05"/>
+    <body name="hand" pos="0 0 1.05">
+      <freejoint name="hand_root"/>
+      <geom name="palm" type="box" size="0.045 0.05 0.012" rgba="0.85 0.7 0.6 1" mass="0.3"/>
+      <body name="thumb" pos="0.05 -0.03 0" euler="0 0 -0.6">
+        <joint name="thumb_flex" axis="0 1 0" range="0 1.5"/>
+        <geom class="finger" fromto="0 0 0 0.05 0 0"/>
+      </body>
+      <body name="index" pos="0.03 0.05 0">
+        <joint name="index_flex" axis="1 0 0" range="-1.5 0"/>
+        <geom class="finger" fromto="0 0 0 0 0.07 0"/>
+      </body>
+      <body name="middle" pos="0 0.05 0">
+        <joint name="middle_flex" axis="1 0 0" range="-1.5 0"/>
+        <geom class="finger" fromto="0 0 0 0 0.075 0"/>
+      </body>
+      <body name="ring" pos="-0.03 0.05 0">
+        <joint name="ring_flex" axis="1 0 0" range="-1.5 0"/>
+        <geom class="finger" fromto="0 0 0 0 0.065 0"/>
+      </body>
+    </body>
+    <body name="cube" pos="0.1 0.05 0.8">
+      <freejoint name="cube_root"/>
+      <geom name="cube_geom" type="box" size="0.03 0.03 0.03" rgba="0.2 0.5 0.9 1" mass="0.1"/>
+    </body>
+  </worldbody>
+  <equality>
+    <weld body1="wrist_target" body2="hand" solref="0.02 1"/>
+  </equality>
+  <actuator>
+    <position name="thumb" joint="thumb_flex" kp="2" ctrlrange="0 1.5"/>
+    <position name="index" joint="index_flex" kp="2" ctrlrange="-1.5 0"/>
+    <position name="middle" joint="middle_flex" kp="2" ctrlrange="-1.5 0"/>
+    <position name="ring" joint="ring_flex" kp="2" ctrlrange="-1.5 0"/>
+  </actuator>
+</mujoco>
+"""
+
+
+def build_tabletop() -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(TABLETOP_XML)
+
+
+class TabletopMotion:
+    """A scripted wrist and finger motion so that the skeleton's stream visibly moves: the hand circles above
+    the table and opens and closes, period 4 s."""
+
+    period = 4.0
+
+    def __init__(self, model: mujoco.MjModel):
+        self.mocap_id = model.body("wrist_target").mocapid[0]
+        self.home = np.array([0.0, 0.0, 1.05])
+
+    def apply(self, data: mujoco.MjData) -> None:
+        phase = 2 * np.pi * data.time / self.period
+        data.mocap_pos[self.mocap_id] = self.home + np.array([0.15 * np.cos(phase), 0.1 * np.sin(phase), 0.0])
+        closure = 0.5 * (1 - np.cos(phase))
+        data.ctrl[:] = closure * np.array([1.2, -1.2, -1.2, -1.2])

@@ -1,0 +1,60 @@
+"""Registry of scenes the server can compile, stream and export, by id.
+
+A scene builder returns a compiled MjModel; an optional motion gives the scene something to do when no
+operator or policy drives it (the skeleton's demo stream).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+
+import mujoco
+
+from vrdagger.sim.placeholder import TabletopMotion, build_tabletop
+
+
+@dataclass(frozen=True)
+class SceneEntry:
+    id: str
+    name: str
+    build: Callable[[], mujoco.MjModel]
+    motion: Callable[[mujoco.MjModel], object] | None = None
+
+
+SCENES: dict[str, SceneEntry] = {
+    "tabletop": SceneEntry("tabletop", "Placeholder tabletop (walking skeleton)", build_tabletop, TabletopMotion),
+}
+
+# ---- TASK_SCENES: the simulation package registers its task scenes here ----------------------------------
+# (kept as a block of its own so that task modules are added without touching the registry's logic)
+TASK_SCENES: dict[str, SceneEntry] = {}
+# ---- end TASK_SCENES ---------------------------------------------------------------------------------------
+
+
+class UnknownScene(KeyError):
+    def __init__(self, scene_id: str):
+        super().__init__(scene_id)
+        self.scene_id = scene_id
+
+    def __str__(self) -> str:
+        known = ", ".join(sorted(all_scenes()))
+        return f"unknown scene {self.scene_id!r}; known scenes: {known}"
+
+
+def all_scenes() -> dict[str, SceneEntry]:
+    return {**SCENES, **TASK_SCENES}
+
+
+def get_scene(scene_id: str) -> SceneEntry:
+    try:
+        return all_scenes()[scene_id]
+    except KeyError:
+        raise UnknownScene(scene_id) from None
+
+
+@lru_cache(maxsize=32)
+def compiled_model(scene_id: str) -> mujoco.MjModel:
+    """Compile once per process; MjModel is read-only after compilation, MjData is per session."""
+    return get_scene(scene_id).build()

@@ -1,0 +1,34 @@
+"""The Celery application. Broker and result backend come from vrdagger's settings:
+an embedded SQLite broker by default, Redis when REDIS_URL is set."""
+
+from __future__ import annotations
+
+from celery import Celery
+from kombu import Exchange, Queue
+
+from vrdagger.settings import Settings, get_settings
+
+TASK_MODULES = ("vrdagger_worker.tasks.scenes",)
+QUEUES = ("default", "live")
+
+
+def make_celery(settings: Settings | None = None) -> Celery:
+    settings = settings or get_settings()
+    settings.ensure_dirs()
+    app = Celery("vrdagger", broker=settings.broker_url, backend=settings.result_backend, include=TASK_MODULES)
+    app.conf.update(
+        task_serializer="json",
+        result_serializer="json",
+        accept_content=["json"],
+        task_acks_late=True,  # a worker killed mid-task leaves the task to be redelivered
+        worker_prefetch_multiplier=1,
+        task_default_queue="default",
+        task_queues=[Queue(name, Exchange(name), routing_key=name) for name in QUEUES],
+        broker_connection_retry_on_startup=True,
+        result_extended=True,
+    )
+    app.loader.import_default_modules()
+    return app
+
+
+app = make_celery()
