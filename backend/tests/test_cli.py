@@ -1,0 +1,36 @@
+"""The CLI as a user runs it: a real process, real exit codes, one line on failure."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+VRDAGGER = [sys.executable, "-m", "vrdagger.cli"]
+
+
+def _run(args, env_extra, tmp_path: Path):
+    env = {**os.environ, "DATA_DIR": str(tmp_path / "var" / "data"), **env_extra}
+    return subprocess.run([*VRDAGGER, *args], capture_output=True, text=True, env=env, timeout=120)
+
+
+def test_version(tmp_path):
+    result = _run(["version"], {}, tmp_path)
+    assert result.returncode == 0
+    assert result.stdout.splitlines()[0].startswith("vrdagger ")
+    assert "mujoco 4." in result.stdout and "torch 2.13.0" in result.stdout
+
+
+def test_db_upgrade(tmp_path):
+    result = _run(["db", "upgrade"], {}, tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "at revision 0001" in result.stdout
+    assert (tmp_path / "var" / "vrdagger.db").exists()
+
+
+def test_db_upgrade_bad_url_is_one_line_and_exit_1(tmp_path):
+    result = _run(["db", "upgrade"], {"DATABASE_URL": "nosuchdriver://x/y"}, tmp_path)
+    assert result.returncode == 1
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: migration to head failed")
