@@ -46,7 +46,8 @@ def test_session_bad_input(client):
     assert client.post("/api/sessions", json={"scene_id": "nope"}).status_code == 404
     invalid = client.post("/api/sessions", json={"scene": "tabletop"})
     assert invalid.status_code == 422
-    assert invalid.json()["detail"][0]["loc"] == ["body", "scene_id"]
+    # POST takes a scene_id or a task (issue 4); with neither, the one error names both
+    assert "scene_id" in invalid.json()["detail"][0]["msg"] and "task" in invalid.json()["detail"][0]["msg"]
     assert client.post("/api/sessions", content=b"not json",
                        headers={"content-type": "application/json"}).status_code == 422
     missing = client.get("/api/sessions/does-not-exist")

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from vrdagger.data.migrate import head_revision
+
 VRDAGGER = [sys.executable, "-m", "vrdagger.cli"]
 
 
@@ -25,7 +27,7 @@ def test_version(tmp_path):
 def test_db_upgrade(tmp_path):
     result = _run(["db", "upgrade"], {}, tmp_path)
     assert result.returncode == 0, result.stderr
-    assert "at revision 0001" in result.stdout
+    assert f"at revision {head_revision()}" in result.stdout
     assert (tmp_path / "var" / "vrdagger.db").exists()
 
 

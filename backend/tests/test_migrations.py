@@ -5,14 +5,14 @@ from __future__ import annotations
 from sqlalchemy import create_engine, inspect
 
 from vrdagger.data.database import Database
-from vrdagger.data.migrate import current_revision, upgrade
+from vrdagger.data.migrate import current_revision, head_revision, upgrade
 from vrdagger.data.models import Base, OperatorSession
 
 
 def _check_schema_matches_models(url: str) -> None:
     upgrade(url)
     upgrade(url)  # idempotent: a second start changes nothing
-    assert current_revision(url) == "0001"
+    assert current_revision(url) == head_revision()
     engine = create_engine(url)
     try:
         inspector = inspect(engine)

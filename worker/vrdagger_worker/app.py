@@ -8,7 +8,7 @@ from kombu import Exchange, Queue
 
 from vrdagger.settings import Settings, get_settings
 
-TASK_MODULES = ("vrdagger_worker.tasks.scenes",)
+TASK_MODULES = ("vrdagger_worker.tasks.scenes", "vrdagger_worker.tasks.datasets", "vrdagger_worker.tasks.live")
 QUEUES = ("default", "live")
 
 

@@ -10,9 +10,11 @@ from fastapi.staticfiles import StaticFiles
 
 import vrdagger
 from vrdagger.api.live_hub import LiveHub
-from vrdagger.api.routes import health, scenes, session_socket, sessions
+from vrdagger.api.routes import episodes, exports, health, scenes, session_socket, sessions
 from vrdagger.data.database import Database
 from vrdagger.data.migrate import upgrade
+from vrdagger.data.recovery import recover_interrupted
+from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import Settings, get_settings
 
 NOT_BUILT = """<!doctype html><title>vrdagger</title><h1>vrdagger API is running</h1>
@@ -27,14 +29,19 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         settings.ensure_dirs()
         upgrade(settings.resolved_database_url)  # idempotent: at head it does nothing
         app.state.database = Database(settings.resolved_database_url)
-        app.state.live_hub = LiveHub()
+        app.state.episode_store = EpisodeStore(settings.data_dir)
+        app.state.recovery = recover_interrupted(app.state.episode_store, app.state.database)  # after a crash
+        from vrdagger.teleop.recording import store_recorder_factory
+
+        app.state.live_hub = LiveHub(redis_url=settings.redis_url,
+                                     recorder_factory=store_recorder_factory(settings.data_dir, app.state.database))
         yield
         await app.state.live_hub.close()
         app.state.database.dispose()
 
     app = FastAPI(title="vrdagger", version=vrdagger.__version__, lifespan=lifespan)
     app.state.settings = settings
-    for module in (health, scenes, sessions, session_socket):
+    for module in (health, scenes, sessions, session_socket, episodes, exports):
         app.include_router(module.router)
 
     if (settings.frontend_dist / "index.html").exists():

@@ -15,5 +15,8 @@ def get_settings_dep(request: Request) -> Settings:
 
 
 def get_db(request: Request) -> Iterator[Session]:
+    """A session committed when the route returns. Use as `Depends(get_db, scope="function")`: with the
+    default request scope FastAPI commits only after the response is sent, and a client acting on a 201 at
+    once (opening the websocket of the session it just created) would not see the row yet."""
     with request.app.state.database.session() as session:
         yield session

@@ -1,4 +1,8 @@
-"""In-process live sessions: one simulation per session, stepped in real time, fanned out to its sockets.
+"""Live sessions of this backend: one `LiveSessionActor` per session, bridged to its websocket(s).
+
+* embedded (no REDIS_URL): the actor runs in a thread of this process (`ActorRunner` on an `InProcessBus`).
+* Redis: the actor runs on a Celery worker (`live` queue, task `vrdagger.live.run_session`); frames travel
+  through Redis (`vrdagger.teleop.bus`). Any backend replica can serve the session's socket.
 
 The session keeps running for a grace period after its last socket closes, so a client that reconnects
 continues the same simulation (the headset's Wi-Fi drops; the episode must not).
@@ -7,124 +11,176 @@ continues the same simulation (the headset's Wi-Fi drops; the episode must not).
 from __future__ import annotations
 
 import asyncio
+import json
 import logging
-import time
-from collections import Counter
+from dataclasses import dataclass, field
 
 from vrdagger.api.outbox import Outbox
-from vrdagger.protocol import frames
-from vrdagger.sim.glb_export import body_names
-from vrdagger.sim.scene_stepper import SceneStepper
+from vrdagger.teleop.bus import ActorRunner, InProcessBus, RedisSocketSide, stop_message
+from vrdagger.teleop.live_session import KIND_BINARY, KIND_HELLO, KIND_TEXT, LiveConfig, LiveSessionActor, envelope
+from vrdagger.teleop.recording import RecorderFactory
 
 log = logging.getLogger(__name__)
+CONFIG_KEY = "vrdagger:live:{}:config"
 
 
-class LiveSession:
-    def __init__(self, session_id: str, scene_id: str, rate_hz: float = 60.0):
-        self.session_id = session_id
-        self.scene_id = scene_id
-        self.rate_hz = rate_hz
-        self.stepper = SceneStepper(scene_id)
-        self.bodies = body_names(self.stepper.model)
-        self.outboxes: set[Outbox] = set()
-        self.errors: Counter[int] = Counter()
-        self.latest_hand: frames.HandFrame | None = None  # coalesced: latest wins
-        self.hand_frames = 0
-        self._seq = Counter()
-        self._task: asyncio.Task | None = None
+def config_for(scene_id: str, overrides: dict | None = None) -> LiveConfig:
+    """The live configuration of a session: a task scene id runs the teleop env, anything else a plain scene."""
+    from vrdagger.sim.tasks import TASKS
 
-    def next_seq(self, kind: frames.FrameType) -> int:
-        self._seq[kind] += 1
-        return self._seq[kind] - 1
+    overrides = dict(overrides or {})
+    if "task" in overrides or scene_id in TASKS:
+        return LiveConfig(**{"task": scene_id, **overrides})
+    return LiveConfig(task=None, scene_id=scene_id, **overrides)
 
-    def hello(self) -> bytes:
-        info = {"protocol": frames.VERSION, "session_id": self.session_id, "scene_id": self.scene_id,
-                "bodies": self.bodies, "rate_hz": self.rate_hz}
-        return frames.encode_hello(self.next_seq(frames.FrameType.HELLO), self.stepper.time, info)
 
-    def start(self) -> None:
-        if self._task is None:
-            self._task = asyncio.get_running_loop().create_task(self._run(), name=f"live-{self.session_id}")
+@dataclass
+class HubSession:
+    session_id: str
+    config: LiveConfig
+    outboxes: set[Outbox] = field(default_factory=set)
+    actor: LiveSessionActor | None = None  # embedded only
+    bus: InProcessBus | None = None
+    runner: ActorRunner | None = None
+    thread: object = None
+    redis: RedisSocketSide | None = None
 
-    async def stop(self) -> None:
-        if self._task is not None:
-            self._task.cancel()
-            try:
-                await self._task
-            except asyncio.CancelledError:
-                pass
-            self._task = None
+    # embedded conveniences (tests, dashboards)
+    @property
+    def hand_frames(self) -> int:
+        return self.actor.hand_frames if self.actor else 0
 
-    async def _run(self) -> None:
-        loop = asyncio.get_running_loop()
-        period = 1.0 / self.rate_hz
-        start_wall, start_sim = loop.time(), self.stepper.time
-        tick = 0
-        while True:
-            tick += 1
-            target = start_sim + (loop.time() - start_wall)
-            await loop.run_in_executor(None, self.stepper.advance_to, target)  # mj_step releases the GIL
-            frame = frames.encode_poses(self.next_seq(frames.FrameType.POSES), self.stepper.time,
-                                        self.stepper.body_poses())
-            for outbox in list(self.outboxes):
-                outbox.push(frame, droppable=True)
-            await asyncio.sleep(max(0.0, start_wall + tick * period - loop.time()))
+    @property
+    def latest_hand(self):
+        return self.actor.latest_hand if self.actor else None
 
-    def handle_client_frame(self, data: bytes | str) -> bytes | None:
-        """Decode one client message; answer PING with PONG and bad input with an ERROR frame."""
-        if isinstance(data, str):
-            return self._error(frames.ErrorCode.MALFORMED, "text messages are not part of the protocol")
-        try:
-            header, hand = frames.decode_client_frame(data)
-        except frames.FrameError as error:
-            return self._error(error.code, str(error))
-        if header.type == frames.FrameType.PING:
-            return frames.encode_pong(self.next_seq(frames.FrameType.PONG), self.stepper.time, header.time,
-                                      time.time())
-        self.latest_hand = hand
-        self.hand_frames += 1
-        return None
-
-    def _error(self, code: int, message: str) -> bytes:
-        self.errors[int(code)] += 1
-        return frames.encode_error(self.next_seq(frames.FrameType.ERROR), self.stepper.time, code, message)
+    @property
+    def errors(self):
+        return self.actor.errors if self.actor else {}
 
 
 class LiveHub:
-    """Owns the running sessions of this process."""
+    """Owns this process's side of the running sessions."""
 
-    def __init__(self, grace_s: float = 30.0):
-        self.sessions: dict[str, LiveSession] = {}
+    def __init__(self, grace_s: float = 30.0, redis_url: str | None = None, celery_app=None,
+                 recorder_factory: RecorderFactory | None = None):
+        self.sessions: dict[str, HubSession] = {}
         self.grace_s = grace_s
+        self.redis_url = redis_url
+        self.celery_app = celery_app
+        self.recorder_factory = recorder_factory
+        self.configs: dict[str, dict] = {}
         self._reapers: dict[str, asyncio.Task] = {}
 
-    def attach(self, session_id: str, scene_id: str) -> tuple[LiveSession, Outbox]:
+    def register(self, session_id: str, overrides: dict) -> None:
+        """Remember a session's live configuration (POST /api/sessions); shared through Redis when deployed."""
+        self.configs[session_id] = overrides
+        if self.redis_url:
+            import redis
+
+            with redis.Redis.from_url(self.redis_url) as client:
+                client.set(CONFIG_KEY.format(session_id), json.dumps(overrides), ex=7 * 24 * 3600)
+
+    def _overrides(self, session_id: str) -> dict:
+        if session_id in self.configs or not self.redis_url:
+            return self.configs.get(session_id, {})
+        import redis
+
+        with redis.Redis.from_url(self.redis_url) as client:
+            raw = client.get(CONFIG_KEY.format(session_id))
+        return json.loads(raw) if raw else {}
+
+    async def attach(self, session_id: str, scene_id: str) -> tuple[HubSession, Outbox]:
         reaper = self._reapers.pop(session_id, None)
         if reaper is not None:
             reaper.cancel()
         live = self.sessions.get(session_id)
         if live is None:
-            live = self.sessions[session_id] = LiveSession(session_id, scene_id)
-            live.start()
+            config = config_for(scene_id, self._overrides(session_id))
+            live = self.sessions[session_id] = HubSession(session_id, config)
+            if self.redis_url:
+                await self._start_remote(live)
+            else:
+                await asyncio.get_running_loop().run_in_executor(None, self._start_local, live)
         outbox = Outbox()
         live.outboxes.add(outbox)
+        await self._subscribe(live, outbox)
         return live, outbox
 
-    def detach(self, live: LiveSession, outbox: Outbox) -> None:
+    def _start_local(self, live: HubSession) -> None:
+        live.actor = LiveSessionActor(live.session_id, live.config, recorder_factory=self.recorder_factory)
+        live.bus = InProcessBus()
+        live.runner = ActorRunner(live.actor, live.bus)
+        live.thread = live.runner.start_thread()
+
+    async def _start_remote(self, live: HubSession) -> None:
+        live.redis = RedisSocketSide(self.redis_url, live.session_id)
+        if not await live.redis.alive():
+            app = self.celery_app
+            if app is None:
+                from celery import Celery
+
+                app = Celery("vrdagger", broker=self.redis_url, backend=self.redis_url)
+            app.send_task("vrdagger.live.run_session", args=[live.session_id, live.config.to_dict()],
+                          queue="live")
+
+    async def _subscribe(self, live: HubSession, outbox: Outbox) -> None:
+        loop = asyncio.get_running_loop()
+        seen_hello = asyncio.Event()
+
+        def deliver(frame: bytes, droppable: bool) -> None:
+            if not outbox.greeted:
+                if frame[3:4] != b"\x01":  # until this socket's HELLO, nothing else (POSES order needs it)
+                    return
+                outbox.greeted = True
+            outbox.push(frame, droppable)
+
+        def threadsafe(frame: bytes, droppable: bool) -> None:
+            loop.call_soon_threadsafe(deliver, frame, droppable)
+
+        if live.bus is not None:
+            outbox.unsubscribe = lambda: live.bus.unsubscribe(threadsafe)
+            live.bus.subscribe(threadsafe)
+            live.bus.send(envelope(KIND_HELLO))
+            return
+        task = loop.create_task(live.redis.frames(deliver, subscribed=seen_hello.set))
+        outbox.unsubscribe = task.cancel
+        await asyncio.wait_for(seen_hello.wait(), 10)
+        await live.redis.send(envelope(KIND_HELLO))
+
+    async def send(self, live: HubSession, payload: bytes | str) -> None:
+        message = envelope(KIND_TEXT) if isinstance(payload, str) else envelope(KIND_BINARY, payload)
+        if live.bus is not None:
+            live.bus.send(message)
+        else:
+            await live.redis.send(message)
+
+    def detach(self, live: HubSession, outbox: Outbox) -> None:
         live.outboxes.discard(outbox)
+        if outbox.unsubscribe is not None:
+            outbox.unsubscribe()
         if not live.outboxes:
             self._reapers[live.session_id] = asyncio.get_running_loop().create_task(self._reap(live))
 
-    async def _reap(self, live: LiveSession) -> None:
+    async def _reap(self, live: HubSession) -> None:
         await asyncio.sleep(self.grace_s)
         if not live.outboxes and self.sessions.get(live.session_id) is live:
             del self.sessions[live.session_id]
-            await live.stop()
+            await self._stop(live)
             log.info("live session %s stopped after %.0f s without clients", live.session_id, self.grace_s)
+
+    async def _stop(self, live: HubSession) -> None:
+        if live.runner is not None:
+            live.runner.stop()
+            await asyncio.get_running_loop().run_in_executor(None, live.thread.join, 5.0)
+            live.actor.close()
+        if live.redis is not None:
+            await live.redis.send(stop_message())
+            await live.redis.close()
 
     async def close(self) -> None:
         for reaper in self._reapers.values():
             reaper.cancel()
         for live in list(self.sessions.values()):
-            await live.stop()
+            await self._stop(live)
         self.sessions.clear()

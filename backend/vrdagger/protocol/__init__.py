@@ -10,11 +10,11 @@ from vrdagger.protocol.frames import (  # noqa: F401
     Header,
     decode_client_frame,
     decode_header,
+    decode_server_frame,
     encode_error,
     encode_hand_frame,
     encode_hello,
     encode_ping,
     encode_pong,
     encode_poses,
-    decode_server_frame,
 )

@@ -39,10 +39,50 @@ HAND_FRAME_BYTES = HEADER_BYTES + HAND_PREFIX.size + 4 * POSE_FLOATS * (1 + 2 * 
 class FrameType(enum.IntEnum):
     HELLO = 0x01
     POSES = 0x02
+    STATE = 0x03
     PONG = 0x04
     ERROR = 0x7F
     HAND_FRAME = 0x10
     PING = 0x11
+    CONTROL = 0x12
+
+
+STATE_PREFIX = struct.Struct("<IfffBBBBII")  # ack, error, tau, latency_ms, flags, mode, phase, n, errors, recorded
+CONTROL_BODY = struct.Struct("<BBHI")  # command, reserved, reserved, argument
+CONTROL_FRAME_BYTES = HEADER_BYTES + CONTROL_BODY.size
+
+
+class StateFlag(enum.IntFlag):
+    ALIGNED = 1  # alignment error <= tau (green)
+    RECORDING = 2  # this step is being recorded
+    TRACKING = 4  # the driving hand is tracked and plausible
+    HOLDING = 8  # tracking lost: the last pose is held
+    OPERATOR = 16  # the operator (not the policy) is in control
+    DONE = 32  # the episode has ended (success or time limit)
+    SUCCESS = 64  # the task has succeeded
+
+
+class Mode(enum.IntEnum):
+    TELEOP = 0
+    INTERVENTION = 1
+    TAKEOVER = 2
+
+
+class Phase(enum.IntEnum):
+    IDLE = 0  # waiting for the operator (not recording)
+    ALIGNING = 1  # takeover: the operator aligns to the ghost hand; the robot holds
+    ACTIVE = 2
+    DONE = 3
+
+
+class Command(enum.IntEnum):
+    RECORD = 1  # start (or resume) recording
+    PAUSE = 2  # stop recording
+    RESET = 3  # end the episode and start a new one (argument: seed)
+    TAKE_OVER = 4  # intervention: the operator takes control
+    HAND_BACK = 5  # intervention: control back to the policy
+    DISCARD = 6  # drop the episode being recorded
+    CALIBRATE = 7  # measure the operator's hand from the next tracked frames (open, flat hand)
 
 
 class ErrorCode(enum.IntEnum):
@@ -137,6 +177,44 @@ def encode_error(seq: int, time: float, code: int, message: str) -> bytes:
     return _header(FrameType.ERROR, seq, time) + struct.pack("<HH", int(code), len(text)) + text
 
 
+@dataclass
+class StateFrame:
+    """The session's state, sent after each control step (see docs/protocol.md, STATE)."""
+
+    ack: int  # seq of the last HAND_FRAME applied (0xFFFFFFFF before the first)
+    alignment_error: float  # metres, NaN while tracking is lost
+    tau: float
+    latency_ms: float  # server-side age of the applied hand frame when the step's state was sent
+    flags: int
+    mode: Mode
+    phase: Phase
+    errors: int  # bad client frames answered with ERROR, this session
+    recorded: int  # steps recorded in the current episode
+    haptics: np.ndarray = field(default_factory=lambda: np.zeros(0, np.float32))  # per finger, [0, 1]
+
+
+@dataclass
+class ControlFrame:
+    seq: int
+    time: float
+    command: Command
+    argument: int = 0
+
+
+def encode_state(seq: int, time: float, state: StateFrame) -> bytes:
+    haptics = np.ascontiguousarray(state.haptics, dtype="<f4").reshape(-1)
+    return (_header(FrameType.STATE, seq, time)
+            + STATE_PREFIX.pack(state.ack & 0xFFFFFFFF, state.alignment_error, state.tau, state.latency_ms,
+                                int(state.flags) & 0xFF, int(state.mode), int(state.phase), len(haptics),
+                                state.errors & 0xFFFFFFFF, state.recorded & 0xFFFFFFFF)
+            + haptics.tobytes())
+
+
+def encode_control(seq: int, client_time: float, command: int, argument: int = 0) -> bytes:
+    return _header(FrameType.CONTROL, seq, client_time) + CONTROL_BODY.pack(int(command), 0, 0,
+                                                                             argument & 0xFFFFFFFF)
+
+
 def decode_server_frame(data: bytes) -> tuple[Header, object]:
     """Decode a server frame: HELLO -> dict, POSES -> (n, 7) array, PONG -> (echoed, wall), ERROR -> (code, msg)."""
     header = decode_header(data)
@@ -148,6 +226,10 @@ def decode_server_frame(data: bytes) -> tuple[Header, object]:
         return header, np.frombuffer(body, "<f4", n * POSE_FLOATS, 4).reshape(n, POSE_FLOATS)
     if header.type == FrameType.PONG:
         return header, struct.unpack_from("<dd", body)
+    if header.type == FrameType.STATE:
+        ack, err, tau, lat, flags, mode, phase, n, errors, recorded = STATE_PREFIX.unpack_from(body)
+        haptics = np.frombuffer(body, "<f4", n, STATE_PREFIX.size).copy()
+        return header, StateFrame(ack, err, tau, lat, flags, Mode(mode), Phase(phase), errors, recorded, haptics)
     if header.type == FrameType.ERROR:
         code, length = struct.unpack_from("<HH", body)
         return header, (code, body[4 : 4 + length].decode())
@@ -169,13 +251,22 @@ def encode_hand_frame(frame: HandFrame) -> bytes:
     return _header(FrameType.HAND_FRAME, frame.seq, frame.time) + prefix + poses.tobytes()
 
 
-def decode_client_frame(data: bytes) -> tuple[Header, HandFrame | None]:
+def decode_client_frame(data: bytes) -> tuple[Header, HandFrame | ControlFrame | None]:
     """Decode a client frame; raises FrameError with the code to answer. PING gives (header, None)."""
     header = decode_header(data)
     if header.type == FrameType.PING:
         if len(data) != HEADER_BYTES:
             raise FrameError(ErrorCode.MALFORMED, f"PING must be {HEADER_BYTES} bytes, got {len(data)}")
         return header, None
+    if header.type == FrameType.CONTROL:
+        if len(data) != CONTROL_FRAME_BYTES:
+            raise FrameError(ErrorCode.MALFORMED, f"CONTROL must be {CONTROL_FRAME_BYTES} bytes, got {len(data)}")
+        command, _r1, _r2, argument = CONTROL_BODY.unpack_from(data, HEADER_BYTES)
+        if command not in Command._value2member_map_:
+            raise FrameError(ErrorCode.MALFORMED, f"unknown CONTROL command {command}")
+        if not np.isfinite(header.time):
+            raise FrameError(ErrorCode.MALFORMED, "CONTROL time is not finite")
+        return header, ControlFrame(header.seq, header.time, Command(command), argument)
     if header.type != FrameType.HAND_FRAME:
         raise FrameError(ErrorCode.UNKNOWN_TYPE, f"0x{int(header.type):02x} is not a client frame")
     if len(data) != HAND_FRAME_BYTES:

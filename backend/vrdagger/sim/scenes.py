@@ -29,7 +29,22 @@ SCENES: dict[str, SceneEntry] = {
 
 # ---- TASK_SCENES: the simulation package registers its task scenes here ----------------------------------
 # (kept as a block of its own so that task modules are added without touching the registry's logic)
-TASK_SCENES: dict[str, SceneEntry] = {}
+def _task_scene(task: str, embodiment: str = "xhand_right") -> Callable[[], mujoco.MjModel]:
+    def build() -> mujoco.MjModel:
+        from vrdagger.sim.assembly import compile_scene
+
+        return compile_scene(task, embodiment)
+
+    return build
+
+
+TASK_SCENES: dict[str, SceneEntry] = {
+    "pan": SceneEntry("pan", "Pan: grasp the pan, place it on the marked burner (XHand)", _task_scene("pan")),
+    "drawer": SceneEntry("drawer", "Drawer: pull open the marked drawer (XHand)", _task_scene("drawer")),
+    "valve": SceneEntry("valve", "Valve: turn the wall valve a quarter turn (XHand)", _task_scene("valve")),
+    "valve-gripper": SceneEntry("valve-gripper", "Valve with the parallel-jaw gripper",
+                                _task_scene("valve", "parallel_gripper")),
+}
 # ---- end TASK_SCENES ---------------------------------------------------------------------------------------
 
 

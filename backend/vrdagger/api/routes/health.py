@@ -31,7 +31,7 @@ def _version(package: str) -> str:
 
 
 @router.get("/api/health", response_model=Health)
-def health(settings: Settings = Depends(get_settings_dep), db: Session = Depends(get_db)) -> Health:
+def health(settings: Settings = Depends(get_settings_dep), db: Session = Depends(get_db, scope="function")) -> Health:
     db.execute(text("SELECT 1"))
     return Health(
         status="ok",

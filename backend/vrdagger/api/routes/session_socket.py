@@ -29,8 +29,7 @@ async def session_socket(websocket: WebSocket, session_id: str) -> None:
         await websocket.close(code=CLOSE_UNKNOWN_SESSION, reason=f"unknown session {session_id[:64]!r}")
         return
     hub = websocket.app.state.live_hub
-    live, outbox = hub.attach(session_id, scene_id)
-    outbox.push(live.hello())
+    live, outbox = await hub.attach(session_id, scene_id)
 
     async def send_loop() -> None:
         while True:
@@ -43,9 +42,7 @@ async def session_socket(websocket: WebSocket, session_id: str) -> None:
             if message["type"] == "websocket.disconnect":
                 break
             payload = message.get("bytes")
-            reply = live.handle_client_frame(payload if payload is not None else message.get("text", ""))
-            if reply is not None:
-                outbox.push(reply)
+            await hub.send(live, payload if payload is not None else (message.get("text") or ""))
     finally:
         sender.cancel()
         with contextlib.suppress(asyncio.CancelledError, Exception):

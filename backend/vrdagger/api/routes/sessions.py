@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from datetime import datetime
+from typing import Literal
 
-from fastapi import APIRouter, Depends, HTTPException
-from pydantic import BaseModel, Field
+from fastapi import APIRouter, Depends, HTTPException, Request
+from pydantic import BaseModel, Field, model_validator
 from sqlalchemy.orm import Session
 
 from vrdagger.api.deps import get_db
@@ -16,7 +17,22 @@ router = APIRouter(tags=["sessions"])
 
 
 class SessionCreate(BaseModel):
-    scene_id: str = Field(min_length=1, max_length=64)
+    """Either a plain scene (`scene_id`) or a teleoperation task (`task`, with embodiment/difficulty/mode)."""
+
+    scene_id: str | None = Field(default=None, min_length=1, max_length=64)
+    task: str | None = Field(default=None, min_length=1, max_length=64)
+    embodiment: str = Field(default="xhand_right", min_length=1, max_length=64)
+    difficulty: Literal["default", "hard"] = "default"
+    mode: Literal["teleop", "intervention"] = "teleop"
+    seed: int = Field(default=0, ge=0)
+    control_hz: float = Field(default=50.0, ge=30.0, le=250.0)
+    tau: float = Field(default=0.15, gt=0.0, le=1.0)
+
+    @model_validator(mode="after")
+    def _scene_or_task(self):
+        if self.scene_id is None and self.task is None:
+            raise ValueError("give scene_id or task")
+        return self
 
 
 class SessionOut(BaseModel):
@@ -33,19 +49,37 @@ def _out(row: OperatorSession) -> SessionOut:
 
 
 @router.post("/api/sessions", response_model=SessionOut, status_code=201)
-def create_session(body: SessionCreate, db: Session = Depends(get_db)) -> SessionOut:
-    try:
-        get_scene(body.scene_id)
-    except UnknownScene as error:
-        raise HTTPException(status_code=404, detail=str(error)) from None
-    row = OperatorSession(scene_id=body.scene_id)
+def create_session(body: SessionCreate, request: Request, db: Session = Depends(get_db, scope="function")) -> SessionOut:
+    overrides: dict = {}
+    if body.task is not None:
+        from vrdagger.sim.embodiment import EmbodimentError, load_embodiment
+        from vrdagger.sim.tasks import TASKS
+
+        if body.task not in TASKS:
+            raise HTTPException(status_code=404, detail=f"unknown task {body.task!r}; known: {', '.join(TASKS)}")
+        try:
+            load_embodiment(body.embodiment)
+        except EmbodimentError as error:
+            raise HTTPException(status_code=404, detail=str(error)) from None
+        overrides = {"task": body.task, "embodiment": body.embodiment, "difficulty": body.difficulty,
+                     "mode": body.mode, "seed": body.seed, "control_hz": body.control_hz, "tau": body.tau}
+        scene_id = body.task
+    else:
+        try:
+            get_scene(body.scene_id)
+        except UnknownScene as error:
+            raise HTTPException(status_code=404, detail=str(error)) from None
+        scene_id = body.scene_id
+    row = OperatorSession(scene_id=scene_id)
     db.add(row)
     db.flush()
+    if overrides:
+        request.app.state.live_hub.register(row.id, overrides)
     return _out(row)
 
 
 @router.get("/api/sessions/{session_id}", response_model=SessionOut)
-def get_session(session_id: str, db: Session = Depends(get_db)) -> SessionOut:
+def get_session(session_id: str, db: Session = Depends(get_db, scope="function")) -> SessionOut:
     row = db.get(OperatorSession, session_id)
     if row is None:
         raise HTTPException(status_code=404, detail=f"unknown session {session_id!r}")

@@ -1,0 +1,64 @@
+import numpy as np
+import pytest
+
+from vrdagger.operators.experts import ExpertStyle, make_expert
+from vrdagger.operators.experts.base import expert_keypoints
+from vrdagger.sim.env import VRDaggerEnv
+
+
+def run(env, expert, obs):
+    while True:
+        obs, _, terminated, truncated, info = env.step(expert.act(obs))
+        if terminated or truncated:
+            return info
+
+
+@pytest.mark.parametrize("task,difficulty,seeds", [("valve", "default", (0, 1, 2)), ("valve", "hard", (3, 4)),
+                                                   ("drawer", "default", (0, 1)), ("drawer", "hard", (2,)),
+                                                   ("pan", "default", (0, 1)), ("pan", "hard", (2,))])
+def test_expert_solves_the_task(task, difficulty, seeds):
+    env = VRDaggerEnv(task)
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed, difficulty=difficulty)
+        info = run(env, make_expert(env, seed=seed), obs)
+        assert info["success"] and info["subtask_success"], (task, seed)
+        assert 0 < info["completion_time"] < 8.0
+
+
+@pytest.mark.parametrize("task,warmup", [("valve", 25), ("drawer", 25), ("pan", 30)])
+def test_expert_takes_over_mid_episode(task, warmup):
+    """A correction starts from a restored mid-episode state left by some other policy."""
+    env = VRDaggerEnv(task)
+    obs, _ = env.reset(seed=7)
+    rng = np.random.default_rng(0)
+    for _ in range(warmup):  # a wandering 'policy'
+        q = rng.uniform(env.embodiment.lower, env.embodiment.upper)
+        obs, *_ = env.step(env.layout.pack(q, rng.normal(scale=0.015, size=3), np.eye(3)))
+    snapshot = env.get_state()
+    env.reset(seed=1)
+    env.set_state(snapshot)
+    obs = env.observe()
+    info = run(env, make_expert(env, seed=3), obs)
+    assert info["success"], task
+
+
+def test_styles_vary_demonstrations():
+    env = VRDaggerEnv("drawer")
+    times = set()
+    for style_seed in range(3):
+        obs, _ = env.reset(seed=0)
+        times.add(run(env, make_expert(env, seed=style_seed), obs)["completion_time"])
+    assert len(times) > 1
+    s = ExpertStyle.sample(np.random.default_rng(0))
+    assert 0.3 < s.speed < 0.6
+
+
+def test_expert_emits_webxr_keypoints():
+    env = VRDaggerEnv("valve")
+    obs, _ = env.reset(seed=0)
+    expert = make_expert(env, seed=0)
+    expert.act(obs)
+    kp = expert_keypoints(expert)
+    assert kp.shape == (25, 7)
+    assert np.allclose(np.linalg.norm(kp[:, 3:], axis=1), 1.0)
+    assert np.allclose(kp[0, :3], expert.wrist_target[0])

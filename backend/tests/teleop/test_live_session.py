@@ -1,0 +1,145 @@
+"""The live session actor on a real MuJoCo task: alignment gate, bad input, lost tracking, modes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import robot_hand_frame
+
+from vrdagger.protocol import frames
+from vrdagger.protocol.frames import Command, Phase, StateFlag
+
+
+def _state(out):
+    for frame, _ in out:
+        header, payload = frames.decode_server_frame(frame)
+        if header.type == frames.FrameType.STATE:
+            return payload
+    raise AssertionError("no STATE frame")
+
+
+def _frozen_frame(actor):
+    """Frames relative to the robot's initial pose (captured once), so drift is not followed by construction."""
+    from vrdagger.sim.rotation6d import r6_to_mat
+    from vrdagger.teleop.synthetic_hand import StreamSample, hand_frame, human_keypoints
+
+    obs = actor.env.observe()
+    q, p, rot = obs["hand_qpos"].copy(), obs["ee_pose"][:3].copy(), r6_to_mat(obs["ee_pose"][3:])
+
+    def make(seq, offset=(0, 0, 0), tracked=True, buttons=0):
+        trans = p + np.asarray(offset, float)
+        sample = StreamSample(0.0, human_keypoints(actor.retargeter, q, rot, trans), tracked, q, rot, trans)
+        return frames.encode_hand_frame(hand_frame(sample, seq, seq / 90, buttons=buttons))
+    return make
+
+
+def test_alignment_gate_pauses_recording_while_red_and_resumes(make_actor):
+    actor, episodes, clock = make_actor(task="valve")
+    make = _frozen_frame(actor)
+    # up and out of the workspace (z <= 1.6 m): the clipped robot falls behind by more than tau, then back
+    offsets = [0.0] * 20 + list(np.linspace(0, 0.9, 60)) + [0.9] * 20 + list(np.linspace(0.9, 0, 60)) + [0.0] * 20
+    states = []
+    for k, dz in enumerate(offsets):
+        actor.on_message(make(k, (0, 0, dz)))
+        states.append(_state(actor.tick()))
+        clock.t += 1 / 50
+    ok = np.array([bool(s.flags & StateFlag.ALIGNED) for s in states])
+    rec = np.array([bool(s.flags & StateFlag.RECORDING) for s in states])
+    errors = np.array([s.alignment_error for s in states])
+    assert ok[:20].all() and not ok.all(), "starts green, goes red"
+    red = np.flatnonzero(~ok)
+    assert errors[red].min() > 0.15 and errors[ok].max() <= 0.15
+    assert not rec[~ok].any(), "no frame recorded while red"
+    assert rec[red[-1] + 1:].all(), "recording resumes once back under tau"
+    steps = episodes[0].steps
+    assert len(steps) == int(rec.sum()) == states[-1].recorded
+    assert all(s.aligned and s.alignment_error <= 0.15 for s in steps)
+    assert actor.recorded_while_red == 0
+
+
+@pytest.mark.parametrize("bad, code", [
+    (b"VD\x01\x10" + bytes(100), frames.ErrorCode.MALFORMED),  # wrong size
+    (b"VD\x09\x10" + bytes(1436), frames.ErrorCode.UNSUPPORTED_VERSION),
+    (b"VD\x01\x55" + bytes(12), frames.ErrorCode.UNKNOWN_TYPE),
+    (bytes(70_000), frames.ErrorCode.TOO_LARGE),
+])
+def test_bad_frames_get_an_error_frame_and_a_count_and_the_session_goes_on(make_actor, bad, code):
+    actor, episodes, clock = make_actor(task="valve")
+    make = _frozen_frame(actor)
+    actor.on_message(make(0))
+    actor.tick()
+    from vrdagger.teleop.live_session import KIND_BINARY, envelope
+
+    out = actor.on_envelope(envelope(KIND_BINARY, bad))
+    header, (err, message) = frames.decode_server_frame(out[0][0])
+    assert header.type == frames.FrameType.ERROR and err == code and message
+    actor.on_message(make(1))
+    state = _state(actor.tick())
+    assert state.errors == 1 and state.recorded == 2 and state.flags & StateFlag.RECORDING
+
+
+def test_nan_and_far_away_joints_hold_the_last_pose(make_actor):
+    actor, episodes, clock = make_actor(task="valve")
+    make = _frozen_frame(actor)
+    for k in range(5):
+        actor.on_message(make(k))
+        actor.tick()
+    held_pos = actor.env.ee_pose()[0].copy()
+    nan_frame = bytearray(make(5))
+    nan_frame[800:804] = np.float32(np.nan).tobytes()
+    reply = actor.on_message(bytes(nan_frame))
+    assert frames.decode_server_frame(reply)[1][0] == frames.ErrorCode.MALFORMED
+    far = frames.decode_client_frame(make(6))[1]
+    far.right[9, :3] += 100.0  # one joint 100 m away: flagged tracked, not a hand
+    actor.on_message(frames.encode_hand_frame(far))
+    state = _state(actor.tick())
+    assert state.flags & StateFlag.HOLDING and not state.flags & StateFlag.TRACKING
+    assert not state.flags & StateFlag.RECORDING and np.isnan(state.alignment_error)
+    assert np.linalg.norm(actor.env.ee_pose()[0] - held_pos) < 0.01
+    actor.on_message(make(7))
+    assert _state(actor.tick()).flags & StateFlag.RECORDING
+
+
+def test_input_faster_than_the_control_rate_is_coalesced(make_actor):
+    actor, episodes, clock = make_actor(task="valve")
+    make = _frozen_frame(actor)
+    for k in range(9):
+        actor.on_message(make(k))
+    state = _state(actor.tick())
+    assert state.ack == 8 and actor.coalesced == 8 and len(episodes[0].steps) == 1
+
+
+def test_takeover_restores_the_state_waits_for_alignment_then_records_to_the_end(make_actor):
+    source, _, _ = make_actor(task="valve")
+    for _ in range(10):
+        source.env.step(source.env.hold_action(), wrist_mode="delta")
+    saved = source.env.get_state()
+    actor, episodes, clock = make_actor(task="valve", mode="takeover", takeover_state=saved.vector.tolist(),
+                                        time_limit=0.5)
+    assert actor.env.time == pytest.approx(saved.vector[0])
+    make = _frozen_frame(actor)
+    state = _state(actor.tick())
+    assert state.phase == Phase.ALIGNING and actor.env.time == pytest.approx(saved.vector[0])
+    actor.on_message(make(0, (0, 0.3, 0)))  # far from the ghost hand: still aligning, robot held
+    assert _state(actor.tick()).phase == Phase.ALIGNING
+    for k in range(1, 40):
+        actor.on_message(make(k))
+        state = _state(actor.tick())
+    assert state.phase == Phase.DONE and state.flags & StateFlag.DONE
+    assert episodes[0].status == "finalised" and episodes[0].meta["kind"] == "correction"
+    assert episodes[0].segments[0]["label"] == "correction"
+
+
+def test_intervention_operator_takes_over_and_hands_back(make_actor):
+    actor, episodes, clock = make_actor(task="valve", mode="intervention")
+    make = _frozen_frame(actor)
+    actor.on_message(make(0))
+    assert not _state(actor.tick()).flags & StateFlag.OPERATOR
+    actor.on_message(make(1, buttons=8))  # takeover button (rising edge)
+    assert _state(actor.tick()).flags & StateFlag.OPERATOR
+    actor.on_message(make(2, buttons=0))
+    actor.tick()
+    actor.on_message(frames.encode_control(0, 1.0, Command.HAND_BACK))
+    actor.on_message(make(3))
+    assert not _state(actor.tick()).flags & StateFlag.OPERATOR
+    assert [s["actor"] for s in episodes[0].segments] == ["policy", "human", "policy"]

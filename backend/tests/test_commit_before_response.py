@@ -1,0 +1,43 @@
+"""A created row is visible the moment its 201 arrives: a real uvicorn server, a real websocket client
+opening the new session's socket at once (the browser does exactly this)."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+import urllib.request
+
+import pytest
+import uvicorn
+from websockets.sync.client import connect
+
+from vrdagger.api.app import create_app
+from vrdagger.protocol import frames
+from vrdagger.testing.services import free_port
+
+
+@pytest.fixture
+def server_url(settings):
+    port = free_port()
+    server = uvicorn.Server(uvicorn.Config(create_app(settings), host="127.0.0.1", port=port, log_level="warning"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 30
+    while not server.started and time.monotonic() < deadline:
+        time.sleep(0.05)
+    yield f"127.0.0.1:{port}"
+    server.should_exit = True
+    thread.join(timeout=10)
+
+
+def test_socket_opened_right_after_create_sees_the_session(server_url):
+    for _ in range(30):
+        request = urllib.request.Request(f"http://{server_url}/api/sessions", method="POST",
+                                         data=json.dumps({"scene_id": "tabletop"}).encode(),
+                                         headers={"content-type": "application/json"})
+        with urllib.request.urlopen(request, timeout=10) as response:
+            session = json.load(response)
+        with connect(f"ws://{server_url}{session['websocket']}", open_timeout=10) as ws:
+            header, hello = frames.decode_server_frame(ws.recv(timeout=10))
+            assert header.type == frames.FrameType.HELLO and hello["session_id"] == session["id"]

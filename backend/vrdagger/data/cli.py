@@ -1,0 +1,138 @@
+"""`vrdagger dataset ...`: export, statistics, recovery and consistency checks of the episode store.
+
+Mounted by the main CLI as `vrdagger dataset`. Bad input exits with code 1 and one line saying what was wrong.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+from pydantic import ValidationError
+
+from vrdagger.data.database import Database
+from vrdagger.data.episodes import EpisodeFilter, ExportFilter, statistics
+from vrdagger.data.exports import FORMATS, ExportError, export
+from vrdagger.data.recovery import recover_interrupted, verify
+from vrdagger.data.store import EpisodeStore
+from vrdagger.settings import Settings
+
+dataset_app = typer.Typer(help="Episodes: export, statistics, recovery.", no_args_is_help=True,
+                          add_completion=False)
+
+
+def _fail(message: str) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code=1)
+
+
+def _open() -> tuple[EpisodeStore, Database]:
+    settings = Settings()
+    from vrdagger.data.migrate import upgrade
+
+    settings.ensure_dirs()
+    upgrade(settings.resolved_database_url)
+    return EpisodeStore(settings.data_dir), Database(settings.resolved_database_url)
+
+
+def _filter(cls, **values) -> EpisodeFilter:
+    given = {key: value for key, value in values.items() if value not in (None, [], ())}
+    try:
+        return cls(**given)
+    except ValidationError as error:
+        first = error.errors()[0]
+        _fail(f"bad filter {'.'.join(str(p) for p in first['loc'])}: {first['msg']}")
+
+
+_KIND = typer.Option(None, "--kind", help="demo | rollout | correction | hil_correction | intervention")
+_TASK = typer.Option(None, "--task", help="task id (repeat for several)")
+_ROUND = typer.Option(None, "--round", help="round index (repeat for several)")
+_OPERATOR = typer.Option(None, "--operator", help="operator user id")
+_STATUS = typer.Option(None, "--status", help="finalised | interrupted | recording")
+_EPISODE = typer.Option(None, "--episode", help="episode id (repeat for several)")
+
+
+@dataset_app.command("export")
+def export_command(
+    format: str = typer.Argument(..., help=f"one of: {', '.join(FORMATS)}"),
+    out: Path = typer.Option(..., "--out", help="directory to write into (created; must not hold the name)"),
+    name: str = typer.Option("dataset", help="dataset name (directory or file stem)"),
+    kind: list[str] = _KIND, task: list[str] = _TASK, round_index: list[int] = _ROUND,
+    operator: list[str] = _OPERATOR, status: list[str] = _STATUS, episode: list[str] = _EPISODE,
+    include_discarded: bool = typer.Option(False, help="also export discarded episodes"),
+) -> None:
+    """Write the selected episodes in FORMAT (LeRobot v3, Diffusion Policy zarr, robomimic HDF5)."""
+    import re
+
+    if format not in FORMATS:
+        _fail(f"unknown format {format!r} (one of {', '.join(FORMATS)})")
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}", name):
+        _fail(f"bad name {name!r}: letters, digits, '_' and '-' only")
+    spec = _filter(ExportFilter, kind=kind, task_id=task, round_index=round_index, operator_id=operator,
+                   status=status or None, episode_ids=episode or None,
+                   discarded=None if include_discarded else False)
+    if out.exists() and not out.is_dir():
+        _fail(f"{out} exists and is not a directory")
+    store, database = _open()
+    from tqdm import tqdm
+
+    bar = tqdm(total=None, unit="episode", desc=f"export {format}", disable=None)
+
+    def progress(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
+
+    try:
+        path = export(store, database, format, spec, out, name=name, progress=progress)
+    except ExportError as error:
+        _fail(str(error))
+    finally:
+        bar.close()
+        database.dispose()
+    typer.echo(str(path))
+
+
+@dataset_app.command("stats")
+def stats_command(group_by: str = typer.Option("task,kind", help="comma list of: task, kind, round, operator, "
+                                                                 "difficulty, embodiment, status"),
+                  kind: list[str] = _KIND, task: list[str] = _TASK) -> None:
+    """Episode counts, steps, success rates and collection time per group, as JSON."""
+    from vrdagger.data.episodes import GROUP_COLUMNS
+
+    groups = [item.strip() for item in group_by.split(",") if item.strip()]
+    unknown = [item for item in groups if item not in GROUP_COLUMNS]
+    if unknown:
+        _fail(f"unknown group {unknown[0]!r} (one of {', '.join(GROUP_COLUMNS)})")
+    spec = _filter(EpisodeFilter, kind=kind, task_id=task)
+    store, database = _open()
+    try:
+        with database.session() as db:
+            typer.echo(json.dumps(statistics(db, spec, groups), indent=1))
+    finally:
+        database.dispose()
+
+
+@dataset_app.command("recover")
+def recover_command() -> None:
+    """Salvage interrupted recordings and make the store and the database agree (also done at startup)."""
+    store, database = _open()
+    try:
+        report = recover_interrupted(store, database)
+    finally:
+        database.dispose()
+    typer.echo(json.dumps(report.__dict__, indent=1))
+
+
+@dataset_app.command("verify")
+def verify_command() -> None:
+    """Check that every episode row has its directory and vice versa; exit 1 if not."""
+    store, database = _open()
+    try:
+        report = verify(store, database)
+    finally:
+        database.dispose()
+    typer.echo(json.dumps(report.__dict__, indent=1))
+    if not report.ok:
+        _fail(f"store and database disagree: {len(report.orphan_dirs)} orphan directories, "
+              f"{len(report.dangling_rows)} rows without data, {len(report.mismatched)} mismatched")

@@ -1,0 +1,34 @@
+"""Identifiers that become paths. Nothing a client sends reaches the filesystem without passing through here."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+EPISODE_ID = re.compile(r"^[0-9a-f]{32}$")
+NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")  # camera names, stream names
+
+
+class BadIdentifier(ValueError):
+    """An id or name that is not of the form we create (and so could point anywhere on disk)."""
+
+
+def check_episode_id(value: str) -> str:
+    if not isinstance(value, str) or not EPISODE_ID.fullmatch(value):
+        raise BadIdentifier(f"not an episode id (32 lowercase hex digits): {str(value)[:80]!r}")
+    return value
+
+
+def check_name(value: str, what: str = "name") -> str:
+    if not isinstance(value, str) or not NAME.fullmatch(value) or ".." in value:
+        raise BadIdentifier(f"bad {what} {str(value)[:80]!r}: letters, digits, '_', '-', '.' only")
+    return value
+
+
+def inside(root: Path, relative: str | Path) -> Path:
+    """`root / relative`, refusing anything that resolves outside `root` (absolute paths, '..', links out)."""
+    root = root.resolve()
+    path = (root / relative).resolve()
+    if path != root and root not in path.parents:
+        raise BadIdentifier(f"path {str(relative)[:120]!r} leaves {root}")
+    return path

@@ -1,0 +1,32 @@
+"""Scripted experts per task: `make_expert(env)` or `make_expert(task, layout, ...)`."""
+
+from __future__ import annotations
+
+from vrdagger.operators.experts.base import Expert, ExpertStyle
+from vrdagger.operators.experts.valve import ValveExpert
+
+EXPERTS: dict[str, type[Expert]] = {"valve": ValveExpert}
+try:
+    from vrdagger.operators.experts.drawer import DrawerExpert
+
+    EXPERTS["drawer"] = DrawerExpert
+except ImportError:  # pragma: no cover
+    pass
+try:
+    from vrdagger.operators.experts.pan import PanExpert
+
+    EXPERTS["pan"] = PanExpert
+except ImportError:  # pragma: no cover
+    pass
+
+
+def make_expert(env, style: ExpertStyle | None = None, seed: int = 0) -> Expert:
+    """The scripted expert for `env`'s task and embodiment (`env`: a VRDaggerEnv or BatchedEnv)."""
+    try:
+        cls = EXPERTS[env.task.name]
+    except KeyError:
+        raise ValueError(f"no scripted expert for task {env.task.name!r}") from None
+    return cls(env.task, env.layout, env.control_dt, style=style, seed=seed, embodiment=env.embodiment.name)
+
+
+__all__ = ["EXPERTS", "Expert", "ExpertStyle", "make_expert"]

@@ -1,0 +1,157 @@
+"""Conditional 1D temporal U-Net (Diffusion Policy's ConditionalUnet1D) with FiLM and dropout.
+
+Input: a noisy action chunk x in R^(B x H x A) (convolved over time, actions as channels), the diffusion timestep
+k and the global condition c (observation features of the last n_obs_steps). Each residual block is
+
+    h = Conv1dBlock(x)                       Conv1d -> GroupNorm -> Mish
+    h = gamma(e) * h + beta(e)               FiLM, (gamma, beta) = Linear(Mish(e)), e = [emb(k), c]
+    h = Dropout_p(h)                         trained in; switchable on at inference (MC dropout)
+    h = Conv1dBlock(h)
+    out = h + Conv1d_1x1(x)                  (identity when the widths agree)
+
+Down path: two blocks per width and a strided convolution between widths; a middle pair at the widest; the up
+path mirrors it with skip connections; a final Conv1dBlock and a 1x1 convolution back to A channels. The horizon
+is halved len(down_dims) - 1 times, so it must be a multiple of 2^(len(down_dims) - 1).
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from vrdagger.policy.dropout import SwitchableDropout
+
+
+class SinusoidalPosEmb(nn.Module):
+    def __init__(self, dim: int) -> None:
+        super().__init__()
+        half = dim // 2
+        freqs = torch.exp(torch.arange(half) * -(math.log(10000) / (half - 1)))
+        self.register_buffer("freqs", freqs, persistent=False)
+
+    def forward(self, k: torch.Tensor) -> torch.Tensor:
+        arg = k.float()[:, None] * self.freqs[None]
+        return torch.cat([arg.sin(), arg.cos()], dim=-1)
+
+
+class Conv1d(nn.Conv1d):
+    """nn.Conv1d (stride 1, 'same' padding) that runs small inputs as one matrix product (im2col + addmm).
+
+    PyTorch's CPU convolution loops over the batch for small inputs, which makes a batch of 10 (MC dropout) nearly
+    10x a batch of 1; here every row of B x L goes through one GEMM, with the same weights and result."""
+
+    SMALL = 512  # B * L at or below which the GEMM path is faster on a CPU (measured)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        b, c, length = x.shape
+        if x.device.type != "cpu" or b * length > self.SMALL:
+            return super().forward(x)
+        k = self.kernel_size[0]
+        pad = k // 2
+        cols = F.pad(x, (pad, pad)).unfold(2, k, 1) if pad else x.unsqueeze(-1)  # (B, C, L, k)
+        cols = cols.permute(0, 2, 1, 3).reshape(b * length, c * k)
+        out = torch.addmm(self.bias, cols, self.weight.reshape(self.out_channels, c * k).t())
+        return out.view(b, length, self.out_channels).transpose(1, 2)
+
+
+class Conv1dBlock(nn.Sequential):
+    def __init__(self, c_in: int, c_out: int, kernel: int, groups: int) -> None:
+        super().__init__(Conv1d(c_in, c_out, kernel, padding=kernel // 2), nn.GroupNorm(groups, c_out), nn.Mish())
+
+
+class ConditionalResidualBlock1D(nn.Module):
+    """Residual block; its FiLM parameters (B, 2 * c_out) come precomputed from the U-Net's shared FiLM layer."""
+
+    def __init__(self, c_in: int, c_out: int, kernel: int, groups: int, dropout: float) -> None:
+        super().__init__()
+        self.block0 = Conv1dBlock(c_in, c_out, kernel, groups)
+        self.block1 = Conv1dBlock(c_out, c_out, kernel, groups)
+        self.dropout = SwitchableDropout(dropout)
+        self.residual = Conv1d(c_in, c_out, 1) if c_in != c_out else nn.Identity()
+        self.c_out = c_out
+
+    def forward(self, x: torch.Tensor, film: torch.Tensor) -> torch.Tensor:
+        h = self.block0(x)
+        film = film.unsqueeze(-1)
+        h = self.dropout(film[:, :self.c_out] * h + film[:, self.c_out:])
+        return self.block1(h) + self.residual(x)
+
+
+class ConditionalUnet1D(nn.Module):
+    """See the module docstring. The FiLM layers of all blocks are one Linear on Mish([emb(k), c]) (the same maps
+    as one Linear per block), split as W_k Mish(emb(k)) + W_c Mish(c) + b: `prepare(global_cond)` computes the
+    observation part once per chunk, so a DDIM step only adds the timestep part."""
+
+    def __init__(self, action_dim: int, global_cond_dim: int, down_dims: tuple[int, ...], kernel_size: int = 5,
+                 n_groups: int = 8, step_embed_dim: int = 64, dropout: float = 0.0) -> None:
+        super().__init__()
+        self.step_encoder = nn.Sequential(SinusoidalPosEmb(step_embed_dim),
+                                          nn.Linear(step_embed_dim, 4 * step_embed_dim), nn.Mish(),
+                                          nn.Linear(4 * step_embed_dim, step_embed_dim))
+        self.step_embed_dim = step_embed_dim
+        dims = (action_dim, *down_dims)
+        pairs = list(zip(dims[:-1], dims[1:], strict=True))
+
+        def block(c_in: int, c_out: int) -> ConditionalResidualBlock1D:
+            return ConditionalResidualBlock1D(c_in, c_out, kernel_size, n_groups, dropout)
+
+        self.down = nn.ModuleList()
+        for i, (c_in, c_out) in enumerate(pairs):
+            last = i == len(pairs) - 1
+            self.down.append(nn.ModuleList([block(c_in, c_out), block(c_out, c_out),
+                                            nn.Conv1d(c_out, c_out, 3, 2, 1) if not last else nn.Identity()]))
+        mid = down_dims[-1]
+        self.mid = nn.ModuleList([block(mid, mid), block(mid, mid)])
+        self.up = nn.ModuleList()
+        for c_in, c_out in reversed(pairs[1:]):  # the skip of the widest stage joins first; every stage upsamples
+            self.up.append(nn.ModuleList([block(2 * c_out, c_in), block(c_in, c_in),
+                                          nn.ConvTranspose1d(c_in, c_in, 4, 2, 1)]))
+        self.final = nn.Sequential(Conv1dBlock(down_dims[0], down_dims[0], kernel_size, n_groups),
+                                   Conv1d(down_dims[0], action_dim, 1))
+        self.blocks = [m for m in self.modules() if isinstance(m, ConditionalResidualBlock1D)]
+        self.film_sizes = [2 * b.c_out for b in self.blocks]
+        self.film = nn.Linear(step_embed_dim + global_cond_dim, sum(self.film_sizes))
+
+    def film_cond(self, global_cond: torch.Tensor) -> torch.Tensor:
+        """The observation part of every block's FiLM parameters, bias included: (B, sum 2 c_out)."""
+        w = self.film.weight[:, self.step_embed_dim:]
+        return F.linear(F.mish(global_cond), w, self.film.bias)
+
+    def film_step(self, k: torch.Tensor) -> torch.Tensor:
+        """The timestep part: (len(k), sum 2 c_out)."""
+        return F.linear(F.mish(self.step_encoder(k)), self.film.weight[:, :self.step_embed_dim])
+
+    def forward_film(self, x: torch.Tensor, film: torch.Tensor) -> torch.Tensor:
+        films = iter(film.split(self.film_sizes, dim=1))
+        h = x.transpose(1, 2)
+        skips = []
+        for res0, res1, down in self.down:
+            h = res1(res0(h, next(films)), next(films))
+            skips.append(h)
+            h = down(h)
+        for res in self.mid:
+            h = res(h, next(films))
+        for res0, res1, up in self.up:
+            h = torch.cat([h, skips.pop()], dim=1)
+            h = up(res1(res0(h, next(films)), next(films)))
+        return self.final(h).transpose(1, 2)
+
+    def forward(self, x: torch.Tensor, k: torch.Tensor, global_cond: torch.Tensor) -> torch.Tensor:
+        """x (B, H, A), k (B,), global_cond (B, G) -> predicted noise (B, H, A)."""
+        return self.forward_film(x, self.film_cond(global_cond) + self.film_step(k))
+
+    def prepare(self, global_cond: torch.Tensor):
+        """eps(x, k) for a fixed condition: the observation part of FiLM computed once (for DDIM)."""
+        film_c = self.film_cond(global_cond)
+        cache: dict[int, torch.Tensor] = {}
+
+        def eps(x: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
+            key = int(k[0])
+            if key not in cache:
+                cache[key] = self.film_step(k[:1])
+            return self.forward_film(x, film_c + cache[key])
+
+        return eps

@@ -1,0 +1,159 @@
+"""The action interface (paper, Sec. Policy Learning): hand joint targets and a wrist pose command.
+
+Layout of one action vector a in R^(n + 9), n = number of actuated hand joints:
+
+    a[0:n]       hand joint targets (rad, or m for a gripper); clipped to the joint limits
+    a[n:n+3]     wrist position command p
+    a[n+3:n+9]   wrist rotation command r6 (6D: first two columns of a rotation matrix, Gram-Schmidt)
+
+Wrist modes:
+
+* ``delta`` (policies, the default): (p, r6) is a pose *in the current end-effector frame* (R_ee, p_ee), the
+  wrist's measured pose. The wrist target is  p* = p_ee + R_ee p,  R* = R_ee R(r6).  The step is limited to
+  `max_delta_pos` metres and `max_delta_rot` radians (the rotation's angle is scaled down, its axis kept).
+* ``absolute`` (teleoperation): (p, r6) is the wrist target in the world frame.
+
+The target is clipped into the task's workspace box and written to the wrist mocap body, which drives the hand
+through a 6-DoF weld. Everything broadcasts over a leading batch dimension.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from vrdagger.sim.rotation6d import (
+    mat_to_quat,
+    mat_to_rotvec,
+    quat_to_mat,
+    r6_degenerate,
+    r6_to_mat,
+    rotvec_to_mat,
+)
+
+WRIST_MODES = ("delta", "absolute")
+
+
+class ActionError(ValueError):
+    """An action the environment refuses; the environment's state is unchanged."""
+
+
+@dataclass(frozen=True)
+class ActionLayout:
+    n_joints: int
+
+    @property
+    def dim(self) -> int:
+        return self.n_joints + 9
+
+    @property
+    def hand(self) -> slice:
+        return slice(0, self.n_joints)
+
+    @property
+    def wrist_pos(self) -> slice:
+        return slice(self.n_joints, self.n_joints + 3)
+
+    @property
+    def wrist_rot6d(self) -> slice:
+        return slice(self.n_joints + 3, self.n_joints + 9)
+
+    def pack(self, hand: np.ndarray, wrist_pos: np.ndarray, wrist_rot: np.ndarray) -> np.ndarray:
+        """Build actions from joint targets (..., n), positions (..., 3) and rotation matrices (..., 3, 3)."""
+        wrist_rot = np.asarray(wrist_rot, dtype=np.float64)
+        r6 = np.concatenate([wrist_rot[..., :, 0], wrist_rot[..., :, 1]], axis=-1)
+        return np.concatenate([np.asarray(hand, dtype=np.float64), np.asarray(wrist_pos, dtype=np.float64), r6],
+                              axis=-1)
+
+    def validate(self, action: object, batch: int | None = None) -> np.ndarray:
+        """Return the action as float64 or raise ActionError saying what is wrong (shape, NaN/inf, 6D)."""
+        try:
+            arr = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ActionError(f"action is not numeric: {exc}") from None
+        expected = (self.dim,) if batch is None else (batch, self.dim)
+        if arr.shape != expected:
+            raise ActionError(f"action has shape {arr.shape}, expected {expected} "
+                              f"({self.n_joints} joint targets + 3 wrist position + 6 wrist rotation)")
+        if not np.all(np.isfinite(arr)):
+            bad = np.argwhere(~np.isfinite(arr.reshape(-1, self.dim)))[0]
+            raise ActionError(f"action contains NaN or inf (first at index {int(bad[-1])})")
+        if batch is None:
+            a1, a2 = arr[self.n_joints + 3:self.n_joints + 6], arr[self.n_joints + 6:self.n_joints + 9]
+            c = np.array([a1[1] * a2[2] - a1[2] * a2[1], a1[2] * a2[0] - a1[0] * a2[2], a1[0] * a2[1] - a1[1] * a2[0]])
+            n1, n2 = float(np.sqrt(a1 @ a1)), float(np.sqrt(a2 @ a2))
+            if n1 < 1e-6 or float(np.sqrt(c @ c)) < 1e-6 * max(n1 * n2, 1e-12):
+                raise ActionError("action's 6D wrist rotation is degenerate (zero or parallel columns)")
+        elif np.any(r6_degenerate(arr[..., self.wrist_rot6d])):
+            raise ActionError("action's 6D wrist rotation is degenerate (zero or parallel columns)")
+        return arr
+
+
+def wrist_targets(action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, ee_quat: np.ndarray, mode: str,
+                  max_delta_pos: float, max_delta_rot: float, lo: np.ndarray, hi: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """(target positions (..., 3), target quaternions (..., 4)) for validated actions, see the module doc."""
+    p = action[..., layout.wrist_pos]
+    rot = r6_to_mat(action[..., layout.wrist_rot6d])
+    if mode == "delta":
+        norm = np.linalg.norm(p, axis=-1, keepdims=True)
+        p = p * np.minimum(1.0, max_delta_pos / np.maximum(norm, 1e-12))
+        rv = mat_to_rotvec(rot)
+        angle = np.linalg.norm(rv, axis=-1, keepdims=True)
+        if np.any(angle > max_delta_rot):
+            rot = rotvec_to_mat(rv * np.minimum(1.0, max_delta_rot / np.maximum(angle, 1e-12)))
+        r_ee = quat_to_mat(ee_quat)
+        pos = ee_pos + np.einsum("...ij,...j->...i", r_ee, p)
+        rot = r_ee @ rot
+    elif mode == "absolute":
+        pos = p
+    else:
+        raise ActionError(f"wrist mode must be one of {WRIST_MODES}, got {mode!r}")
+    return np.clip(pos, lo, hi), mat_to_quat(rot)
+
+
+def _gram_schmidt_quat(r6: np.ndarray) -> np.ndarray:
+    """One 6D rotation -> quaternion, with MuJoCo's scalar routines (fast for a single action)."""
+    a1, a2 = r6[0:3], r6[3:6]
+    b1 = a1 / np.sqrt(a1 @ a1)
+    a2p = a2 - (b1 @ a2) * b1
+    b2 = a2p / np.sqrt(a2p @ a2p)
+    b3 = np.array([b1[1] * b2[2] - b1[2] * b2[1], b1[2] * b2[0] - b1[0] * b2[2], b1[0] * b2[1] - b1[1] * b2[0]])
+    mat = np.empty(9)
+    mat[0::3], mat[1::3], mat[2::3] = b1, b2, b3  # row-major: columns b1, b2, b3
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, mat)
+    return quat
+
+
+def wrist_target_single(action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, ee_quat: np.ndarray,
+                        mode: str, max_delta_pos: float, max_delta_rot: float, lo: np.ndarray, hi: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """`wrist_targets` for one unbatched action (same maths, scalar MuJoCo routines)."""
+    p = action[layout.wrist_pos].copy()
+    q = _gram_schmidt_quat(action[layout.wrist_rot6d])
+    if mode == "delta":
+        norm = float(np.sqrt(p @ p))
+        if norm > max_delta_pos:
+            p *= max_delta_pos / norm
+        if q[0] < 0:
+            q = -q
+        angle = 2.0 * float(np.arccos(min(1.0, q[0])))
+        if angle > max_delta_rot:
+            s = float(np.sqrt(q[1:] @ q[1:]))
+            half = 0.5 * max_delta_rot
+            q = np.concatenate([[np.cos(half)], q[1:] / s * np.sin(half)])
+        world = np.empty(3)
+        mujoco.mju_rotVecQuat(world, p, ee_quat)
+        pos = ee_pos + world
+        out = np.empty(4)
+        mujoco.mju_mulQuat(out, ee_quat, q)
+        mujoco.mju_normalize4(out)
+        q = out
+    elif mode == "absolute":
+        pos = p
+    else:
+        raise ActionError(f"wrist mode must be one of {WRIST_MODES}, got {mode!r}")
+    return np.minimum(np.maximum(pos, lo), hi), q

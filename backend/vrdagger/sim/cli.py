@@ -1,0 +1,33 @@
+"""`vrdagger hand ...`: embodiment tools (mounted by the main CLI as `hand_app`)."""
+
+from __future__ import annotations
+
+import typer
+
+from vrdagger.sim.embodiment import available_embodiments
+from vrdagger.sim.hand_check import check_embodiment
+
+hand_app = typer.Typer(help="Robot hands and grippers: list and check embodiment specs.", no_args_is_help=True)
+
+
+@hand_app.command("check")
+def check(spec: str = typer.Argument(..., help="embodiment id (e.g. xhand_right) or path to its YAML spec")) -> None:
+    """Load SPEC, check it against its MJCF (limits, sites, sensors, mapping, self-collision at rest)."""
+    report = check_embodiment(spec)
+    if not report.ok:
+        typer.echo(f"error: {spec}: {report.errors[0]}" + (f" (+{len(report.errors) - 1} more)"
+                                                           if len(report.errors) > 1 else ""), err=True)
+        raise typer.Exit(code=1)
+    s = report.spec
+    typer.echo(f"{s.name}: ok")
+    for note in report.notes:
+        typer.echo(f"  {note}")
+    typer.echo("  joints: " + ", ".join(f"{j.name} [{j.range[0]:g}, {j.range[1]:g}]" for j in s.joints))
+    typer.echo("  retargeting error on the standard motion: not available (no retargeter registered yet)")
+
+
+@hand_app.command("list")
+def list_hands() -> None:
+    """List the embodiments shipped under assets/embodiments."""
+    for name in available_embodiments():
+        typer.echo(name)

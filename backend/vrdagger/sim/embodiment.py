@@ -1,0 +1,169 @@
+"""Embodiments as data: an MJCF file plus a small YAML spec (`EmbodimentSpec`).
+
+The spec names, in the MJCF's own element names,
+
+* ``root_body``: the body that the simulator floats on a mocap-welded free joint (the wrist);
+* ``joints``: the actuated joints in action order, each with its actuator, range ``[lo, hi]`` and default;
+* ``fingertips``: finger -> site (contact zone, carries a touch sensor listed in ``touch_sensors``);
+* ``keypoints``: WebXR hand joint name -> site, the correspondences a retargeter uses;
+* ``anchors``: the WebXR joints of the absolute-pose term;
+* ``wrist_camera`` and the hand ``frame`` (distal and dorsal axes in the root body frame).
+
+Adding a hand is writing these two files under ``assets/embodiments/<id>/``; `vrdagger hand check` verifies
+them (`vrdagger.sim.hand_check`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import yaml
+
+from vrdagger.sim.paths import embodiments_dir
+
+WEBXR_JOINTS: tuple[str, ...] = (
+    "wrist",
+    "thumb-metacarpal", "thumb-phalanx-proximal", "thumb-phalanx-distal", "thumb-tip",
+    "index-finger-metacarpal", "index-finger-phalanx-proximal", "index-finger-phalanx-intermediate",
+    "index-finger-phalanx-distal", "index-finger-tip",
+    "middle-finger-metacarpal", "middle-finger-phalanx-proximal", "middle-finger-phalanx-intermediate",
+    "middle-finger-phalanx-distal", "middle-finger-tip",
+    "ring-finger-metacarpal", "ring-finger-phalanx-proximal", "ring-finger-phalanx-intermediate",
+    "ring-finger-phalanx-distal", "ring-finger-tip",
+    "pinky-finger-metacarpal", "pinky-finger-phalanx-proximal", "pinky-finger-phalanx-intermediate",
+    "pinky-finger-phalanx-distal", "pinky-finger-tip",
+)
+"""The 25 joints of the WebXR Hand Input layout, in its order (same as `vrdagger.protocol.frames`)."""
+
+
+class EmbodimentError(ValueError):
+    """A spec or MJCF that cannot be used; the message says what is wrong."""
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    name: str
+    actuator: str
+    range: tuple[float, float]
+    default: float
+
+
+@dataclass(frozen=True)
+class EmbodimentSpec:
+    name: str
+    mjcf: Path
+    root_body: str
+    joints: tuple[JointSpec, ...]
+    fingertips: dict[str, str]
+    touch_sensors: tuple[str, ...]
+    keypoints: dict[str, str]
+    anchors: tuple[str, ...] = ()
+    wrist_camera: str | None = None
+    side: str = "right"
+    description: str = ""
+    distal_axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    dorsal_axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    source: Path | None = field(default=None, compare=False)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joints)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.joints)
+
+    @property
+    def actuator_names(self) -> tuple[str, ...]:
+        return tuple(j.actuator for j in self.joints)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([j.range[0] for j in self.joints])
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([j.range[1] for j in self.joints])
+
+    @property
+    def default_pose(self) -> np.ndarray:
+        return np.array([j.default for j in self.joints])
+
+    @property
+    def finger_names(self) -> tuple[str, ...]:
+        return tuple(self.fingertips)
+
+    def load_mjspec(self) -> mujoco.MjSpec:
+        """The hand alone as an MjSpec (to attach into a task scene)."""
+        try:
+            return mujoco.MjSpec.from_file(str(self.mjcf))
+        except Exception as exc:  # mujoco raises ValueError with the parser's message
+            raise EmbodimentError(f"{self.mjcf}: MJCF does not load: {exc}") from exc
+
+
+def _require(raw: dict, key: str, where: Path) -> object:
+    if key not in raw:
+        raise EmbodimentError(f"{where}: missing required key {key!r}")
+    return raw[key]
+
+
+def load_spec(path: str | Path) -> EmbodimentSpec:
+    """Parse an embodiment YAML file (structure only; `hand_check.check_embodiment` checks it against MJCF)."""
+    path = Path(path)
+    if not path.is_file():
+        raise EmbodimentError(f"{path}: no such spec file")
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise EmbodimentError(f"{path}: not valid YAML: {exc}") from exc
+    if not isinstance(raw, dict):
+        raise EmbodimentError(f"{path}: expected a mapping at the top level")
+    joints = []
+    for i, j in enumerate(_require(raw, "joints", path) or []):
+        try:
+            lo, hi = (float(v) for v in j["range"])
+            joints.append(JointSpec(str(j["name"]), str(j.get("actuator", j["name"])), (lo, hi),
+                                    float(j.get("default", 0.5 * (lo + hi)))))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise EmbodimentError(f"{path}: joints[{i}] needs name and range [lo, hi]: {exc}") from exc
+    if not joints:
+        raise EmbodimentError(f"{path}: 'joints' is empty")
+    frame = raw.get("frame") or {}
+    fingertips = {str(k): str(v) for k, v in (_require(raw, "fingertips", path) or {}).items()}
+    return EmbodimentSpec(
+        name=str(_require(raw, "name", path)),
+        mjcf=(path.parent / str(_require(raw, "mjcf", path))).resolve(),
+        root_body=str(_require(raw, "root_body", path)),
+        joints=tuple(joints),
+        fingertips=fingertips,
+        touch_sensors=tuple(str(s) for s in raw.get("touch_sensors") or ()),
+        keypoints={str(k): str(v) for k, v in (raw.get("keypoints") or {}).items()},
+        anchors=tuple(str(a) for a in raw.get("anchors") or ()),
+        wrist_camera=raw.get("wrist_camera"),
+        side=str(raw.get("side", "right")),
+        description=str(raw.get("description", "")),
+        distal_axis=tuple(float(v) for v in frame.get("distal", (1, 0, 0))),
+        dorsal_axis=tuple(float(v) for v in frame.get("dorsal", (0, 0, 1))),
+        source=path,
+    )
+
+
+def available_embodiments() -> list[str]:
+    """Ids of the embodiments shipped under assets/embodiments (one folder with `<id>.yaml` each)."""
+    root = embodiments_dir()
+    return sorted(p.name for p in root.iterdir() if (p / f"{p.name}.yaml").is_file()) if root.is_dir() else []
+
+
+def load_embodiment(name_or_path: str | Path) -> EmbodimentSpec:
+    """An embodiment by id (``xhand_right``, ``parallel_gripper``) or by the path of its YAML spec."""
+    candidate = Path(name_or_path)
+    if candidate.suffix in (".yaml", ".yml"):
+        return load_spec(candidate)
+    path = embodiments_dir() / str(name_or_path) / f"{name_or_path}.yaml"
+    if not path.is_file():
+        known = ", ".join(available_embodiments())
+        raise EmbodimentError(f"unknown embodiment {str(name_or_path)!r}; known: {known}")
+    return load_spec(path)

@@ -1,0 +1,140 @@
+"""Rotations: the continuous 6D representation (Zhou et al., CVPR 2019) and quaternion helpers.
+
+A rotation matrix R = [r1 r2 r3] is represented by its first two columns, r6 = (r1, r2) in R^6. The inverse map
+is Gram-Schmidt:
+
+    b1 = a1 / |a1|,   b2 = (a2 - (b1 . a2) b1) / |a2 - (b1 . a2) b1|,   b3 = b1 x b2,
+
+which is continuous everywhere except where a1 = 0 or a2 is parallel to a1 (`r6_to_mat` rejects those).
+Quaternions are (w, x, y, z), MuJoCo's order. Every function broadcasts over leading dimensions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+IDENTITY_R6 = np.array([1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
+_EPS = 1e-9
+
+
+def mat_to_r6(mat: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) -> (..., 6): the first two columns, concatenated."""
+    mat = np.asarray(mat, dtype=np.float64)
+    return np.concatenate([mat[..., :, 0], mat[..., :, 1]], axis=-1)
+
+
+def r6_degenerate(r6: np.ndarray) -> np.ndarray:
+    """(..., 6) -> (...,) bool: True where Gram-Schmidt is undefined (a zero or parallel pair of columns)."""
+    r6 = np.asarray(r6, dtype=np.float64)
+    a1, a2 = r6[..., 0:3], r6[..., 3:6]
+    n1 = np.linalg.norm(a1, axis=-1)
+    cross = np.linalg.norm(np.cross(a1, a2), axis=-1)
+    return (n1 < 1e-6) | (cross < 1e-6 * np.maximum(n1 * np.linalg.norm(a2, axis=-1), 1e-12))
+
+
+def r6_to_mat(r6: np.ndarray) -> np.ndarray:
+    """(..., 6) -> (..., 3, 3) by Gram-Schmidt; raises ValueError on a degenerate input."""
+    r6 = np.asarray(r6, dtype=np.float64)
+    if np.any(r6_degenerate(r6)):
+        raise ValueError("6D rotation is degenerate: its two 3-vectors must be non-zero and not parallel")
+    a1, a2 = r6[..., 0:3], r6[..., 3:6]
+    b1 = a1 / np.linalg.norm(a1, axis=-1, keepdims=True)
+    a2p = a2 - np.sum(b1 * a2, axis=-1, keepdims=True) * b1
+    b2 = a2p / np.linalg.norm(a2p, axis=-1, keepdims=True)
+    b3 = np.cross(b1, b2)
+    return np.stack([b1, b2, b3], axis=-1)
+
+
+def quat_to_mat(quat: np.ndarray) -> np.ndarray:
+    """(..., 4) unit quaternion (w, x, y, z) -> (..., 3, 3)."""
+    q = np.asarray(quat, dtype=np.float64)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
+    ], axis=-2)
+
+
+def mat_to_quat(mat: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotation -> (..., 4) quaternion (w, x, y, z) with w >= 0.
+
+    With t_w = 1 + tr R, t_x = 1 + R00 - R11 - R22 (and so on, t_i = 4 q_i^2), the component with the largest
+    t_i is computed from its square root and the others from the off-diagonal sums/differences divided by it.
+    """
+    m = np.asarray(mat, dtype=np.float64)
+    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
+    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
+    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
+    t = np.stack([1 + m00 + m11 + m22, 1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22], -1)
+    cand = np.stack([
+        np.stack([t[..., 0], m21 - m12, m02 - m20, m10 - m01], -1),
+        np.stack([m21 - m12, t[..., 1], m01 + m10, m02 + m20], -1),
+        np.stack([m02 - m20, m01 + m10, t[..., 2], m12 + m21], -1),
+        np.stack([m10 - m01, m02 + m20, m12 + m21, t[..., 3]], -1),
+    ], -2)
+    best = np.argmax(t, axis=-1)
+    q = np.take_along_axis(cand, best[..., None, None], axis=-2)[..., 0, :]
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., :1] < 0, -q, q)
+
+
+def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product a * b of (..., 4) quaternions (w, x, y, z)."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
+    bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
+    return np.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], -1)
+
+
+def quat_to_r6(quat: np.ndarray) -> np.ndarray:
+    return mat_to_r6(quat_to_mat(quat))
+
+
+def r6_to_quat(r6: np.ndarray) -> np.ndarray:
+    return mat_to_quat(r6_to_mat(r6))
+
+
+def axis_angle_to_mat(axis: np.ndarray, angle: np.ndarray | float) -> np.ndarray:
+    """Rodrigues: R = I + sin(a) K + (1 - cos(a)) K^2 with K the cross-product matrix of the unit axis."""
+    axis = np.asarray(axis, dtype=np.float64)
+    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    angle = np.asarray(angle, dtype=np.float64)[..., None, None]
+    x, y, z = axis[..., 0], axis[..., 1], axis[..., 2]
+    zero = np.zeros_like(x)
+    k = np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
+    eye = np.broadcast_to(np.eye(3), k.shape)
+    return eye + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
+
+
+def mat_to_rotvec(mat: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) -> (..., 3) rotation vector (axis * angle), the SO(3) logarithm."""
+    m = np.asarray(mat, dtype=np.float64)
+    cos = np.clip((np.trace(m, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0)
+    angle = np.arccos(cos)
+    w = np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]], -1)
+    sin = np.sin(angle)
+    small = sin < 1e-6
+    scale = np.where(small, 0.5, angle / (2 * np.where(small, 1.0, sin)))
+    vec = w * scale[..., None]
+    # near pi the antisymmetric part vanishes: take the axis from the symmetric part
+    near_pi = small & (cos < 0)
+    if np.any(near_pi):
+        flat_m, flat_v, flat_a = m.reshape(-1, 3, 3), vec.reshape(-1, 3), angle.reshape(-1)
+        for i in np.flatnonzero(near_pi.reshape(-1)):
+            b = (flat_m[i] + np.eye(3)) / 2
+            col = int(np.argmax(np.diag(b)))
+            ax = b[:, col] / np.sqrt(max(b[col, col], 1e-12))
+            flat_v[i] = ax * flat_a[i]
+        vec = flat_v.reshape(vec.shape)
+    return vec
+
+
+def rotvec_to_mat(vec: np.ndarray) -> np.ndarray:
+    vec = np.asarray(vec, dtype=np.float64)
+    angle = np.linalg.norm(vec, axis=-1)
+    safe = np.where(angle < 1e-12, 1.0, angle)
+    axis = np.where((angle < 1e-12)[..., None], np.array([1.0, 0, 0]), vec / safe[..., None])
+    return axis_angle_to_mat(axis, angle)

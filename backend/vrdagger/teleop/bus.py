@@ -1,0 +1,239 @@
+"""Transports between a live session actor and the websocket(s) of its session.
+
+    socket side                                  actor side (`ActorRunner`, a thread or a Celery task)
+    send(envelope) ------- inbox (bounded) ----> receive(timeout) -> actor.on_envelope / actor.tick
+    on_frame(frame, droppable) <--- outbox ----- publish(frames)
+
+* `InProcessBus`: a bounded deque with a condition variable in, callbacks out (embedded default).
+* `RedisBus`: a Redis list per session in (RPUSH + LTRIM: bounded; the actor drains it with BLPOP / LPOP),
+  a pub/sub channel per session out (first byte: droppable flag). The actor runs on a Celery worker
+  (`live` queue) and may sit on another machine.
+
+Nothing grows without bound: the inbox keeps the newest `max_inbox` messages (hand frames are coalesced by the
+actor anyway), the socket's `Outbox` keeps at most two droppable frames.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+
+from vrdagger.teleop.live_session import KIND_STOP, LiveSessionActor, envelope
+
+log = logging.getLogger(__name__)
+
+FrameCallback = Callable[[bytes, bool], None]
+
+
+class InProcessBus:
+    def __init__(self, max_inbox: int = 256):
+        self._inbox: deque[bytes] = deque(maxlen=max_inbox)
+        self._cond = threading.Condition()
+        self._subscribers: set[FrameCallback] = set()
+        self._lock = threading.Lock()
+        self.dropped = 0
+
+    # socket side
+    def send(self, message: bytes) -> None:
+        with self._cond:
+            if len(self._inbox) == self._inbox.maxlen:
+                self.dropped += 1
+            self._inbox.append(message)
+            self._cond.notify()
+
+    def subscribe(self, callback: FrameCallback) -> None:
+        with self._lock:
+            self._subscribers.add(callback)
+
+    def unsubscribe(self, callback: FrameCallback) -> None:
+        with self._lock:
+            self._subscribers.discard(callback)
+
+    # actor side
+    def receive(self, timeout: float) -> list[bytes]:
+        with self._cond:
+            if not self._inbox and timeout > 0:
+                self._cond.wait(timeout)
+            out = list(self._inbox)
+            self._inbox.clear()
+        return out
+
+    def publish(self, out: list[tuple[bytes, bool]]) -> None:
+        with self._lock:
+            subscribers = list(self._subscribers)
+        for frame, droppable in out:
+            for callback in subscribers:
+                callback(frame, droppable)
+
+
+def _keys(session_id: str) -> tuple[str, str]:
+    return f"vrdagger:live:{session_id}:in", f"vrdagger:live:{session_id}:out"
+
+
+class RedisActorEndpoint:
+    """The actor's side of the Redis bus."""
+
+    def __init__(self, redis_url: str, session_id: str, max_inbox: int = 256):
+        import redis
+
+        self.client = redis.Redis.from_url(redis_url)
+        self.inbox, self.channel = _keys(session_id)
+        self.alive_key = f"vrdagger:live:{session_id}:alive"
+        self.max_inbox = max_inbox
+
+    def receive(self, timeout: float) -> list[bytes]:
+        out: list[bytes] = []
+        if timeout > 0.001:
+            item = self.client.blpop([self.inbox], timeout=max(timeout, 0.001))
+            if item is None:
+                return out
+            out.append(item[1])
+        rest = self.client.lpop(self.inbox, self.max_inbox)
+        if rest:
+            out.extend(rest)
+        return out
+
+    def publish(self, out: list[tuple[bytes, bool]]) -> None:
+        if not out:
+            return
+        pipe = self.client.pipeline(transaction=False)
+        for frame, droppable in out:
+            pipe.publish(self.channel, (b"\x01" if droppable else b"\x00") + frame)
+        pipe.execute()
+
+    def heartbeat(self, ttl_s: float = 3.0) -> None:
+        self.client.set(self.alive_key, b"1", px=int(ttl_s * 1000))
+
+    def clear(self) -> None:
+        self.client.delete(self.alive_key)
+
+    def close(self) -> None:
+        self.client.close()
+
+
+class RedisSocketSide:
+    """The websocket's side of the Redis bus (asyncio)."""
+
+    def __init__(self, redis_url: str, session_id: str, max_inbox: int = 256):
+        import redis.asyncio as aioredis
+
+        self.client = aioredis.Redis.from_url(redis_url)
+        self.inbox, self.channel = _keys(session_id)
+        self.alive_key = f"vrdagger:live:{session_id}:alive"
+        self.max_inbox = max_inbox
+
+    async def send(self, message: bytes) -> None:
+        pipe = self.client.pipeline(transaction=False)
+        pipe.rpush(self.inbox, message)
+        pipe.ltrim(self.inbox, -self.max_inbox, -1)
+        await pipe.execute()
+
+    async def alive(self) -> bool:
+        return bool(await self.client.exists(self.alive_key))
+
+    async def frames(self, callback: FrameCallback, subscribed: Callable[[], None] | None = None) -> None:
+        """Deliver published frames to `callback` until cancelled."""
+        pubsub = self.client.pubsub()
+        await pubsub.subscribe(self.channel)
+        if subscribed is not None:
+            subscribed()
+        try:
+            async for message in pubsub.listen():
+                if message.get("type") == "message":
+                    data = message["data"]
+                    callback(data[1:], data[:1] == b"\x01")
+        finally:
+            await pubsub.unsubscribe(self.channel)
+            await pubsub.aclose()
+
+    async def close(self) -> None:
+        await self.client.aclose()
+
+
+class ActorRunner:
+    """Runs an actor on an endpoint: answers messages as they come, ticks at the control rate.
+
+    Ticks are scheduled on an absolute grid (period 1 / rate); a late tick runs at once, and a runner more than
+    `max_lag_ticks` behind drops the backlog rather than racing (sim time then lags wall time, which the
+    teleop benchmark measures). `idle_timeout_s` ends the run when no message arrived for that long.
+    """
+
+    def __init__(self, actor: LiveSessionActor, endpoint, idle_timeout_s: float | None = None,
+                 max_lag_ticks: int = 3, heartbeat: Callable[[], None] | None = None):
+        self.actor, self.endpoint = actor, endpoint
+        self.idle_timeout_s = idle_timeout_s
+        self.max_lag_ticks = max_lag_ticks
+        self.heartbeat = heartbeat
+        self.stop_event = threading.Event()
+        self.started_wall: float | None = None
+        self.started_sim: float | None = None
+        self.late_ticks = 0
+        self.dropped_ticks = 0
+        self.tick_failures = 0
+
+    def run(self) -> dict:
+        actor, endpoint = self.actor, self.endpoint
+        period = 1.0 / actor.rate_hz
+        clock = time.monotonic
+        start = clock()
+        self.started_wall, self.started_sim = start, actor.sim_time
+        next_tick = start
+        last_message = start
+        last_beat = 0.0
+        while not self.stop_event.is_set():
+            now = clock()
+            messages = endpoint.receive(max(0.0, next_tick - now))
+            now = clock()
+            for message in messages:
+                if message[:1] == KIND_STOP:
+                    self.stop_event.set()
+                    break
+                try:
+                    endpoint.publish(actor.on_envelope(message, now))
+                except Exception:  # noqa: BLE001 - one bad message must not end the session
+                    log.exception("live session %s: message handling failed", actor.session_id)
+            if messages:
+                last_message = now
+            if self.idle_timeout_s is not None and now - last_message > self.idle_timeout_s:
+                log.info("live session %s idle for %.0f s: stopping", actor.session_id, self.idle_timeout_s)
+                break
+            if self.heartbeat is not None and now - last_beat > 1.0:
+                self.heartbeat()
+                last_beat = now
+            if now >= next_tick:
+                if now - next_tick > self.max_lag_ticks * period:
+                    skipped = int((now - next_tick) / period)
+                    self.dropped_ticks += skipped
+                    next_tick += skipped * period
+                elif now - next_tick > 0.5 * period:
+                    self.late_ticks += 1
+                try:
+                    endpoint.publish(actor.tick())
+                except Exception:  # noqa: BLE001 - keep the session alive; the failure is logged
+                    self.tick_failures += 1
+                    log.exception("live session %s: control step failed", actor.session_id)
+                next_tick += period
+        return self.summary()
+
+    def summary(self) -> dict:
+        wall = time.monotonic() - (self.started_wall or time.monotonic())
+        sim = self.actor.sim_time - (self.started_sim or 0.0)
+        return {**self.actor.stats(), "wall_s": wall, "sim_s": sim,
+                "realtime_ratio": sim / wall if wall > 0 else None, "late_ticks": self.late_ticks,
+                "dropped_ticks": self.dropped_ticks,
+                "tick_failures": self.tick_failures}
+
+    def start_thread(self) -> threading.Thread:
+        thread = threading.Thread(target=self.run, name=f"live-{self.actor.session_id}", daemon=True)
+        thread.start()
+        return thread
+
+    def stop(self) -> None:
+        self.stop_event.set()
+
+
+def stop_message() -> bytes:
+    return envelope(KIND_STOP)

@@ -1,0 +1,123 @@
+"""Synthetic human hand streams in the WebXR layout, with ground truth, for tests, the client and benchmarks.
+
+`human_keypoints(retargeter, q, rot, trans)` places the 25 WebXR joints of a human hand that *is* the robot hand
+in pose (q, T), scaled about the wrist by `hand_scale` (an operator's hand is larger or smaller than the robot's):
+joints with a robot counterpart sit on it, the others (metacarpal bases, distal phalanges; for a gripper the
+unused fingers) are interpolated or taken from a template of an open hand. Orientations follow the WebXR joint
+convention (-Z along the bone towards the tip, +Y dorsal) from the wrist rotation.
+
+`scripted_motion` drives (q, T) through reach / grasp / rotate cycles, `recorded_style` adds what real tracking
+does: Gaussian jitter, brief tracking losses, and rare glitches (a joint thrown metres away).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vrdagger.protocol.frames import HAND_JOINTS, HandFrame
+from vrdagger.sim.rotation6d import mat_to_quat
+from vrdagger.teleop import lie
+
+J = {name: i for i, name in enumerate(HAND_JOINTS)}
+# open right hand in the hand frame (+x distal, +y radial/thumb side, +z dorsal), metres
+_TEMPLATE = {
+    "wrist": (0.0, 0.0, 0.0),
+    "thumb-metacarpal": (0.022, 0.030, -0.006), "thumb-phalanx-proximal": (0.046, 0.062, -0.006),
+    "thumb-phalanx-distal": (0.066, 0.089, -0.006), "thumb-tip": (0.086, 0.116, -0.006),
+}
+_FINGERS = (("index", 0.027, 0.096, (0.045, 0.025, 0.020)), ("middle", 0.005, 0.099, (0.048, 0.028, 0.020)),
+            ("ring", -0.017, 0.095, (0.045, 0.025, 0.019)), ("pinky", -0.037, 0.087, (0.036, 0.020, 0.017)))
+for _f, _y, _x0, _lens in _FINGERS:
+    _TEMPLATE[f"{_f}-finger-metacarpal"] = (0.02, 0.4 * _y, 0.0)
+    _x = _x0
+    _TEMPLATE[f"{_f}-finger-phalanx-proximal"] = (_x, _y, 0.0)
+    for _name, _len in zip(("intermediate", "distal"), _lens[:2], strict=True):
+        _x += _len
+        _TEMPLATE[f"{_f}-finger-phalanx-{_name}"] = (_x, _y, 0.0)
+    _TEMPLATE[f"{_f}-finger-tip"] = (_x + _lens[2], _y, 0.0)
+TEMPLATE = np.array([_TEMPLATE[name] for name in HAND_JOINTS])
+WEBXR_FROM_HAND = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])  # columns: X=-y, Y=z, Z=-x
+
+
+def human_keypoints(retargeter, q: np.ndarray, rot: np.ndarray, trans: np.ndarray,
+                    hand_scale: float = 1.0) -> np.ndarray:
+    """(25, 7) WebXR joints (px, py, pz, qw, qx, qy, qz), world frame, of a human hand matching the robot pose."""
+    local = TEMPLATE.copy()
+    robot = retargeter.kin.evaluate(np.asarray(q, float), jacobian=False).sites
+    for k, name in enumerate(retargeter.keypoint_names):
+        local[J[name]] = robot[k]
+    for f in ("index", "middle", "ring", "pinky"):
+        p, i, d, t = (J[f"{f}-finger-phalanx-proximal"], J[f"{f}-finger-phalanx-intermediate"],
+                      J[f"{f}-finger-phalanx-distal"], J[f"{f}-finger-tip"])
+        if f"{f}-finger-phalanx-distal" not in retargeter.keypoint_names and \
+                f"{f}-finger-tip" in retargeter.keypoint_names:
+            local[d] = local[i] + 0.55 * (local[t] - local[i])
+        m = J[f"{f}-finger-metacarpal"]
+        if f"{f}-finger-metacarpal" not in retargeter.keypoint_names:
+            local[m] = 0.25 * local[p]
+    world = (hand_scale * local) @ rot.T + trans
+    quat = mat_to_quat(rot @ WEBXR_FROM_HAND)
+    return np.concatenate([world, np.broadcast_to(quat, (25, 4))], axis=1)
+
+
+@dataclass
+class StreamSample:
+    time: float
+    joints: np.ndarray  # (25, 7)
+    tracked: bool
+    q: np.ndarray  # ground-truth robot pose that generated it
+    rot: np.ndarray
+    trans: np.ndarray
+
+
+def scripted_motion(retargeter, n_frames: int, rate_hz: float = 90.0, seed: int = 0,
+                    start: np.ndarray | None = None, hand_scale: float = 1.0) -> list[StreamSample]:
+    """Reach, close the hand, rotate the wrist, open, move on: smooth like an operator's hand."""
+    rng = np.random.default_rng(seed)
+    lo, hi = retargeter.lower, retargeter.upper
+    open_q = np.clip(np.zeros(retargeter.n), lo, hi)
+    closed_q = lo + (0.35 + 0.5 * rng.random(retargeter.n)) * (hi - lo)
+    base = np.array([0.25, 0.0, 1.0]) if start is None else np.asarray(start, float)
+    phase = rng.uniform(0, 2 * np.pi, 3)
+    out = []
+    for k in range(n_frames):
+        t = k / rate_hz
+        close = 0.5 - 0.5 * np.cos(2 * np.pi * t / 2.4)
+        q = open_q + close * (closed_q - open_q)
+        trans = base + 0.08 * np.sin(2 * np.pi * t / np.array([3.1, 4.3, 5.7]) + phase)
+        rot = lie.so3_exp(np.array([0.6 * np.sin(2 * np.pi * t / 3.7), 0.3 * np.sin(2 * np.pi * t / 5.3),
+                                    0.4 * np.sin(2 * np.pi * t / 4.1)]))
+        out.append(StreamSample(t, human_keypoints(retargeter, q, rot, trans, hand_scale), True, q, rot, trans))
+    return out
+
+
+def recorded_style(samples: list[StreamSample], seed: int = 0, noise_m: float = 0.003, loss_rate: float = 0.004,
+                   loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002) -> list[StreamSample]:
+    """Tracking as a headset delivers it: jitter, bursts of lost tracking, and rare wild joints (flagged tracked)."""
+    rng = np.random.default_rng(seed)
+    out, lost = [], 0
+    for s in samples:
+        joints = s.joints.copy()
+        joints[:, :3] += rng.normal(0.0, noise_m, (25, 3))
+        if lost == 0 and rng.random() < loss_rate:
+            lost = int(rng.integers(*loss_frames))
+        tracked = lost == 0
+        if lost:
+            lost -= 1
+            joints[:] = 0.0
+        elif rng.random() < glitch_rate:
+            joints[int(rng.integers(25)), :3] += rng.normal(0, 50.0, 3)
+        out.append(StreamSample(s.time, joints, tracked, s.q, s.rot, s.trans))
+    return out
+
+
+def hand_frame(sample: StreamSample, seq: int, client_time: float, buttons: int = 0,
+               side: str = "right") -> HandFrame:
+    empty = np.zeros((25, 7), np.float32)
+    joints = sample.joints.astype(np.float32)
+    head = np.array([0.0, 0.0, 1.5, 1.0, 0.0, 0.0, 0.0], np.float32)
+    return HandFrame(seq=seq, time=client_time, left_tracked=sample.tracked and side == "left",
+                     right_tracked=sample.tracked and side == "right", head_tracked=True, buttons=buttons,
+                     head=head, left=joints if side == "left" else empty, right=joints if side == "right" else empty)

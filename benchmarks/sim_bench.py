@@ -1,0 +1,154 @@
+"""Simulation benchmark: expert success over seeds, env step throughput (with and without cameras), batching.
+
+    .venv/bin/python benchmarks/sim_bench.py            # full: 100 seeds per task and difficulty (make bench)
+    .venv/bin/python benchmarks/sim_bench.py --quick    # 10 seeds, shorter timings (a smoke run, not CI)
+
+Writes docs/benchmarks/sim.json. Every number is measured in this one run on this machine; timings are ratios
+(real-time factors, speed-ups) and percentiles, never thresholds checked in unit tests.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "backend"))
+
+from vrdagger.operators.experts import make_expert
+from vrdagger.sim.batched import BatchedEnv, ExpertPolicy, rollout
+from vrdagger.sim.env import VRDaggerEnv
+
+TASKS = ("pan", "drawer", "valve")
+TARGETS = {"default": 0.95, "hard": 0.85}
+
+
+def percentiles(x) -> dict[str, float | None]:
+    x = np.asarray([v for v in x if np.isfinite(v)])
+    if not len(x):
+        return {"p50": None, "p90": None, "mean": None}
+    return {"p50": float(np.percentile(x, 50)), "p90": float(np.percentile(x, 90)), "mean": float(x.mean())}
+
+
+def expert_success(task: str, difficulty: str, seeds: list[int], nthread: int) -> dict:
+    env = BatchedEnv(task, num_envs=len(seeds), nthread=nthread)
+    policy = ExpertPolicy(env, lambda s: make_expert(env, seed=s))
+    policy.reset(seeds)
+    res = rollout(env, policy, seeds, difficulty)
+    return {
+        "episodes": len(seeds), "seeds": [int(seeds[0]), int(seeds[-1])],
+        "success_rate": res.success_rate, "subtask_rate": res.subtask_rate,
+        "target": TARGETS[difficulty], "meets_target": res.success_rate >= TARGETS[difficulty],
+        "completion_time_s": percentiles(res.completion_time),
+        "failed_seeds": [int(s) for s, ok in zip(seeds, res.success, strict=True) if not ok],
+        "wall_s": res.wall_time,
+    }
+
+
+def step_rate(task: str, cameras: tuple[str, ...], steps: int) -> dict:
+    """Real-time factor of env.step alone (expert actions precomputed by a recorded expert run)."""
+    env = VRDaggerEnv(task, cameras=cameras, image_size=(96, 96), terminate_on_success=False)
+    obs, _ = env.reset(seed=0)
+    expert = make_expert(env, seed=0)
+    actions, states = [], []
+    for _ in range(steps):
+        a = expert.act(obs)
+        actions.append(a)
+        states.append(env.get_state())
+        obs, *_ = env.step(a)
+        if env.step_count >= env.max_steps:
+            obs, _ = env.reset(seed=env.step_count)
+    walls = []
+    for _ in range(3):  # three passes over the same recorded steps: the median is robust to a busy machine
+        env.set_state(states[0])
+        t0 = time.perf_counter()
+        for a, s in zip(actions, states, strict=True):
+            if env.step_count >= env.max_steps:
+                env.set_state(s)
+            env.step(a)
+        walls.append(time.perf_counter() - t0)
+    env.close()
+    sim = steps * env.control_dt
+    wall = float(np.median(walls))
+    return {"control_steps": steps, "passes": 3, "wall_s_median": wall, "real_time_factor": sim / wall,
+            "real_time_factor_best": sim / min(walls), "env_steps_per_s": steps / wall,
+            "physics_steps_per_s": steps * env.n_substeps / wall}
+
+
+def batched_rates(task: str, num_envs: int, steps: int, repeats: int = 3) -> dict:
+    """env-steps/s of `num_envs` batched envs on 1 and on 2 threads, measured alternately `repeats` times."""
+    envs = {n: BatchedEnv(task, num_envs=num_envs, nthread=n, terminate_on_success=False, time_limit=1e9)
+            for n in (1, 2)}
+    rates: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(repeats):
+        for n, env in envs.items():
+            env.reset(list(range(num_envs)))
+            q = np.tile(env.embodiment.default_pose, (num_envs, 1))
+            act = env.layout.pack(q, np.zeros((num_envs, 3)), np.tile(np.eye(3), (num_envs, 1, 1)))
+            t0 = time.perf_counter()
+            for k in range(steps):  # one batched 'policy call' per step: a vectorised finger wave
+                act[:, :env.layout.n_joints] = q + 0.3 * (1 + np.sin(0.2 * k))
+                env.step(act)
+            rates[n].append(num_envs * steps / (time.perf_counter() - t0))
+    one, two = float(np.median(rates[1])), float(np.median(rates[2]))
+    return {"task": task, "num_envs": num_envs, "control_steps": steps, "repeats": repeats,
+            "one_thread_env_steps_per_s": one, "two_threads_env_steps_per_s": two,
+            "speedup_2_vs_1_thread": two / one, "meets_1_6x": two / one >= 1.6,
+            "samples": {"1": rates[1], "2": rates[2]}}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="10 seeds and short timings")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "benchmarks" / "sim.json"))
+    args = ap.parse_args()
+    n_seeds = 10 if args.quick else 100
+    steps = 200 if args.quick else 800
+    seeds = list(range(n_seeds))
+    t_start = time.time()
+    out: dict = {
+        "benchmark": "sim", "mode": "quick" if args.quick else "full",
+        "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "python": platform.python_version(),
+                    "mujoco": mujoco.__version__, "load_average_start": list(os.getloadavg())},
+        "settings": {"physics_dt_s": 0.002, "control_hz": 20, "time_limit_s": 8.0, "embodiment": "xhand_right",
+                     "camera_px": [96, 96]},
+        "expert": {}, "step": {}, "batched": {},
+    }
+    for task in TASKS:
+        for difficulty in ("default", "hard"):
+            r = expert_success(task, difficulty, seeds, nthread=2)
+            out["expert"][f"{task}/{difficulty}"] = r
+            print(f"expert {task}/{difficulty}: {r['success_rate']:.2f} success, {r['subtask_rate']:.2f} subtask,"
+                  f" p50 {r['completion_time_s']['p50']} s", flush=True)
+    for task in TASKS:
+        plain = step_rate(task, (), steps)
+        cams = step_rate(task, ("wrist", "external"), max(steps // 4, 50))
+        out["step"][task] = {"no_cameras": plain, "two_cameras_96px": cams,
+                             "meets_40x": plain["real_time_factor"] >= 40, "meets_10x": cams["real_time_factor"] >= 10}
+        print(f"step {task}: {plain['real_time_factor']:.1f}x real time, with 2 cameras "
+              f"{cams['real_time_factor']:.1f}x", flush=True)
+    b = out["batched"] = batched_rates("drawer", 64, 20 if args.quick else 60)
+    single = out["step"]["drawer"]["no_cameras"]["env_steps_per_s"]
+    b["single_env_env_steps_per_s"] = single
+    print(f"batched 64 envs: {b['one_thread_env_steps_per_s']:.0f} env-steps/s on 1 thread, "
+          f"{b['two_threads_env_steps_per_s']:.0f} on 2 ({b['speedup_2_vs_1_thread']:.2f}x); single env "
+          f"{single:.0f}", flush=True)
+    out["machine"]["load_average_end"] = list(os.getloadavg())
+    out["wall_s"] = time.time() - t_start
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(out, indent=2) + "\n")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,94 @@
+import { mkdirSync, writeFileSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { expect, test as base, type Page, type TestInfo } from '@playwright/test';
+
+const LOCAL_HOSTS = new Set(['127.0.0.1', 'localhost', '[::1]']);
+const ARTIFACTS = join(dirname(fileURLToPath(import.meta.url)), '..', 'artifacts');
+
+function isExternal(url: string): boolean {
+  let parsed: URL;
+  try {
+    parsed = new URL(url);
+  } catch {
+    return false;
+  }
+  if (!['http:', 'https:', 'ws:', 'wss:'].includes(parsed.protocol)) return false; // data:, blob:, about:
+  return !LOCAL_HOSTS.has(parsed.hostname);
+}
+
+/** The page as the operator sees it, as the window.__vrdagger handle reports it. */
+export interface PageState {
+  status: string;
+  bodies: string[];
+  simTime: number;
+  sceneLoaded: boolean;
+  lastError: string | null;
+}
+
+export async function pageState(page: Page): Promise<PageState | null> {
+  return page.evaluate(() => {
+    const h = window.__vrdagger;
+    if (!h) return null;
+    return {
+      status: h.status(),
+      bodies: h.bodies(),
+      simTime: h.simTime(),
+      sceneLoaded: h.sceneLoaded(),
+      lastError: h.lastError(),
+    };
+  });
+}
+
+/** Attach a PNG to the report and keep a copy in e2e/artifacts/. */
+export async function saveScreenshot(testInfo: TestInfo, name: string, png: Buffer): Promise<void> {
+  await testInfo.attach(name, { body: png, contentType: 'image/png' });
+  mkdirSync(ARTIFACTS, { recursive: true });
+  writeFileSync(join(ARTIFACTS, `${name}.png`), png);
+}
+
+interface Fixtures {
+  /** Fails the test on any request to a host other than 127.0.0.1 / localhost (and blocks it). */
+  externalRequests: string[];
+}
+
+export const test = base.extend<Fixtures>({
+  externalRequests: [
+    async ({ context, page }, use) => {
+      const external: string[] = [];
+      await context.route(
+        (url) => isExternal(url.href),
+        (route) => {
+          external.push(route.request().url());
+          return route.abort('blockedbyclient');
+        },
+      );
+      page.on('request', (request) => {
+        if (isExternal(request.url()) && !external.includes(request.url())) external.push(request.url());
+      });
+      page.on('websocket', (socket) => {
+        if (isExternal(socket.url())) external.push(socket.url());
+      });
+      await use(external);
+      expect(external, 'requests to hosts other than 127.0.0.1/localhost').toEqual([]);
+    },
+    { auto: true },
+  ],
+});
+
+export { expect };
+
+declare global {
+  interface Window {
+    __vrdagger?: {
+      bodies: () => string[];
+      pose: (name: string) => number[] | null;
+      nodePose: (name: string) => number[] | null;
+      simTime: () => number;
+      status: () => string;
+      sceneLoaded: () => boolean;
+      lastError: () => string | null;
+      xr: () => { supported: boolean | null; mode: string | null; hands: number };
+    };
+  }
+}
