@@ -85,14 +85,26 @@ def step_rate(task: str, cameras: tuple[str, ...], steps: int) -> dict:
             "physics_steps_per_s": steps * env.n_substeps / wall}
 
 
+def _cpu_busy_seconds() -> float:
+    """Machine-wide busy CPU seconds so far (all cores), from /proc/stat; NaN where unavailable."""
+    try:
+        fields = [float(v) for v in Path("/proc/stat").read_text().splitlines()[0].split()[1:]]
+    except OSError:
+        return float("nan")
+    idle = fields[3] + (fields[4] if len(fields) > 4 else 0.0)
+    return (sum(fields) - idle) / os.sysconf("SC_CLK_TCK")
+
+
 def batched_rates(task: str, num_envs: int, steps: int, repeats: int = 3) -> dict:
     """env-steps/s of `num_envs` batched envs on 1 and on 2 threads, measured alternately `repeats` times."""
     envs = {n: BatchedEnv(task, num_envs=num_envs, nthread=n, terminate_on_success=False, time_limit=1e9)
             for n in (1, 2)}
     rates: dict[int, list[float]] = {1: [], 2: []}
+    others: dict[int, list[float]] = {1: [], 2: []}
     for _ in range(repeats):
         for n, env in envs.items():
             env.reset(list(range(num_envs)))
+            busy0, own0, wall0 = _cpu_busy_seconds(), time.process_time(), time.perf_counter()
             q = np.tile(env.embodiment.default_pose, (num_envs, 1))
             act = env.layout.pack(q, np.zeros((num_envs, 3)), np.tile(np.eye(3), (num_envs, 1, 1)))
             t0 = time.perf_counter()
@@ -100,11 +112,16 @@ def batched_rates(task: str, num_envs: int, steps: int, repeats: int = 3) -> dic
                 act[:, :env.layout.n_joints] = q + 0.3 * (1 + np.sin(0.2 * k))
                 env.step(act)
             rates[n].append(num_envs * steps / (time.perf_counter() - t0))
+            wall = time.perf_counter() - wall0
+            others[n].append((_cpu_busy_seconds() - busy0 - (time.process_time() - own0)) / wall)
     one, two = float(np.median(rates[1])), float(np.median(rates[2]))
     return {"task": task, "num_envs": num_envs, "control_steps": steps, "repeats": repeats,
             "one_thread_env_steps_per_s": one, "two_threads_env_steps_per_s": two,
             "speedup_2_vs_1_thread": two / one, "meets_1_6x": two / one >= 1.6,
-            "samples": {"1": rates[1], "2": rates[2]}}
+            "samples": {"1": rates[1], "2": rates[2]},
+            # cores kept busy by other processes while we measured: with 2 cores, a value near 1 or above
+            # leaves no second core for the batch's second thread, and the speed-up cannot show
+            "other_processes_cores": {"1": float(np.median(others[1])), "2": float(np.median(others[2]))}}
 
 
 def main() -> None:

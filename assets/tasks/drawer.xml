@@ -20,7 +20,7 @@
   <worldbody>
     <light pos="0 0 2.5" dir="0 0 -1" directional="true" castshadow="false"/>
     <light pos="-1 0 2" dir="1 0 -1" castshadow="false" diffuse="0.3 0.3 0.3"/>
-    <geom name="floor" type="plane" size="2 2 0.05" rgba="0.35 0.37 0.4 1"/>
+    <geom name="floor" type="plane" size="2 2 0.05" rgba="0.35 0.37 0.4 1" contype="0" conaffinity="0"/>
     <camera name="external" pos="-0.45 -0.6 1.25" xyaxes="0.8 -0.6 0 0.25 0.33 0.91" fovy="60"/>
     <body name="target_marker" mocap="true" pos="0.5 0.25 0.9">
       <geom class="visual" type="sphere" size="0.02" rgba="0.1 0.9 0.2 1"/>

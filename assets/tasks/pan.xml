@@ -15,12 +15,12 @@
   <default>
     <geom contype="1" conaffinity="3" condim="3" friction="1 0.01 0.001" group="0"/>
     <default class="visual"><geom contype="0" conaffinity="0" group="1"/></default>
-    <default class="pan"><geom rgba="0.15 0.15 0.17 1" friction="1.2 0.02 0.001"/></default>
+    <default class="pan"><geom rgba="0.15 0.15 0.17 1" friction="1.2 0.02 0.001" contype="5" conaffinity="7"/></default>
   </default>
   <worldbody>
     <light pos="0 0 2.5" dir="0 0 -1" directional="true" castshadow="false"/>
     <light pos="-1 0 2" dir="1 0 -1" castshadow="false" diffuse="0.3 0.3 0.3"/>
-    <geom name="floor" type="plane" size="2 2 0.05" rgba="0.35 0.37 0.4 1"/>
+    <geom name="floor" type="plane" size="2 2 0.05" rgba="0.35 0.37 0.4 1" contype="4" conaffinity="4"/>
     <camera name="external" pos="-0.3 -0.55 1.45" xyaxes="0.85 -0.53 0 0.35 0.56 0.75" fovy="60"/>
     <body name="table">
       <geom name="table_top" type="box" pos="0.45 0 0.725" size="0.4 0.5 0.025" rgba="0.62 0.5 0.36 1"/>

@@ -20,7 +20,7 @@
   <worldbody>
     <light pos="0 0 2.5" dir="0 0 -1" directional="true" castshadow="false"/>
     <light pos="-1 0 2" dir="1 0 -1" castshadow="false" diffuse="0.3 0.3 0.3"/>
-    <geom name="floor" type="plane" size="2 2 0.05" rgba="0.35 0.37 0.4 1"/>
+    <geom name="floor" type="plane" size="2 2 0.05" rgba="0.35 0.37 0.4 1" contype="0" conaffinity="0"/>
     <geom name="wall" type="box" pos="0.65 0 1.0" size="0.05 0.8 1.0" rgba="0.8 0.78 0.72 1"/>
     <camera name="external" pos="-0.35 -0.55 1.35" xyaxes="0.85 -0.53 0 0.25 0.4 0.88" fovy="60"/>
 

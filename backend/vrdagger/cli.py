@@ -114,6 +114,20 @@ def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.
                 worker_process.kill()
 
 
+def _mount_subcommands() -> None:
+    """The command groups each package owns: `hand` (sim), `dataset` (data), `client` (teleop)."""
+    from vrdagger.data.cli import dataset_app
+    from vrdagger.sim.cli import hand_app
+    from vrdagger.teleop.cli import client
+
+    app.add_typer(hand_app, name="hand")
+    app.add_typer(dataset_app, name="dataset")
+    app.command("client")(client)
+
+
+_mount_subcommands()
+
+
 def main() -> None:
     app()
 

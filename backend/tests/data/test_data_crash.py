@@ -49,7 +49,8 @@ def test_kill_9_mid_episode_then_restart(tmp_path: Path, database_url: str, data
         body = client.get(f"/api/episodes/{episode_id}").json()
     assert body["status"] == "interrupted"
     n = body["n_steps"]
-    assert committed <= n <= last_step + 1 and n % CHUNK == 0 and n >= 64  # up to the last whole chunk
+    # up to the last chunk on disk: at most the buffered steps and the one chunk in flight are lost
+    assert committed <= n <= last_step + 1 and n % CHUNK == 0 and n >= last_step + 1 - 2 * CHUNK
     assert store.recording_ids() == []  # nothing left behind in .recording
     reader = store.open(episode_id)
     assert reader.status == "interrupted" and reader.n_steps == n

@@ -16,8 +16,9 @@ internal B-trees and free-space metadata are updated in place, and a kill at the
 file unreadable (SWMR narrows but does not close this, and cannot add datasets while writing).
 
 Crash safety: steps are buffered in memory K at a time (K = `chunk_steps`, ~1 s at 30 Hz). A full buffer is
-written as one chunk of every array, then progress.json is replaced atomically (write temp, rename) with the new
-committed count. A crash loses at most the buffered steps and the chunk being written. Finalisation resizes the
+written, by a background thread so the control loop never waits for the disk, as one chunk of every array; then
+progress.json is replaced atomically (write temp, rename) with the new committed count. At most one chunk is in
+flight, so a crash loses at most the steps buffered and the chunk being written. Finalisation resizes the
 arrays to the exact length, writes meta.json, fsyncs every file and directory, and renames the directory out of
 .recording in one step; the caller then commits the database row. `salvage()` turns an abandoned recording
 into a readable interrupted episode of exactly its committed steps.
@@ -32,7 +33,7 @@ import os
 import shutil
 import time
 from collections.abc import Iterator
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -191,13 +192,14 @@ class EpisodeStore:
         return sorted(p.name for p in self.recording_root.iterdir() if p.is_dir())
 
     # --- writing -----------------------------------------------------------------------------------------
-    def create(self, episode_id: str, meta: dict, chunk_steps: int = 32, fsync_chunks: bool = False
-               ) -> EpisodeWriter:
-        return EpisodeWriter(self, episode_id, meta, chunk_steps=chunk_steps, fsync_chunks=fsync_chunks)
+    def create(self, episode_id: str, meta: dict, chunk_steps: int = 32, fsync_chunks: bool = False,
+               background: bool = True) -> EpisodeWriter:
+        return EpisodeWriter(self, episode_id, meta, chunk_steps=chunk_steps, fsync_chunks=fsync_chunks,
+                             background=background)
 
     def write_episode(self, episode_id: str, meta: dict, arrays: dict[str, np.ndarray]) -> dict:
         """Write a complete episode from whole arrays (derived datasets, imports), with the same atomicity."""
-        writer = EpisodeWriter(self, episode_id, meta)
+        writer = EpisodeWriter(self, episode_id, meta, background=False)
         try:
             final = writer.write_arrays(arrays)
         except BaseException:
@@ -314,7 +316,7 @@ class EpisodeWriter:
     """Appends steps to one episode being recorded. Not thread-safe: one recorder per episode."""
 
     def __init__(self, store: EpisodeStore, episode_id: str, meta: dict, chunk_steps: int = 32,
-                 fsync_chunks: bool = False):
+                 fsync_chunks: bool = False, background: bool = True):
         if chunk_steps < 1:
             raise ValueError("chunk_steps must be >= 1")
         self.store = store
@@ -335,13 +337,20 @@ class EpisodeWriter:
         self.arrays: dict[str, zarr.Array] = {}
         self.buffers: dict[str, np.ndarray] = {}
         self.n_buffered = 0
-        self.n_committed = 0
+        self.n_flushed = 0  # handed to the chunk writer
+        self.n_committed = 0  # on disk and counted by progress.json
         self.segments: list[dict] = []
         self.closed = False
+        # chunks are written by one background thread, so the control loop never waits for the disk; at most
+        # one chunk is in flight (a second full buffer waits for it), so a crash loses at most the buffered
+        # steps and the chunk being written
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="chunk-writer") if background else None
+        self._in_flight: Future | None = None
+        self._spare: dict[str, np.ndarray] | None = None
 
     @property
     def n_steps(self) -> int:
-        return self.n_committed + self.n_buffered
+        return self.n_flushed + self.n_buffered
 
     # --- schema --------------------------------------------------------------------------------------------
     def _schema_from(self, row: dict[str, np.ndarray]) -> dict[str, dict]:
@@ -364,10 +373,10 @@ class EpisodeWriter:
             self.buffers[name] = np.empty((self.chunk_steps, *shape), dtype=spec["dtype"])
         self._write_progress()
 
-    def _write_progress(self) -> None:
+    def _write_progress(self, segments: list[dict] | None = None) -> None:
         write_json_atomic(self.directory / "progress.json",
                           {"committed_steps": self.n_committed, "schema": self.schema,
-                           "segments": self.segments, "time": time.time()},
+                           "segments": self.segments if segments is None else segments, "time": time.time()},
                           fsync=self.fsync_chunks)
 
     # --- appending -----------------------------------------------------------------------------------------
@@ -393,18 +402,38 @@ class EpisodeWriter:
             self.flush()
         return self.n_steps - 1
 
-    def flush(self) -> None:
-        """Write the buffered steps as chunks, then move the commit marker past them."""
-        if self.n_buffered == 0 or self.schema is None:
-            return
-        start, stop = self.n_committed, self.n_committed + self.n_buffered
+    def flush(self, wait: bool = False) -> None:
+        """Hand the buffered steps to the chunk writer (which writes them, then moves the commit marker)."""
+        if self.n_buffered and self.schema is not None:
+            start, stop = self.n_flushed, self.n_flushed + self.n_buffered
+            buffers, segments = self.buffers, [dict(segment) for segment in self.segments]
+            if self._pool is None:
+                self._write_chunk(buffers, start, stop, segments)
+            else:
+                self.wait()
+                self.buffers = self._spare or {name: np.empty_like(b) for name, b in buffers.items()}
+                self._spare = None
+                self._in_flight = self._pool.submit(self._write_chunk, buffers, start, stop, segments)
+            self.n_flushed, self.n_buffered = stop, 0
+        if wait:
+            self.wait()
+
+    def wait(self) -> None:
+        """Wait for the chunk in flight; a write error surfaces here."""
+        if self._in_flight is not None:
+            in_flight, self._in_flight = self._in_flight, None
+            in_flight.result()
+
+    def _write_chunk(self, buffers: dict[str, np.ndarray], start: int, stop: int, segments: list[dict]) -> None:
+        count = stop - start
         for name, array in self.arrays.items():
-            array[start:stop] = self.buffers[name][: self.n_buffered]
+            array[start:stop] = buffers[name][:count]
         if self.fsync_chunks:
             fsync_tree(self.directory)
         self.n_committed = stop
-        self.n_buffered = 0
-        self._write_progress()
+        self._write_progress(segments)
+        if self._pool is not None:
+            self._spare = buffers
 
     def set_segments(self, segments: list[dict]) -> None:
         """Segments as the recorder knows them; saved with the next commit marker and in the final meta."""
@@ -415,7 +444,7 @@ class EpisodeWriter:
         """Finalise: last partial chunk, exact shapes, meta.json, fsync, atomic rename. Returns the meta."""
         if self.closed:
             raise StoreError("episode is closed")
-        self.flush()
+        self.flush(wait=True)
         for name, array in self.arrays.items():
             _truncate(self.directory, array, name, self.n_committed, self.chunk_steps)
         final = {**self.meta, **final_meta, "n_steps": self.n_committed, "schema": self.schema or {},
@@ -437,7 +466,7 @@ class EpisodeWriter:
         self._create_arrays(schema)
         for name, value in arrays.items():
             self.arrays[name][:n] = value
-        self.n_committed = n
+        self.n_committed = self.n_flushed = n
         return self.close({"segments": self.meta.get("segments", [])})
 
     def abandon(self) -> None:
@@ -446,6 +475,10 @@ class EpisodeWriter:
 
     def _release(self) -> None:
         self.closed = True
+        if self._pool is not None:
+            with contextlib.suppress(Exception):
+                self.wait()
+            self._pool.shutdown(wait=True)
         with contextlib.suppress(Exception):
             self._lock.close()
 

@@ -22,6 +22,8 @@ router = APIRouter(tags=["episodes"])
 
 EpisodeId = Annotated[str, Path(pattern=EPISODE_ID.pattern, description="32 lowercase hex digits")]
 CameraName = Annotated[str, Path(pattern=NAME.pattern)]
+# committed when the route returns, before the response is sent (see deps.get_db)
+DbSession = Annotated[Session, Depends(get_db, scope="function")]
 
 
 def get_store(request: Request) -> EpisodeStore:
@@ -141,7 +143,7 @@ def _not_found(error: Exception) -> HTTPException:
 
 
 @router.get("/api/episodes", response_model=EpisodeList)
-def list_episodes(query: Annotated[EpisodeQuery, Query()], db: Session = Depends(get_db, scope="function")) -> EpisodeList:
+def list_episodes(query: Annotated[EpisodeQuery, Query()], db: DbSession) -> EpisodeList:
     spec = service.EpisodeFilter(**query.model_dump(include=set(service.EpisodeFilter.model_fields)))
     rows = service.select_episodes(db, spec, limit=query.limit, offset=query.offset,
                                    newest_first=query.order == "newest")
@@ -149,14 +151,14 @@ def list_episodes(query: Annotated[EpisodeQuery, Query()], db: Session = Depends
 
 
 @router.get("/api/episodes/statistics")
-def episode_statistics(query: Annotated[StatisticsQuery, Query()], db: Session = Depends(get_db, scope="function")) -> dict:
+def episode_statistics(query: Annotated[StatisticsQuery, Query()], db: DbSession) -> dict:
     spec = service.EpisodeFilter(**query.model_dump(include=set(service.EpisodeFilter.model_fields)))
     group_by = list(dict.fromkeys(query.group_by))
     return {"group_by": group_by, "groups": service.statistics(db, spec, group_by)}
 
 
 @router.get("/api/episodes/{episode_id}", response_model=EpisodeDetail)
-def get_episode(episode_id: EpisodeId, db: Session = Depends(get_db, scope="function"),
+def get_episode(episode_id: EpisodeId, db: DbSession,
                 store: EpisodeStore = Depends(get_store)) -> EpisodeDetail:
     try:
         row = service.get_episode(db, episode_id)
@@ -186,7 +188,7 @@ def get_episode(episode_id: EpisodeId, db: Session = Depends(get_db, scope="func
 
 
 @router.patch("/api/episodes/{episode_id}", response_model=EpisodeSummary)
-def label_episode(episode_id: EpisodeId, body: EpisodeLabel, db: Session = Depends(get_db, scope="function")) -> dict:
+def label_episode(episode_id: EpisodeId, body: EpisodeLabel, db: DbSession) -> dict:
     changes = body.model_dump(exclude_unset=True)
     try:
         row = service.label_episode(db, episode_id, **changes)
@@ -197,7 +199,7 @@ def label_episode(episode_id: EpisodeId, body: EpisodeLabel, db: Session = Depen
 
 
 @router.post("/api/episodes/{episode_id}/discard", response_model=EpisodeSummary)
-def discard_episode(episode_id: EpisodeId, body: Discard | None = None, db: Session = Depends(get_db, scope="function")) -> dict:
+def discard_episode(episode_id: EpisodeId, db: DbSession, body: Discard | None = None) -> dict:
     try:
         return _summary(service.discard_episode(db, episode_id, (body or Discard()).reason))
     except service.NotFound as error:
@@ -205,7 +207,7 @@ def discard_episode(episode_id: EpisodeId, body: Discard | None = None, db: Sess
 
 
 @router.post("/api/episodes/{episode_id}/restore", response_model=EpisodeSummary)
-def restore_episode(episode_id: EpisodeId, db: Session = Depends(get_db, scope="function")) -> dict:
+def restore_episode(episode_id: EpisodeId, db: DbSession) -> dict:
     try:
         return _summary(service.restore_episode(db, episode_id))
     except service.NotFound as error:
@@ -214,7 +216,7 @@ def restore_episode(episode_id: EpisodeId, db: Session = Depends(get_db, scope="
 
 @router.patch("/api/episodes/{episode_id}/segments/{index}", response_model=SegmentOut)
 def label_segment(episode_id: EpisodeId, index: Annotated[int, Path(ge=0)], body: SegmentLabel,
-                  db: Session = Depends(get_db, scope="function")) -> SegmentOut:
+                  db: DbSession) -> SegmentOut:
     try:
         return _segment(service.label_segment(db, episode_id, index, **body.model_dump(exclude_unset=True)))
     except service.NotFound as error:
@@ -222,8 +224,8 @@ def label_segment(episode_id: EpisodeId, index: Annotated[int, Path(ge=0)], body
 
 
 @router.post("/api/episodes/{episode_id}/segments/{index}/discard", response_model=SegmentOut)
-def discard_segment(episode_id: EpisodeId, index: Annotated[int, Path(ge=0)], body: Discard | None = None,
-                    db: Session = Depends(get_db, scope="function")) -> SegmentOut:
+def discard_segment(episode_id: EpisodeId, index: Annotated[int, Path(ge=0)], body: Discard | None = None, *,
+                    db: DbSession) -> SegmentOut:
     try:
         return _segment(service.discard_segment(db, episode_id, index, (body or Discard()).reason))
     except service.NotFound as error:
@@ -232,7 +234,7 @@ def discard_segment(episode_id: EpisodeId, index: Annotated[int, Path(ge=0)], bo
 
 @router.post("/api/episodes/{episode_id}/segments/{index}/restore", response_model=SegmentOut)
 def restore_segment(episode_id: EpisodeId, index: Annotated[int, Path(ge=0)],
-                    db: Session = Depends(get_db, scope="function")) -> SegmentOut:
+                    db: DbSession) -> SegmentOut:
     try:
         return _segment(service.restore_segment(db, episode_id, index))
     except service.NotFound as error:
@@ -242,7 +244,7 @@ def restore_segment(episode_id: EpisodeId, index: Annotated[int, Path(ge=0)],
 @router.get("/api/episodes/{episode_id}/media/{camera}.mp4", response_class=FileResponse,
             responses={200: {"content": {"video/mp4": {}}}, 404: {"description": "no such episode or camera"}})
 def episode_video(episode_id: EpisodeId, camera: CameraName, start: Annotated[int | None, Query(ge=0)] = None,
-                  stop: Annotated[int | None, Query(ge=1)] = None, db: Session = Depends(get_db, scope="function"),
+                  stop: Annotated[int | None, Query(ge=1)] = None, *, db: DbSession,
                   store: EpisodeStore = Depends(get_store)) -> FileResponse:
     try:
         row = service.get_episode(db, episode_id)
@@ -258,7 +260,7 @@ def episode_video(episode_id: EpisodeId, camera: CameraName, start: Annotated[in
 
 @router.get("/api/snippets/{snippet_id}.mp4", response_class=FileResponse,
             responses={200: {"content": {"video/mp4": {}}}, 404: {"description": "no such snippet or media"}})
-def snippet_video(snippet_id: EpisodeId, db: Session = Depends(get_db, scope="function"),
+def snippet_video(snippet_id: EpisodeId, db: DbSession,
                   store: EpisodeStore = Depends(get_store)) -> FileResponse:
     row = db.get(Snippet, snippet_id)
     if row is None or not row.media_path:
