@@ -73,52 +73,61 @@ def meta(kind: str = "demo") -> EpisodeMeta:
                        joint_names=[f"j{i}" for i in range(12)], cameras={"wrist": (SIZE, SIZE), "external": (SIZE, SIZE)})
 
 
-def record_episode(store, database, n_steps: int, wrist: np.ndarray, external: np.ndarray, rng,
-                   timings: list | None = None, kind: str = "demo") -> tuple[str, float, float]:
-    """Record one episode; returns (id, CPU seconds of the recording calls, finish wall seconds)."""
-    clock = [0.0]
-    recorder = EpisodeRecorder(store, database, meta(kind), clock=lambda: clock[0])
-    recorder.add_segment("human", "demo")
+def make_steps(n_steps: int, wrist: np.ndarray, external: np.ndarray, rng) -> list[StepRecord]:
     states = rng.standard_normal((n_steps, STATE_SIZE))
     keypoints = rng.standard_normal((n_steps, 25, 7)).astype(np.float32)
     proprio = rng.standard_normal((n_steps, 21)).astype(np.float32)
     targets = rng.standard_normal((n_steps, 12)).astype(np.float32)
     ee = rng.standard_normal((n_steps, 9)).astype(np.float32)
-    cpu = 0.0
-    for k in range(n_steps):
+    return [StepRecord(sim_time=k / HZ, proprio=proprio[k], joint_targets=targets[k], ee_delta=ee[k],
+                       sim_state=states[k], keypoints=keypoints[k], mode="human", alignment_error=0.01,
+                       cameras={"wrist": wrist[k % len(wrist)], "external": external[k % len(external)]})
+            for k in range(n_steps)]
+
+
+def record_episode(store, database, steps: list[StepRecord], rng, timings: list | None = None,
+                   kind: str = "demo", background: bool = True) -> dict:
+    """Record one episode from prepared steps. CPU is the whole process's (every thread, the background chunk
+    writer included) from the first append until every chunk is on disk; finish (fsync, rename, commit) is
+    measured on its own."""
+    clock = [0.0]
+    recorder = EpisodeRecorder(store, database, meta(kind), clock=lambda: clock[0], background_writes=background)
+    recorder.add_segment("human", "demo")
+    c0 = cpu_seconds()
+    for k, step in enumerate(steps):
         clock[0] = k / HZ
-        step = StepRecord(sim_time=k / HZ, proprio=proprio[k], joint_targets=targets[k], ee_delta=ee[k],
-                          sim_state=states[k], keypoints=keypoints[k], mode="human", alignment_error=0.01,
-                          cameras={"wrist": wrist[k % len(wrist)], "external": external[k % len(external)]})
-        c0, w0 = cpu_seconds(), time.perf_counter()
+        w0 = time.perf_counter()
         recorder.append(step)
-        w1 = time.perf_counter()
-        cpu += cpu_seconds() - c0
         if timings is not None:
-            timings.append(w1 - w0)
-    w0 = time.perf_counter()
-    recorder.finish(success=bool(rng.integers(0, 2)), completion_time_s=n_steps / HZ)
-    return recorder.id, cpu, time.perf_counter() - w0
+            timings.append(time.perf_counter() - w0)
+    recorder.writer.flush(wait=True)
+    cpu = cpu_seconds() - c0
+    c1, w1 = cpu_seconds(), time.perf_counter()
+    recorder.finish(success=bool(rng.integers(0, 2)), completion_time_s=len(steps) / HZ)
+    return {"id": recorder.id, "cpu_s": cpu, "finish_cpu_s": cpu_seconds() - c1,
+            "finish_wall_s": time.perf_counter() - w1}
 
 
-def bench_recording(work: Path, seconds: float, noise: bool) -> dict:
-    store = EpisodeStore(work / f"rec-{int(noise)}")
-    url = f"sqlite:///{work / f'rec-{int(noise)}.db'}"
+def bench_recording(work: Path, seconds: float, noise: bool, background: bool = True) -> dict:
+    name = f"rec-{int(noise)}-{int(background)}"
+    store = EpisodeStore(work / name)
+    url = f"sqlite:///{work / f'{name}.db'}"
     upgrade(url)
     database = Database(url)
     n = int(seconds * HZ)
     wrist, external = frames(min(n, 300), 1, noise), frames(min(n, 300), 2, noise)
+    steps = make_steps(n, wrist, external, np.random.default_rng(0))
     timings: list[float] = []
-    episode_id, cpu, finish_s = record_episode(store, database, n, wrist, external, np.random.default_rng(0),
-                                               timings)
-    size = store.open(episode_id).size_bytes()
+    result = record_episode(store, database, steps, np.random.default_rng(0), timings, background=background)
+    size = store.open(result["id"]).size_bytes()
     database.dispose()
-    fraction = cpu / (n / HZ)
+    fraction = result["cpu_s"] / (n / HZ)
     return {"frames": "uniform noise (incompressible, worst case)" if noise else "smooth shading + sensor noise",
-            "episode_seconds": seconds, "steps": n, "cpu_seconds": cpu, "core_fraction": fraction,
+            "chunk_writes": "background thread" if background else "in the append call",
+            "episode_seconds": seconds, "steps": n, "cpu_seconds": result["cpu_s"], "core_fraction": fraction,
             "append_ms": {k: v * 1000 for k, v in percentiles(timings).items()},
-            "finish_ms": finish_s * 1000, "bytes_per_second_of_episode": size / seconds,
-            "meets_target": fraction <= TARGET_CORE_FRACTION}
+            "finish_ms": result["finish_wall_s"] * 1000, "finish_cpu_ms": result["finish_cpu_s"] * 1000,
+            "bytes_per_second_of_episode": size / seconds, "meets_target": fraction <= TARGET_CORE_FRACTION}
 
 
 def bench_export(work: Path, n_episodes: int, seconds: float) -> dict:
@@ -131,7 +140,7 @@ def bench_export(work: Path, n_episodes: int, seconds: float) -> dict:
     rng = np.random.default_rng(1)
     t0 = time.perf_counter()
     for k in range(n_episodes):
-        record_episode(store, database, n, np.roll(wrist, k, axis=0), external, rng)
+        record_episode(store, database, make_steps(n, np.roll(wrist, k, axis=0), external, rng), rng)
     record_s = time.perf_counter() - t0
     results = {"episodes": n_episodes, "episode_seconds": seconds, "steps": n_episodes * n,
                "recording_wall_s": record_s}
@@ -156,7 +165,8 @@ def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="vrdagger-data-bench-"))
     try:
         recording = [bench_recording(work, 20.0 if args.quick else 120.0, noise=False),
-                     bench_recording(work, 10.0 if args.quick else 60.0, noise=True)]
+                     bench_recording(work, 10.0 if args.quick else 60.0, noise=True),
+                     bench_recording(work, 10.0 if args.quick else 60.0, noise=False, background=False)]
         exporting = bench_export(work, 10 if args.quick else 100, 8.0)
     finally:
         shutil.rmtree(work, ignore_errors=True)

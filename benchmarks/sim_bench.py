@@ -55,6 +55,39 @@ def expert_success(task: str, difficulty: str, seeds: list[int], nthread: int) -
     }
 
 
+def expert_via_retargeter(task: str, difficulty: str, seeds: list[int]) -> dict | None:
+    """The synthetic-operator path: expert command -> 25 WebXR keypoints of the parametric human hand ->
+    retargeter (paper Eq. 1) -> absolute-mode action. None when the retargeter is not installed."""
+    try:
+        from vrdagger.operators.experts.base import expert_keypoints
+        from vrdagger.teleop.retargeter import Retargeter
+    except ImportError:
+        return None
+    env = VRDaggerEnv(task)
+    ok, sub, times, wrist_err = [], [], [], []
+    t0 = time.perf_counter()
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed, difficulty=difficulty)
+        expert, retargeter = make_expert(env, seed=seed), Retargeter(env.embodiment)
+        while True:
+            expert.act(obs)
+            res = retargeter.solve(expert_keypoints(expert)[:, :3], timestamp=env.time)
+            wrist_err.append(float(np.linalg.norm(res.trans - expert.wrist_command[0])))
+            obs, _, terminated, truncated, info = env.step(env.layout.pack(res.q, res.trans, res.rot),
+                                                           wrist_mode="absolute")
+            if terminated or truncated:
+                break
+        ok.append(info["success"])
+        sub.append(info["subtask_success"])
+        times.append(info["completion_time"] if info["success"] else float("nan"))
+    rate = float(np.mean(ok))
+    return {"episodes": len(seeds), "success_rate": rate, "subtask_rate": float(np.mean(sub)),
+            "target": TARGETS[difficulty], "meets_target": rate >= TARGETS[difficulty],
+            "completion_time_s": percentiles(times),
+            "failed_seeds": [int(s) for s, good in zip(seeds, ok, strict=True) if not good],
+            "retargeted_wrist_error_m": percentiles(wrist_err), "wall_s": time.perf_counter() - t0}
+
+
 def step_rate(task: str, cameras: tuple[str, ...], steps: int) -> dict:
     """Real-time factor of env.step alone (expert actions precomputed by a recorded expert run)."""
     env = VRDaggerEnv(task, cameras=cameras, image_size=(96, 96), terminate_on_success=False)
@@ -139,7 +172,7 @@ def main() -> None:
                     "mujoco": mujoco.__version__, "load_average_start": list(os.getloadavg())},
         "settings": {"physics_dt_s": 0.002, "control_hz": 20, "time_limit_s": 8.0, "embodiment": "xhand_right",
                      "camera_px": [96, 96]},
-        "expert": {}, "step": {}, "batched": {},
+        "expert": {}, "expert_via_retargeter": {}, "step": {}, "batched": {},
     }
     for task in TASKS:
         for difficulty in ("default", "hard"):
@@ -147,6 +180,10 @@ def main() -> None:
             out["expert"][f"{task}/{difficulty}"] = r
             print(f"expert {task}/{difficulty}: {r['success_rate']:.2f} success, {r['subtask_rate']:.2f} subtask,"
                   f" p50 {r['completion_time_s']['p50']} s", flush=True)
+            k = expert_via_retargeter(task, difficulty, seeds)
+            if k is not None:
+                out["expert_via_retargeter"][f"{task}/{difficulty}"] = k
+                print(f"  via keypoints + retargeter: {k['success_rate']:.2f} success", flush=True)
     for task in TASKS:
         plain = step_rate(task, (), steps)
         cams = step_rate(task, ("wrist", "external"), max(steps // 4, 50))

@@ -1,30 +1,49 @@
 """Teleop benchmark: a real backend (uvicorn on loopback), real live sessions, the Python synthetic client.
 
-Measures, per path (embedded in-process actor | Redis bus with the actor on a Celery worker thread):
-server processing per control step (decode is in `on_message`; tick = retarget -> env.step -> encode),
-PING round trip from the client at 90 Hz hand-frame input, and sim time / wall time with 1 and 4 concurrent
-sessions. Writes docs/benchmarks/teleop.json.
+Two topologies (`--path embedded|redis|both`):
 
-    .venv/bin/python benchmarks/teleop_bench.py [--seconds 8] [--skip-redis]
+* embedded: the backend process hosts the live session actors (threads, `InProcessBus`), as `vrdagger up`;
+* redis: the backend bridges each socket through Redis to an actor on a Celery worker process consuming the
+  `live` queue (`celery -A vrdagger_worker.app worker -Q live`, prefork), as `docker-compose.yml` deploys it.
+
+The clients run in a separate process (like a headset), one asyncio stream per session at 90 Hz hand-frame
+input with a PING every 9 frames. Per path and number of concurrent sessions (default 1 and 4):
+
+* server processing per applied hand frame: decode -> retarget -> env.step -> encode (the actor's own timer;
+  `frame_ms`), and per control step (`tick_ms`);
+* PING round trip at the client (p50 / p99);
+* sim time / wall time, seen by the client (STATE sim times against arrival times, after a 1 s warm-up) and
+  by the actor's runner.
+
+Writes docs/benchmarks/teleop.json. Timings on a shared machine are only as good as its idle time: the load
+average at start and end is recorded.
+
+    .venv/bin/python benchmarks/teleop_bench.py [--path both] [--seconds 6] [--sessions 1,4]
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import json
 import os
 import socket
+import subprocess
 import sys
 import tempfile
 import threading
 import time
+import urllib.request
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "benchmarks" / "teleop.json"
+CONTROL_HZ = 50.0
+INPUT_HZ = 90.0
+TARGETS = {"server_frame_ms_p99": 5.0, "rtt_ms_p50": 5.0, "sim_over_wall_min": 0.98}
 
 
 def free_port() -> int:
@@ -33,135 +52,196 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def serve(settings, hub_kwargs=None):
+@contextlib.contextmanager
+def serve(settings):
     import uvicorn
     from vrdagger.api.app import create_app
 
     app = create_app(settings)
     port = free_port()
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", ws="websockets"))
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", ws="websockets",
+                                           ws_max_size=1 << 20))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
+    deadline = time.monotonic() + 60
     while not server.started:
+        if time.monotonic() > deadline or not thread.is_alive():
+            raise RuntimeError("uvicorn did not start")
         time.sleep(0.05)
-    return app, server, thread, port
+    try:
+        yield app, port
+    finally:
+        server.should_exit = True
+        thread.join(10)
 
 
 def create_session(port: int, task: str = "valve") -> str:
-    import urllib.request
-
-    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/sessions", method="POST",
-                                 data=json.dumps({"task": task}).encode(), headers={"content-type": "application/json"})
+    body = json.dumps({"task": task, "control_hz": CONTROL_HZ, "time_limit": 600.0}).encode()
+    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/sessions", method="POST", data=body,
+                                 headers={"content-type": "application/json"})
     with urllib.request.urlopen(req) as response:
         return json.loads(response.read())["id"]
 
 
-async def run_clients(port: int, ids: list[str], seconds: float) -> list[dict]:
+def run_clients(port: int, ids: list[str], seconds: float) -> list[dict]:
+    """The clients in their own process (a headset is not inside the server's interpreter)."""
+    cmd = [sys.executable, __file__, "--client", str(port), "--seconds", str(seconds), *ids]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds * 4 + 120)
+    if done.returncode != 0:
+        raise RuntimeError(f"client process failed: {done.stderr.strip()[-2000:]}")
+    return json.loads(done.stdout)
+
+
+def client_main(port: int, ids: list[str], seconds: float) -> None:
     from vrdagger.teleop.client import stream
 
-    return await asyncio.gather(*[stream(f"ws://127.0.0.1:{port}/ws/sessions/{i}", "expert", seconds, 90.0)
-                                  for i in ids])
+    async def all_clients():
+        return await asyncio.gather(*[stream(f"ws://127.0.0.1:{port}/ws/sessions/{i}", "expert", seconds, INPUT_HZ)
+                                      for i in ids])
+
+    print(json.dumps(asyncio.run(all_clients())))
 
 
-def tick_stats(tick_ms: list[float]) -> dict:
-    a = np.array(tick_ms)
-    return {"p50": float(np.percentile(a, 50)), "p99": float(np.percentile(a, 99)), "max": float(a.max()),
-            "n": len(a)}
+def summarise(clients: list[dict], servers: list[dict]) -> dict:
+    def values(rows, key):
+        return [r[key] for r in rows if r.get(key) is not None]
+
+    return {
+        "sessions": len(clients),
+        "server_frame_ms": {"p50": float(np.median(values(servers, "frame_ms_p50"))),
+                            "p99": float(max(values(servers, "frame_ms_p99"))),
+                            "max": float(max(values(servers, "frame_ms_max"))),
+                            "frames": int(sum(values(servers, "frames_applied")))},
+        "server_tick_ms": {"p50": float(np.median(values(servers, "tick_ms_p50"))),
+                           "p99": float(max(values(servers, "tick_ms_p99"))), "ticks": int(sum(values(servers, "ticks")))},
+        "rtt_ms_p50": float(np.median(values(clients, "rtt_ms_p50"))),
+        "rtt_ms_p99": float(max(values(clients, "rtt_ms_p99"))),
+        "input_rate_hz": float(np.mean(values(clients, "rate_hz"))),
+        "sim_over_wall_min": float(min(values(clients, "sim_over_wall"))),
+        "sim_over_wall_runner_min": float(min(values(servers, "realtime_ratio"))),
+        "dropped_ticks": int(sum(values(servers, "dropped_ticks"))),
+        "aligned_fraction": float(np.mean([c["aligned"] / max(1, c["states"]) for c in clients])),
+        "recording_fraction": float(np.mean([c["recording"] / max(1, c["states"]) for c in clients])),
+        "server_latency_ms_p50": float(np.median(values(clients, "server_latency_ms_p50"))),
+        "errors": int(sum(c["errors"] for c in clients)),
+        "note": "server_*_ms p99/max and sim_over_wall_min: worst session; p50: median over sessions",
+    }
 
 
-def embedded(seconds: float) -> dict:
+def targets(entry: dict) -> dict:
+    return {"server_frame_ms_p99<=5": entry["server_frame_ms"]["p99"] <= TARGETS["server_frame_ms_p99"],
+            "rtt_ms_p50<=5": entry["rtt_ms_p50"] <= TARGETS["rtt_ms_p50"],
+            "sim_over_wall>=0.98": entry["sim_over_wall_min"] >= TARGETS["sim_over_wall_min"]}
+
+
+def measure(port: int, sessions: list[int], seconds: float, collect) -> dict:
+    out = {}
+    for n in sessions:
+        ids = [create_session(port) for _ in range(n)]
+        clients = run_clients(port, ids, seconds)
+        entry = summarise(clients, collect(ids))
+        entry["targets_met"] = targets(entry)
+        out[f"sessions_{n}"] = entry
+        print(f"  {n} session(s): {json.dumps(entry)}", file=sys.stderr)
+    return out
+
+
+def embedded(seconds: float, sessions: list[int]) -> dict:
     from vrdagger.settings import Settings
 
-    out = {}
     with tempfile.TemporaryDirectory() as tmp:
-        settings = Settings(data_dir=Path(tmp) / "data", frontend_dist=Path(tmp) / "none", redis_url=None)
-        app, server, thread, port = serve(settings)
-        try:
-            for n in (1, 4):
-                ids = [create_session(port) for _ in range(n)]
-                clients = asyncio.run(run_clients(port, ids, seconds))
-                hub = app.state.live_hub
-                ticks, ratios = [], []
+        settings = Settings(data_dir=Path(tmp) / "var" / "data", frontend_dist=Path(tmp) / "none", redis_url=None)
+        with serve(settings) as (app, port):
+            hub = app.state.live_hub
+
+            def collect(ids: list[str]) -> list[dict]:
+                out = []
                 for i in ids:
-                    live = hub.sessions[i]
-                    ticks.extend(np.array(live.actor.tick_seconds) * 1e3)
-                    ratios.append(live.runner.summary()["realtime_ratio"])
+                    live = hub.sessions.pop(i)
+                    out.append(live.runner.summary())
                     live.runner.stop()
-                out[f"sessions_{n}"] = {
-                    "server_step_ms": tick_stats(ticks),
-                    "rtt_ms_p50": float(np.median([c["rtt_ms_p50"] for c in clients])),
-                    "rtt_ms_p99": float(np.max([c["rtt_ms_p99"] for c in clients])),
-                    "input_rate_hz": float(np.mean([c["rate_hz"] for c in clients])),
-                    "sim_over_wall_min": float(min(ratios)), "aligned_fraction": float(
-                        np.mean([c["aligned"] / max(1, c["states"]) for c in clients])),
-                    "recording_fraction": float(np.mean([c["recording"] / max(1, c["states"]) for c in clients])),
-                    "server_latency_ms_p50": float(np.median([c["server_latency_ms_p50"] for c in clients])),
-                    "errors": int(sum(c["errors"] for c in clients)),
-                }
-                print(n, json.dumps(out[f"sessions_{n}"]), file=sys.stderr)
-        finally:
-            server.should_exit = True
-            thread.join(5)
-    return out
+                    live.thread.join(5)
+                    live.actor.close()
+                return out
+
+            return measure(port, sessions, seconds, collect)
 
 
-def redis_path(seconds: float) -> dict:
-    """Backend with REDIS_URL; actors on a real Celery worker (thread pool) consuming the `live` queue."""
+@contextlib.contextmanager
+def live_worker(env: dict, concurrency: int):
+    """A Celery worker process on the `live` queue (prefork, as deployed)."""
+    cmd = [sys.executable, "-m", "celery", "-A", "vrdagger_worker.app", "worker", "--pool=prefork",
+           f"--concurrency={concurrency}", "--queues=live", "--without-gossip", "--without-mingle",
+           "--loglevel=WARNING"]
+    log = tempfile.TemporaryFile()
+    process = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        yield process
+    finally:
+        process.terminate()
+        try:
+            process.wait(30)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(10)
+        if process.returncode not in (0, -15):
+            log.seek(0)
+            print(log.read().decode(errors="replace")[-3000:], file=sys.stderr)
+
+
+def redis_path(seconds: float, sessions: list[int]) -> dict:
+    from celery import Celery
+    from vrdagger.settings import Settings
+    from vrdagger.teleop.bus import stop_remote
     from vrdagger.testing.services import redis_server
 
-    out = {}
     with redis_server() as url, tempfile.TemporaryDirectory() as tmp:
-        os.environ["REDIS_URL"] = url
-        os.environ["DATA_DIR"] = str(Path(tmp) / "data")
-        from celery.contrib.testing.worker import start_worker
-        from vrdagger.settings import Settings, get_settings
+        data_dir = Path(tmp) / "var" / "data"
+        env = {**os.environ, "REDIS_URL": url, "DATA_DIR": str(data_dir), "OMP_NUM_THREADS": "1"}
+        settings = Settings(data_dir=data_dir, frontend_dist=Path(tmp) / "none", redis_url=url)
+        results = Celery("vrdagger-bench", broker=url, backend=url)
+        with serve(settings) as (app, port), live_worker(env, max(sessions)):
+            hub = app.state.live_hub
 
-        get_settings.cache_clear() if hasattr(get_settings, "cache_clear") else None
-        from vrdagger_worker.app import make_celery
+            def collect(ids: list[str]) -> list[dict]:
+                tasks = []
+                for i in ids:
+                    live = hub.sessions.pop(i)
+                    stop_remote(url, i)
+                    tasks.append(live.task_id)
+                return [results.AsyncResult(t).get(timeout=60) for t in tasks]
 
-        celery_app = make_celery()
-        settings = Settings(data_dir=Path(tmp) / "data", frontend_dist=Path(tmp) / "none", redis_url=url)
-        with start_worker(celery_app, pool="threads", concurrency=5, perform_ping_check=False, queues=["live"],
-                          shutdown_timeout=30):
-            app, server, thread, port = serve(settings)
-            app.state.live_hub.celery_app = celery_app
-            try:
-                for n in (1, 4):
-                    ids = [create_session(port) for _ in range(n)]
-                    clients = asyncio.run(run_clients(port, ids, seconds))
-                    out[f"sessions_{n}"] = {
-                        "rtt_ms_p50": float(np.median([c["rtt_ms_p50"] for c in clients])),
-                        "rtt_ms_p99": float(np.max([c["rtt_ms_p99"] for c in clients])),
-                        "input_rate_hz": float(np.mean([c["rate_hz"] for c in clients])),
-                        "server_latency_ms_p50": float(np.median([c["server_latency_ms_p50"] for c in clients])),
-                        "poses_per_s": float(np.mean([c["poses"] / c["wall_s"] for c in clients])),
-                        "aligned_fraction": float(np.mean([c["aligned"] / max(1, c["states"]) for c in clients])),
-                        "errors": int(sum(c["errors"] for c in clients)),
-                    }
-                    print("redis", n, json.dumps(out[f"sessions_{n}"]), file=sys.stderr)
-                    asyncio.run(app.state.live_hub.close())
-            finally:
-                server.should_exit = True
-                thread.join(5)
-    return out
+            return measure(port, sessions, seconds, collect)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--seconds", type=float, default=8.0)
-    parser.add_argument("--skip-redis", action="store_true")
+    parser.add_argument("--path", choices=("embedded", "redis", "both"), default="both")
+    parser.add_argument("--seconds", type=float, default=6.0)
+    parser.add_argument("--sessions", default="1,4", help="comma-separated numbers of concurrent sessions")
+    parser.add_argument("--client", type=int, help=argparse.SUPPRESS)  # internal: the client process
+    parser.add_argument("ids", nargs="*", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    result = {"benchmark": "teleop", "machine": {"cpus": os.cpu_count(), "loadavg_at_start": os.getloadavg()},
-              "control_hz": 50.0, "input_hz": 90.0, "seconds": args.seconds, "embedded": embedded(args.seconds)}
-    if not args.skip_redis:
-        result["redis"] = redis_path(args.seconds)
+    if args.client:
+        client_main(args.client, args.ids, args.seconds)
+        return
+    sessions = [int(n) for n in args.sessions.split(",")]
+    result = {"benchmark": "teleop",
+              "machine": {"cpus": os.cpu_count(), "loadavg_at_start": os.getloadavg()},
+              "control_hz": CONTROL_HZ, "input_hz": INPUT_HZ, "seconds": args.seconds, "task": "valve",
+              "embodiment": "xhand_right", "targets": TARGETS}
+    if OUT.exists():  # keep the other path's numbers when only one path is run
+        previous = json.loads(OUT.read_text())
+        result.update({k: previous[k] for k in ("embedded", "redis") if k in previous})
+    for path, run in (("embedded", embedded), ("redis", redis_path)):
+        if args.path in (path, "both"):
+            print(f"{path}:", file=sys.stderr)
+            result[path] = {**run(args.seconds, sessions), "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S")}
     result["machine"]["loadavg_at_end"] = os.getloadavg()
-    targets = {"server_step_p99_ms<=5": result["embedded"]["sessions_1"]["server_step_ms"]["p99"] <= 5.0,
-               "rtt_p50_ms<=5": result["embedded"]["sessions_1"]["rtt_ms_p50"] <= 5.0,
-               "4_sessions_sim_over_wall>=0.98": result["embedded"]["sessions_4"]["sim_over_wall_min"] >= 0.98}
-    result["targets_met"] = targets
+    result["targets_met"] = {path: {k: v["targets_met"] for k, v in result[path].items() if k.startswith("sessions_")}
+                             for path in ("embedded", "redis") if path in result}
     OUT.write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result, indent=1))
+    print(json.dumps(result["targets_met"], indent=1))
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@
 -->
 <mujoco model="valve">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast" cone="pyramidal" iterations="20" ls_iterations="6"/>
+  <option timestep="0.002" integrator="implicitfast" cone="pyramidal" iterations="10" ls_iterations="5"/>
   <visual>
     <global offwidth="640" offheight="480"/>
     <quality shadowsize="0"/>

@@ -78,7 +78,9 @@ def worker(concurrency: int = typer.Option(2, min=1), queues: str = "default,liv
 def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.0.1)"),
        port: int = typer.Option(None, help="port (default PORT or 8000)"),
        with_worker: bool = typer.Option(True, "--worker/--no-worker", help="also start a Celery worker"),
-       concurrency: int = typer.Option(1, min=1, help="worker processes")) -> None:
+       concurrency: int = typer.Option(1, min=1, help="worker processes"),
+       tls: bool = typer.Option(False, "--tls", help="serve HTTPS/WSS with a self-signed certificate "
+                                                      "(DATA_DIR/../tls/), for headsets on a LAN")) -> None:
     """Migrate, then serve the API and the page, with a Celery worker beside it. Ctrl-C stops both."""
     import uvicorn
 
@@ -101,10 +103,21 @@ def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.
                                           start_new_session=True, preexec_fn=_die_with_parent)
     # uvicorn re-raises SIGTERM after its graceful shutdown; turn it into SystemExit so `finally` runs
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
-    typer.echo(f"vrdagger on http://{host}:{port}  (database {settings.database_kind}, "
+    ssl: dict = {}
+    if tls:
+        from vrdagger.api.tls import ensure_certificate
+
+        try:
+            cert, key = ensure_certificate(settings.data_dir.parent / "tls", host)
+        except Exception as error:  # noqa: BLE001
+            _fail(f"cannot create the TLS certificate: {error}")
+        ssl = {"ssl_certfile": str(cert), "ssl_keyfile": str(key)}
+        typer.echo(f"TLS certificate {cert} (self-signed: accept it once in the headset's browser)")
+    scheme = "https" if tls else "http"
+    typer.echo(f"vrdagger on {scheme}://{host}:{port}  (database {settings.database_kind}, "
                f"broker {settings.broker_kind}, data {settings.data_dir})")
     try:
-        uvicorn.run(create_app(settings), host=host, port=port, log_level="info", ws_max_size=1 << 20)
+        uvicorn.run(create_app(settings), host=host, port=port, log_level="info", ws_max_size=1 << 20, **ssl)
     finally:
         if worker_process is not None and worker_process.poll() is None:
             worker_process.send_signal(signal.SIGTERM)

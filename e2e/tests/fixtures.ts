@@ -89,6 +89,15 @@ declare global {
       sceneLoaded: () => boolean;
       lastError: () => string | null;
       xr: () => { supported: boolean | null; mode: string | null; hands: number };
+      teleop: () => {
+        states: number; flags: number; mode: number; phase: number; alignmentError: number | null; recorded: number;
+        ack: number; haptics: number[]; input: string; leftTracked: boolean; rightTracked: boolean;
+        emptyHandData: boolean; stalled: boolean; notices: string[]; handFramesSent: number; reconnects: number;
+        errorCount: number;
+      };
+      playback: () => { episodeId: string | null; step: number; nSteps: number; playing: boolean; finishedLoops: number };
+      sceneVisibleAt: () => number | null;
+      xrFromMujoco: (pose: number[]) => number[];
     };
   }
 }

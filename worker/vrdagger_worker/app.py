@@ -8,7 +8,8 @@ from kombu import Exchange, Queue
 
 from vrdagger.settings import Settings, get_settings
 
-TASK_MODULES = ("vrdagger_worker.tasks.scenes", "vrdagger_worker.tasks.datasets", "vrdagger_worker.tasks.live")
+TASK_MODULES = ("vrdagger_worker.tasks.scenes", "vrdagger_worker.tasks.datasets", "vrdagger_worker.tasks.live",
+                "vrdagger_worker.tasks.training")
 QUEUES = ("default", "live")
 
 
@@ -27,6 +28,8 @@ def make_celery(settings: Settings | None = None) -> Celery:
         broker_connection_retry_on_startup=True,
         result_extended=True,
     )
+    # the settings this app was made with, for tasks that need more than the broker (the live queue's store)
+    app.conf.vrdagger_settings = settings
     app.loader.import_default_modules()
     return app
 

@@ -32,7 +32,7 @@
             rgba="0.25 0.25 0.28 1"/>
       <site name="wrist" class="kp" pos="0 0 0"/>
       <site name="palm_center" class="kp" pos="0.05 -0.004 -0.0135"/>
-      <camera name="wrist_camera" pos="0.03 0 0.05" xyaxes="0 -1 0 0.8 0 0.6" fovy="80"/>
+      <camera name="wrist_camera" pos="-0.02 0 -0.036" xyaxes="0 -1 0 0.53 0 0.85" fovy="80"/>
 
       <!-- thumb: bend (opposition, about -x), rota1 and rota2 (flexions, about the thumb's dorsal-normal) -->
       <body name="thumb_bend_link" pos="0.022 0.030 -0.006">

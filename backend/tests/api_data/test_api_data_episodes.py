@@ -22,10 +22,10 @@ def recorded(api):
                     User(id="op1", name="alice", role="operator")])
         db.flush()
         db.add(Round(id="r1", task_id="valve", index=1))
-    demo, _ = simdata.record(store, database, 30, kind="demo", human_from=0, task_id="valve", operator_id="op1")
-    rollout, _ = simdata.record(store, database, 24, kind="rollout", success=False, task_id="valve", round_id="r1")
-    correction, _ = simdata.record(store, database, 40, kind="correction", human_from=16, task_id="valve",
-                                   parent_episode_id=rollout.id, takeover_step=16, round_id="r1", operator_id="op1")
+    demo, _ = simdata.record(store, database, 12, kind="demo", human_from=0, task_id="valve", operator_id="op1")
+    rollout, _ = simdata.record(store, database, 10, kind="rollout", success=False, task_id="valve", round_id="r1")
+    correction, _ = simdata.record(store, database, 16, kind="correction", human_from=6, task_id="valve",
+                                   parent_episode_id=rollout.id, takeover_step=6, round_id="r1", operator_id="op1")
     with database.session() as db:
         db.add(CollectionTime(episode_id=correction.id, operator_id="op1", round_id="r1", review_s=4.0,
                               alignment_s=1.5, correction_s=7.0, wall_clock_s=12.5))
@@ -43,7 +43,7 @@ def test_list_and_filter(api, recorded):
     body = client.get("/api/episodes", params={"success": "false"}).json()
     assert [item["id"] for item in body["items"]] == [recorded["rollout"]]
     body = client.get("/api/episodes", params={"parent_episode_id": recorded["rollout"]}).json()
-    assert body["items"][0]["takeover_step"] == 16
+    assert body["items"][0]["takeover_step"] == 6
     page = client.get("/api/episodes", params={"limit": 2, "order": "oldest"}).json()
     assert [item["id"] for item in page["items"]] == [recorded["demo"], recorded["rollout"]] and page["total"] == 3
 
@@ -67,20 +67,20 @@ def test_one_episode_with_segments_media_and_timing(api, recorded):
     client, store, _ = api
     body = client.get(f"/api/episodes/{recorded['correction']}").json()
     assert [(s["actor"], s["label"], s["start_step"], s["end_step"]) for s in body["segments"]] == [
-        ("policy", "attempt", 0, 16), ("human", "correction", 16, 40)]
+        ("policy", "attempt", 0, 6), ("human", "correction", 6, 16)]
     assert body["collection_time"]["wall_clock_s"] == 12.5
     assert body["fields"]["sim_state"]["dtype"] == "float64"
     media = {m["camera"]: m["url"] for m in body["media"]}
     assert set(media) == {"wrist", "external"}
-    video = client.get(media["wrist"], params={"start": 10, "stop": 30})
+    video = client.get(media["wrist"], params={"start": 2, "stop": 12})
     assert video.status_code == 200 and video.headers["content-type"] == "video/mp4"
     from vrdagger.data.media import decode_mp4
 
-    path = store.media_root / recorded["correction"] / "wrist-10-30.mp4"
+    path = store.media_root / recorded["correction"] / "wrist-2-12.mp4"
     assert path.read_bytes() == video.content
     frames = decode_mp4(path)
-    assert frames.shape == (20, 96, 96, 3)
-    original = store.open(recorded["correction"]).camera("wrist", 10, 30)
+    assert frames.shape == (10, 96, 96, 3)
+    original = store.open(recorded["correction"]).camera("wrist", 2, 12)
     assert np.abs(frames.astype(int) - original).mean() < 3
 
 
@@ -108,7 +108,7 @@ def test_statistics_per_task_kind_round_operator(api, recorded):
     body = client.get("/api/episodes/statistics", params={"group_by": ["kind"]}).json()
     by_kind = {group["group"]["kind"]: group for group in body["groups"]}
     assert by_kind["rollout"]["episodes"] == 1 and by_kind["rollout"]["success_rate"] == 0.0
-    assert by_kind["correction"]["mean_wall_clock_s"] == 12.5 and by_kind["correction"]["steps"] == 40
+    assert by_kind["correction"]["mean_wall_clock_s"] == 12.5 and by_kind["correction"]["steps"] == 16
     body = client.get("/api/episodes/statistics", params={"group_by": ["task", "round", "operator"]}).json()
     groups = {(g["group"]["task"], g["group"]["round"], g["group"]["operator"]): g["episodes"] for g in body["groups"]}
     assert groups == {("valve", None, "op1"): 1, ("valve", "r1", None): 1, ("valve", "r1", "op1"): 1}
@@ -125,7 +125,7 @@ def test_export_streams_an_archive(api, recorded):
         info = json.load(archive.extractfile("valve/meta/info.json"))
     assert "valve/data/chunk-000/file-000.parquet" in names
     assert any(name.startswith("valve/videos/observation.images.wrist/") for name in names)
-    assert info["total_episodes"] == 3 and info["total_frames"] == 30 + 24 + 40
+    assert info["total_episodes"] == 3 and info["total_frames"] == 12 + 10 + 16
     assert not list((store.data_dir / "exports").glob(".tmp-*"))  # the work directory is gone
     response = client.post("/api/exports", json={"format": "robomimic", "filter": {"kind": ["demo"]}})
     with tarfile.open(fileobj=io.BytesIO(response.content)) as archive:
@@ -158,4 +158,4 @@ def test_unknown_episode_and_camera(api, recorded):
     client, _, _ = api
     assert client.get("/api/episodes/" + "0" * 32).status_code == 404
     assert client.get(f"/api/episodes/{recorded['demo']}/media/top.mp4").status_code == 404
-    assert client.get(f"/api/episodes/{recorded['demo']}/media/wrist.mp4", params={"start": 50}).status_code == 422
+    assert client.get(f"/api/episodes/{recorded['demo']}/media/wrist.mp4", params={"start": 20}).status_code == 422

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from pathlib import Path
 
@@ -21,13 +22,13 @@ from vrdagger.data.exports import EmptySelection, export
 @pytest.fixture
 def recorded(store, database):
     """Three episodes: a demo, a rollout, and a correction whose second correction segment was discarded."""
-    demo, demo_values = simdata.record(store, database, 45, kind="demo", human_from=0, task_id=None)
-    rollout, rollout_values = simdata.record(store, database, 30, kind="rollout", success=False)
-    correction, correction_values = simdata.record(store, database, 50, kind="correction", human_from=20,
-                                                   parent_episode_id=rollout.id, takeover_step=20)
+    demo, demo_values = simdata.record(store, database, 20, kind="demo", human_from=0, task_id=None)
+    rollout, rollout_values = simdata.record(store, database, 12, kind="rollout", success=False)
+    correction, correction_values = simdata.record(store, database, 24, kind="correction", human_from=10,
+                                                   parent_episode_id=rollout.id, takeover_step=10)
     with database.session() as db:
         service.discard_segment(db, correction.id, 1, reason="bad correction")
-    keep = np.arange(50) < 20
+    keep = np.arange(24) < 10
     masked = {key: value[keep] for key, value in correction_values.items()}
     return [(demo.id, demo_values), (rollout.id, rollout_values), (correction.id, masked)]
 
@@ -45,12 +46,12 @@ def test_lerobot_v3_read_back_with_pyarrow(store, database, recorded, tmp_path):
     out = export(store, database, "lerobot", ExportFilter(), tmp_path / "out", name="ds")
     info = json.loads((out / "meta" / "info.json").read_text())
     assert info["codebase_version"] == "v3.0" and info["fps"] == 30
-    assert info["total_episodes"] == 3 and info["total_frames"] == 45 + 30 + 20
+    assert info["total_episodes"] == 3 and info["total_frames"] == 20 + 12 + 10
     episodes = pq.read_table(out / "meta/episodes/chunk-000/file-000.parquet").to_pylist()
     tasks = pq.read_table(out / "meta" / "tasks.parquet")
     assert tasks.column("task").to_pylist() == ["default"] and tasks.schema.pandas_metadata["index_columns"] == ["task"]
     stats = json.loads((out / "meta" / "stats.json").read_text())
-    assert stats["action"]["count"] == [95] and len(stats["observation.images.wrist"]["mean"]) == 3
+    assert stats["action"]["count"] == [42] and len(stats["observation.images.wrist"]["mean"]) == 3
     for row, (episode_id, values) in zip(episodes, recorded, strict=True):
         assert row["vrdagger/episode_id"] == episode_id and row["length"] == len(values["t"])
         data_path = out / info["data_path"].format(chunk_index=row["data/chunk_index"],
@@ -78,12 +79,13 @@ def test_lerobot_v3_read_back_with_pyarrow(store, database, recorded, tmp_path):
     assert b"huggingface" in schema.metadata
 
 
+@pytest.mark.skipif(importlib.util.find_spec("lerobot") is None,
+                    reason="lerobot 0.4.4 needs torch 2.10 (and numpy 2.2): not installable beside torch 2.13")
 def test_lerobot_package_if_installed(store, database, recorded, tmp_path):
-    lerobot = pytest.importorskip("lerobot.datasets.lerobot_dataset",
-                                  reason="lerobot 0.4.4 needs torch 2.10, not installable beside torch 2.13")
+    from lerobot.datasets import lerobot_dataset as lerobot
     out = export(store, database, "lerobot", ExportFilter(), tmp_path / "out", name="ds")
     dataset = lerobot.LeRobotDataset("local/ds", root=out)
-    assert len(dataset) == 95
+    assert len(dataset) == 42
 
 
 def test_diffusion_policy_zarr_read_back_with_zarr(store, database, recorded, tmp_path):
@@ -91,7 +93,7 @@ def test_diffusion_policy_zarr_read_back_with_zarr(store, database, recorded, tm
     root = zarr.open_group(str(out), mode="r")
     assert root.metadata.zarr_format == 2  # Diffusion Policy's zarr 2.x opens it
     ends = root["meta/episode_ends"][:]
-    np.testing.assert_array_equal(ends, [45, 75, 95])
+    np.testing.assert_array_equal(ends, [20, 32, 42])
     starts = np.concatenate([[0], ends[:-1]])
     for (_episode_id, values), start, end in zip(recorded, starts, ends, strict=True):
         np.testing.assert_array_equal(root["data/action"][start:end], _expected_action(values))
@@ -106,7 +108,7 @@ def test_diffusion_policy_zarr_read_back_with_zarr(store, database, recorded, tm
 def test_robomimic_hdf5_read_back_with_h5py(store, database, recorded, tmp_path):
     out = export(store, database, "robomimic", ExportFilter(), tmp_path / "out", name="ds")
     with h5py.File(out, "r") as handle:
-        assert handle["data"].attrs["total"] == 95
+        assert handle["data"].attrs["total"] == 42
         env_args = json.loads(handle["data"].attrs["env_args"])
         assert env_args["env_kwargs"]["fps"] == 30.0
         assert sorted(handle["data"].keys()) == ["demo_0", "demo_1", "demo_2"]
@@ -125,10 +127,10 @@ def test_robomimic_hdf5_read_back_with_h5py(store, database, recorded, tmp_path)
 
 def test_filters_select_what_is_exported(store, database, recorded, tmp_path):
     out = export(store, database, "diffusion_zarr", ExportFilter(kind=["rollout"]), tmp_path / "out")
-    assert zarr.open_group(str(out), mode="r")["meta/episode_ends"][:].tolist() == [30]
+    assert zarr.open_group(str(out), mode="r")["meta/episode_ends"][:].tolist() == [12]
     with pytest.raises(EmptySelection, match="no episodes"):
         export(store, database, "robomimic", ExportFilter(kind=["intervention"]), tmp_path / "out2")
     with database.session() as db:
         service.discard_episode(db, recorded[1][0], reason="test")
     out = export(store, database, "diffusion_zarr", ExportFilter(), tmp_path / "out3")
-    assert zarr.open_group(str(out), mode="r")["meta/episode_ends"][:].tolist() == [45, 65]
+    assert zarr.open_group(str(out), mode="r")["meta/episode_ends"][:].tolist() == [20, 30]

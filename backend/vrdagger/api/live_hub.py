@@ -11,6 +11,7 @@ continues the same simulation (the headset's Wi-Fi drops; the episode must not).
 from __future__ import annotations
 
 import asyncio
+import functools
 import json
 import logging
 from dataclasses import dataclass, field
@@ -44,6 +45,7 @@ class HubSession:
     runner: ActorRunner | None = None
     thread: object = None
     redis: RedisSocketSide | None = None
+    task_id: str | None = None  # Redis: the Celery task hosting the actor (its result is the session summary)
 
     # embedded conveniences (tests, dashboards)
     @property
@@ -115,14 +117,15 @@ class LiveHub:
 
     async def _start_remote(self, live: HubSession) -> None:
         live.redis = RedisSocketSide(self.redis_url, live.session_id)
-        if not await live.redis.alive():
+        if await live.redis.claim():  # no actor for this session on any worker: start one
             app = self.celery_app
             if app is None:
                 from celery import Celery
 
-                app = Celery("vrdagger", broker=self.redis_url, backend=self.redis_url)
-            app.send_task("vrdagger.live.run_session", args=[live.session_id, live.config.to_dict()],
-                          queue="live")
+                app = self.celery_app = Celery("vrdagger", broker=self.redis_url, backend=self.redis_url)
+            send = functools.partial(app.send_task, "vrdagger.live.run_session",
+                                     args=[live.session_id, live.config.to_dict()], queue="live")
+            live.task_id = (await asyncio.get_running_loop().run_in_executor(None, send)).id
 
     async def _subscribe(self, live: HubSession, outbox: Outbox) -> None:
         loop = asyncio.get_running_loop()

@@ -22,7 +22,16 @@ from typing import Any
 import numpy as np
 
 from vrdagger.data.database import Database
-from vrdagger.data.models import DIFFICULTIES, EPISODE_KINDS, SEGMENT_ACTORS, Episode, Segment, new_id, utc_now
+from vrdagger.data.models import (
+    DIFFICULTIES,
+    EPISODE_KINDS,
+    SEGMENT_ACTORS,
+    CollectionTime,
+    Episode,
+    Segment,
+    new_id,
+    utc_now,
+)
 from vrdagger.data.paths import check_name
 from vrdagger.data.store import EpisodeStore, StepRecord, StoreError, step_row
 
@@ -120,7 +129,8 @@ class EpisodeRecorder:
             if not stream.startswith("camera/"):
                 raise StoreError(f"unknown stream {stream!r}: 'keypoints' or 'camera/<name>'")
             check_name(stream.removeprefix("camera/"), "camera name")
-        self._held[stream] = (value, self.now() if t is None else float(t))
+        # copied: a renderer or a network buffer may reuse the array before the next step takes it
+        self._held[stream] = (np.array(value, copy=True), self.now() if t is None else float(t))
 
     def _held_at(self, stream: str, t: float) -> tuple[Any, float] | None:
         held = self._held.get(stream)
@@ -197,18 +207,22 @@ class EpisodeRecorder:
                collection_time: dict[str, float] | None = None, status: str = "finalised") -> Episode:
         """Finalise the store (atomic), then commit the row. `status="interrupted"` ends a recording that was
         cut short on purpose (e.g. the operator's headset disconnected for good)."""
-        from vrdagger.data.models import CollectionTime
-
         if self.finished:
             raise StoreError("episode already finished")
+        if status not in ("finalised", "interrupted"):
+            raise ValueError(f"an episode ends finalised or interrupted, not {status!r}")
         n = self.n_steps
         if self._segments:
             self._segments[-1]["end_step"] = n
-        final = self.writer.close({
-            "status": status, "success": success, "subtask_success": subtask_success or {},
-            "completion_time_s": completion_time_s, "notes": self.meta.notes if notes is None else notes,
-            "segments": self._segments, "finished_wall_time": time.time(), "duration_s": self._last_step_t,
-        })
+        try:
+            final = self.writer.close({
+                "status": status, "success": success, "subtask_success": subtask_success or {},
+                "completion_time_s": completion_time_s, "notes": self.meta.notes if notes is None else notes,
+                "segments": self._segments, "finished_wall_time": time.time(), "duration_s": self._last_step_t,
+            })
+        except BaseException:
+            self.writer.abandon()  # left for recovery, which salvages what reached the disk
+            raise
         self.finished = True
         duration = self._last_step_t
         with self.database.session() as db:

@@ -26,6 +26,7 @@ into a readable interrupted episode of exactly its committed steps.
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import fcntl
 import json
@@ -426,8 +427,12 @@ class EpisodeWriter:
 
     def _write_chunk(self, buffers: dict[str, np.ndarray], start: int, stop: int, segments: list[dict]) -> None:
         count = stop - start
-        for name, array in self.arrays.items():
-            array[start:stop] = buffers[name][:count]
+
+        async def write_all() -> None:  # one trip through zarr's event loop for all arrays, written concurrently
+            await asyncio.gather(*(array._async_array.setitem(slice(start, stop), buffers[name][:count])
+                                   for name, array in self.arrays.items()))
+
+        sync(write_all())
         if self.fsync_chunks:
             fsync_tree(self.directory)
         self.n_committed = stop

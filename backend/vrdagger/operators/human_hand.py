@@ -14,7 +14,7 @@ by the opposition angle b about -x, and flexes about a_flex = R_x(-b) (-0.8, 0.6
 Joint orientations follow WebXR: the local -Z axis points along the bone towards the fingertip, +Y out of the
 back of the hand, X = Y x Z. Poses are (px, py, pz, qw, qx, qy, qz), in the world frame given the wrist pose, in
 `vrdagger.protocol.frames.HAND_JOINTS` order. `from_xhand` maps an XHand command to human joint angles (MCP =
-flex1, PIP = 0.6 flex2, DIP = 0.4 flex2; thumb opposition = bend, MCP = rota1, IP = rota2).
+flex1, PIP = 0.9 flex2, DIP = 0.2 flex2; thumb opposition = bend, MCP = rota1, IP = rota2).
 """
 
 from __future__ import annotations
@@ -27,6 +27,10 @@ from vrdagger.sim.embodiment import WEBXR_JOINTS
 from vrdagger.sim.rotation6d import axis_angle_to_mat, mat_to_quat, quat_to_mat
 
 FINGERS = ("index", "middle", "ring", "pinky")
+# The robot's distal link is rigid from its PIP: the human PIP takes 0.9 of its flexion and the DIP 0.2, so the
+# chord PIP -> tip points along q1 + ~q2 (l3 / (l2 + l3) ~ 0.45) and the human fingertip stays on the robot's.
+PIP_SHARE = 0.9
+DIP_SHARE = 0.2
 
 
 @dataclass(frozen=True)
@@ -44,7 +48,7 @@ class HumanHandModel:
         "index": (0.045, 0.026, 0.022), "middle": (0.048, 0.028, 0.023), "ring": (0.045, 0.027, 0.022),
         "pinky": (0.036, 0.02, 0.02)})
     thumb_base: tuple[float, float, float] = (0.022, 0.030, -0.006)
-    thumb_bones: tuple[float, float, float] = (0.040, 0.032, 0.028)
+    thumb_bones: tuple[float, float, float] = (0.040, 0.034, 0.032)
 
 
 @dataclass
@@ -58,9 +62,9 @@ class HandAngles:
 def from_xhand(q: np.ndarray) -> HandAngles:
     """Human angles for an XHand joint vector (action order, see `vrdagger.operators.experts.postures`)."""
     q = np.asarray(q, dtype=float)
-    fingers = {"index": (q[3], q[4], 0.6 * q[5], 0.4 * q[5])}
+    fingers = {"index": (q[3], q[4], PIP_SHARE * q[5], DIP_SHARE * q[5])}
     for name, i in (("middle", 6), ("ring", 8), ("pinky", 10)):
-        fingers[name] = (0.0, q[i], 0.6 * q[i + 1], 0.4 * q[i + 1])
+        fingers[name] = (0.0, q[i], PIP_SHARE * q[i + 1], DIP_SHARE * q[i + 1])
     return HandAngles(fingers, (q[0], 0.0, q[1], q[2]))
 
 

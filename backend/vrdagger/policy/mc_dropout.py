@@ -88,10 +88,13 @@ class MCDropoutScorer:
         length = len(episode["proprio"])
         generator = torch.Generator(device=self.policy.device).manual_seed(self.seed)
         trace = np.empty(length, dtype=np.float64)
-        for start in range(0, length, batch_size):
-            steps = np.arange(start, min(start + batch_size, length))
-            obs = observation_windows(episode, keys, steps, self.policy.config.n_obs_steps)
-            trace[steps] = self.score(obs, generator).double().cpu().numpy()
-            if progress is not None:
-                progress(int(steps[-1]) + 1, length)
+        devices = [self.policy.device] if self.policy.device.type == "cuda" else []
+        with torch.random.fork_rng(devices=devices):  # dropout masks come from the global RNG: seed it locally
+            torch.manual_seed(self.seed)
+            for start in range(0, length, batch_size):
+                steps = np.arange(start, min(start + batch_size, length))
+                obs = observation_windows(episode, keys, steps, self.policy.config.n_obs_steps)
+                trace[steps] = self.score(obs, generator).double().cpu().numpy()
+                if progress is not None:
+                    progress(int(steps[-1]) + 1, length)
         return trace

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import enum
 import json
+import math
 import struct
 from dataclasses import dataclass, field
 
@@ -16,6 +17,7 @@ import numpy as np
 MAGIC = b"VD"
 VERSION = 1
 MAX_FRAME_BYTES = 64 * 1024
+MAX_ERROR_MESSAGE_BYTES = 1024
 HEADER = struct.Struct("<2sBBId")  # magic, version, type, seq, time
 HEADER_BYTES = HEADER.size  # 16
 
@@ -48,8 +50,20 @@ class FrameType(enum.IntEnum):
 
 
 STATE_PREFIX = struct.Struct("<IfffBBBBII")  # ack, error, tau, latency_ms, flags, mode, phase, n, errors, recorded
+STATE_PREFIX_BYTES = HEADER_BYTES + STATE_PREFIX.size  # 44, then n x f32 haptics
+NO_ACK = 0xFFFFFFFF  # STATE.ack before the first applied HAND_FRAME
 CONTROL_BODY = struct.Struct("<BBHI")  # command, reserved, reserved, argument
-CONTROL_FRAME_BYTES = HEADER_BYTES + CONTROL_BODY.size
+CONTROL_FRAME_BYTES = HEADER_BYTES + CONTROL_BODY.size  # 24
+PONG_FRAME_BYTES = HEADER_BYTES + 16
+
+
+class Button(enum.IntFlag):
+    """HAND_FRAME `buttons` bits (controllers or the page's on-screen buttons); presses act on the rising edge."""
+
+    RECORD = 1
+    PAUSE = 2
+    RESET = 4
+    TAKEOVER = 8
 
 
 class StateFlag(enum.IntFlag):
@@ -60,6 +74,9 @@ class StateFlag(enum.IntFlag):
     OPERATOR = 16  # the operator (not the policy) is in control
     DONE = 32  # the episode has ended (success or time limit)
     SUCCESS = 64  # the task has succeeded
+
+
+STATE_FLAG_MASK = 0x7F  # bit 7 is reserved (0)
 
 
 class Mode(enum.IntEnum):
@@ -154,6 +171,8 @@ def decode_header(data: bytes) -> Header:
         kind = FrameType(frame_type)
     except ValueError:
         raise FrameError(ErrorCode.UNKNOWN_TYPE, f"unknown frame type 0x{frame_type:02x}") from None
+    if not math.isfinite(time):
+        raise FrameError(ErrorCode.MALFORMED, f"{kind.name} header time is not finite")
     return Header(kind, seq, time, version)
 
 
@@ -173,7 +192,9 @@ def encode_pong(seq: int, time: float, echoed_client_time: float, server_wall_ti
 
 
 def encode_error(seq: int, time: float, code: int, message: str) -> bytes:
-    text = message.encode()[:1024]
+    text = message.encode()
+    if len(text) > MAX_ERROR_MESSAGE_BYTES:  # cut on a character boundary (the TypeScript encoder does the same)
+        text = text[:MAX_ERROR_MESSAGE_BYTES].decode("utf-8", "ignore").encode()
     return _header(FrameType.ERROR, seq, time) + struct.pack("<HH", int(code), len(text)) + text
 
 
@@ -202,10 +223,13 @@ class ControlFrame:
 
 
 def encode_state(seq: int, time: float, state: StateFrame) -> bytes:
+    """STATE: NaN alignment error / latency mean "none" (tracking lost, no hand frame yet); haptics <= 255."""
     haptics = np.ascontiguousarray(state.haptics, dtype="<f4").reshape(-1)
+    if len(haptics) > 0xFF:
+        raise ValueError(f"{len(haptics)} haptic channels do not fit a u8")
     return (_header(FrameType.STATE, seq, time)
             + STATE_PREFIX.pack(state.ack & 0xFFFFFFFF, state.alignment_error, state.tau, state.latency_ms,
-                                int(state.flags) & 0xFF, int(state.mode), int(state.phase), len(haptics),
+                                int(state.flags) & STATE_FLAG_MASK, int(state.mode), int(state.phase), len(haptics),
                                 state.errors & 0xFFFFFFFF, state.recorded & 0xFFFFFFFF)
             + haptics.tobytes())
 
@@ -215,25 +239,84 @@ def encode_control(seq: int, client_time: float, command: int, argument: int = 0
                                                                              argument & 0xFFFFFFFF)
 
 
+def _malformed(message: str) -> FrameError:
+    return FrameError(ErrorCode.MALFORMED, message)
+
+
+def _expect_size(kind: str, actual: int, expected: int) -> None:
+    if actual != expected:
+        raise _malformed(f"{kind} must be {expected} bytes, got {actual}")
+
+
+def _not_nan_or_finite(value: float) -> bool:
+    """NaN (meaning "none") or a finite number; infinities are refused."""
+    return math.isnan(value) or math.isfinite(value)
+
+
+def decode_state_body(data: bytes) -> StateFrame:
+    size = len(data)
+    if size < STATE_PREFIX_BYTES:
+        raise _malformed(f"STATE of {size} bytes is shorter than its {STATE_PREFIX_BYTES}-byte prefix")
+    ack, err, tau, lat, flags, mode, phase, n, errors, recorded = STATE_PREFIX.unpack_from(data, HEADER_BYTES)
+    _expect_size("STATE", size, STATE_PREFIX_BYTES + 4 * n)
+    if mode not in Mode._value2member_map_:
+        raise _malformed(f"unknown STATE mode {mode}")
+    if phase not in Phase._value2member_map_:
+        raise _malformed(f"unknown STATE phase {phase}")
+    if flags & ~STATE_FLAG_MASK:
+        raise _malformed(f"STATE flags 0x{flags:02x} set the reserved bit 7")
+    if not math.isfinite(tau) or not _not_nan_or_finite(err) or not _not_nan_or_finite(lat):
+        raise _malformed("STATE holds infinite values (NaN is allowed only in alignment_error and latency_ms)")
+    haptics = np.frombuffer(data, "<f4", n, STATE_PREFIX_BYTES).copy()
+    if not np.isfinite(haptics).all():
+        raise _malformed("STATE haptics hold NaN or infinite values")
+    return StateFrame(ack, err, tau, lat, flags, Mode(mode), Phase(phase), errors, recorded, haptics)
+
+
 def decode_server_frame(data: bytes) -> tuple[Header, object]:
-    """Decode a server frame: HELLO -> dict, POSES -> (n, 7) array, PONG -> (echoed, wall), ERROR -> (code, msg)."""
+    """Decode a server frame: HELLO -> dict, POSES -> (n, 7) array, STATE -> StateFrame, PONG -> (echoed, wall),
+    ERROR -> (code, msg). Raises FrameError (same checks as the TypeScript `decodeServerFrame`)."""
     header = decode_header(data)
+    size = len(data)
     body = data[HEADER_BYTES:]
+    kind = header.type.name
     if header.type == FrameType.HELLO:
-        return header, json.loads(body.decode())
+        try:
+            info = json.loads(body.decode())
+        except UnicodeDecodeError:
+            raise _malformed("HELLO payload is not valid UTF-8") from None
+        except ValueError:
+            raise _malformed("HELLO payload is not valid JSON") from None
+        if not isinstance(info, dict):
+            raise _malformed("HELLO payload is not an object")
+        bodies = info.get("bodies")
+        if not isinstance(bodies, list) or not all(isinstance(b, str) for b in bodies):
+            raise _malformed('HELLO "bodies" is not a list of names')
+        return header, info
     if header.type == FrameType.POSES:
+        if size < HEADER_BYTES + 4:
+            raise _malformed(f"POSES of {size} bytes is shorter than its {HEADER_BYTES + 4}-byte prefix")
         n, _flags = struct.unpack_from("<HH", body)
-        return header, np.frombuffer(body, "<f4", n * POSE_FLOATS, 4).reshape(n, POSE_FLOATS)
+        _expect_size(kind, size, HEADER_BYTES + 4 + 4 * POSE_FLOATS * n)
+        poses = np.frombuffer(body, "<f4", n * POSE_FLOATS, 4).reshape(n, POSE_FLOATS)
+        if not np.isfinite(poses).all():
+            raise _malformed("POSES holds NaN or infinite values")
+        return header, poses
     if header.type == FrameType.PONG:
+        _expect_size(kind, size, PONG_FRAME_BYTES)
         return header, struct.unpack_from("<dd", body)
     if header.type == FrameType.STATE:
-        ack, err, tau, lat, flags, mode, phase, n, errors, recorded = STATE_PREFIX.unpack_from(body)
-        haptics = np.frombuffer(body, "<f4", n, STATE_PREFIX.size).copy()
-        return header, StateFrame(ack, err, tau, lat, flags, Mode(mode), Phase(phase), errors, recorded, haptics)
+        return header, decode_state_body(data)
     if header.type == FrameType.ERROR:
+        if size < HEADER_BYTES + 4:
+            raise _malformed(f"ERROR of {size} bytes is shorter than its {HEADER_BYTES + 4}-byte prefix")
         code, length = struct.unpack_from("<HH", body)
-        return header, (code, body[4 : 4 + length].decode())
-    raise FrameError(ErrorCode.UNKNOWN_TYPE, f"0x{int(header.type):02x} is not a server frame")
+        _expect_size(kind, size, HEADER_BYTES + 4 + length)
+        try:
+            return header, (code, body[4 : 4 + length].decode())
+        except UnicodeDecodeError:
+            raise _malformed("ERROR payload is not valid UTF-8") from None
+    raise FrameError(ErrorCode.UNKNOWN_TYPE, f"{kind} is not a server frame")
 
 
 # ---- client -> server ---------------------------------------------------------------------------------------
@@ -252,7 +335,8 @@ def encode_hand_frame(frame: HandFrame) -> bytes:
 
 
 def decode_client_frame(data: bytes) -> tuple[Header, HandFrame | ControlFrame | None]:
-    """Decode a client frame; raises FrameError with the code to answer. PING gives (header, None)."""
+    """Decode a client frame: HAND_FRAME -> HandFrame, CONTROL -> ControlFrame, PING -> None. Raises FrameError
+    with the code to answer (same checks as the TypeScript `decodeClientFrame`)."""
     header = decode_header(data)
     if header.type == FrameType.PING:
         if len(data) != HEADER_BYTES:
@@ -264,18 +348,16 @@ def decode_client_frame(data: bytes) -> tuple[Header, HandFrame | ControlFrame |
         command, _r1, _r2, argument = CONTROL_BODY.unpack_from(data, HEADER_BYTES)
         if command not in Command._value2member_map_:
             raise FrameError(ErrorCode.MALFORMED, f"unknown CONTROL command {command}")
-        if not np.isfinite(header.time):
-            raise FrameError(ErrorCode.MALFORMED, "CONTROL time is not finite")
         return header, ControlFrame(header.seq, header.time, Command(command), argument)
     if header.type != FrameType.HAND_FRAME:
-        raise FrameError(ErrorCode.UNKNOWN_TYPE, f"0x{int(header.type):02x} is not a client frame")
+        raise FrameError(ErrorCode.UNKNOWN_TYPE, f"{header.type.name} is not a client frame")
     if len(data) != HAND_FRAME_BYTES:
         raise FrameError(ErrorCode.MALFORMED, f"HAND_FRAME must be {HAND_FRAME_BYTES} bytes, got {len(data)}")
     tracked, input_kind, _reserved, buttons = HAND_PREFIX.unpack_from(data, HEADER_BYTES)
     if input_kind not in InputKind._value2member_map_:
         raise FrameError(ErrorCode.MALFORMED, f"unknown input kind {input_kind}")
     poses = np.frombuffer(data, "<f4", offset=HEADER_BYTES + HAND_PREFIX.size).reshape(-1, POSE_FLOATS)
-    if not np.isfinite(poses).all() or not np.isfinite(header.time):
+    if not np.isfinite(poses).all():
         raise FrameError(ErrorCode.MALFORMED, "HAND_FRAME holds NaN or infinite values")
     n = len(HAND_JOINTS)
     frame = HandFrame(

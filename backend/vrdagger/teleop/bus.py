@@ -134,6 +134,13 @@ class RedisSocketSide:
     async def alive(self) -> bool:
         return bool(await self.client.exists(self.alive_key))
 
+    async def claim(self, ttl_s: float = 30.0) -> bool:
+        """Atomically mark the session as starting; False if an actor runs (or is starting) already.
+
+        The actor's heartbeat takes the key over; a task no worker picks up releases it after `ttl_s`.
+        """
+        return bool(await self.client.set(self.alive_key, b"starting", nx=True, px=int(ttl_s * 1000)))
+
     async def frames(self, callback: FrameCallback, subscribed: Callable[[], None] | None = None) -> None:
         """Deliver published frames to `callback` until cancelled."""
         pubsub = self.client.pubsub()
@@ -237,3 +244,11 @@ class ActorRunner:
 
 def stop_message() -> bytes:
     return envelope(KIND_STOP)
+
+
+def stop_remote(redis_url: str, session_id: str) -> None:
+    """Ask the actor of `session_id` on whatever worker runs it to stop (synchronous; tools and benchmarks)."""
+    import redis
+
+    with redis.Redis.from_url(redis_url) as client:
+        client.rpush(_keys(session_id)[0], stop_message())

@@ -6,7 +6,8 @@ Sources: ``expert`` (a scripted reach / grasp / rotate motion that starts on the
 POSES frame, so the session starts green) or a file: ``.npz`` with ``joints`` (N, 25, 7) and optional ``tracked``
 (N,) and ``rate_hz``, or ``.json`` with the same keys. Frames go out at `rate_hz` (90 Hz like a Quest); a PING
 every `ping_every` frames measures the round trip through the live session. The summary has PONG round-trip
-percentiles, the STATE frames' alignment / recording counts and the latency the server reports.
+percentiles, the STATE frames' alignment / recording counts, the latency the server reports, and the session's
+sim time / wall time seen from here (STATE sim times against their arrival times, after `warmup_s`).
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ def expert_stream(hello: dict, poses: np.ndarray, n_frames: int, rate_hz: float,
 
 
 async def stream(url: str, source: str = "expert", seconds: float = 5.0, rate_hz: float = 90.0,
-                 ping_every: int = 9, seed: int = 0, buttons: int = 0) -> dict:
+                 ping_every: int = 9, seed: int = 0, buttons: int = 0, warmup_s: float = 1.0) -> dict:
     import websockets
 
     async with websockets.connect(url, max_size=2**20, compression=None) as ws:
@@ -97,6 +98,7 @@ async def stream(url: str, source: str = "expert", seconds: float = 5.0, rate_hz
         latencies: list[float] = []
         stats = {"states": 0, "aligned": 0, "recording": 0, "errors": 0, "poses": 0}
         pings: dict[int, float] = {}
+        clock: list[tuple[float, float]] = []  # (arrival wall time, sim time) of STATE frames
 
         async def receiver() -> None:
             async for message in ws:
@@ -104,6 +106,7 @@ async def stream(url: str, source: str = "expert", seconds: float = 5.0, rate_hz
                 if h.type == frames.FrameType.PONG:
                     rtts.append(time.perf_counter() - pings.pop(h.seq, time.perf_counter()))
                 elif h.type == frames.FrameType.STATE:
+                    clock.append((time.perf_counter(), h.time))
                     stats["states"] += 1
                     stats["aligned"] += bool(payload.flags & frames.StateFlag.ALIGNED)
                     stats["recording"] += bool(payload.flags & frames.StateFlag.RECORDING)
@@ -137,7 +140,13 @@ async def stream(url: str, source: str = "expert", seconds: float = 5.0, rate_hz
     def pct(values, q):
         return float(np.percentile(np.array(values) * 1e3, q)) if values else None
 
+    steady = [(w, t) for w, t in clock if w >= start + warmup_s]
+    ratio = None
+    if len(steady) >= 2 and steady[-1][0] > steady[0][0]:
+        ratio = (steady[-1][1] - steady[0][1]) / (steady[-1][0] - steady[0][0])
+
     return {"frames_sent": n, "wall_s": wall, "rate_hz": n / wall, "pings": ping_seq, "pongs": len(rtts),
             "rtt_ms_p50": pct(rtts, 50), "rtt_ms_p99": pct(rtts, 99),
             "server_latency_ms_p50": float(np.percentile(latencies, 50)) if latencies else None,
-            "server_latency_ms_p99": float(np.percentile(latencies, 99)) if latencies else None, **stats}
+            "server_latency_ms_p99": float(np.percentile(latencies, 99)) if latencies else None,
+            "sim_over_wall": ratio, **stats}

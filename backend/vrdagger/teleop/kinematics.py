@@ -86,10 +86,55 @@ class HandKinematics:
         self._root_identity = bool(np.allclose(self._root_pos, 0) and np.allclose(self._root_rot, np.eye(3)))
         self.lower = model.jnt_range[actuated, 0].copy()
         self.upper = model.jnt_range[actuated, 1].copy()
+        # buffers of the allocation-free path (`forward` / `jacobians`)
+        self._sites_world = np.zeros((len(sites), 3))
+        self._sites_local = np.zeros((len(sites), 3))
+        self._jac_dof = np.zeros((len(sites), 3, model.nv))
+        self._jac_q = np.zeros((len(sites), 3, self.n))
+        self._jac_rot = np.zeros((len(sites), 3, self.n))
+        self._qpos = np.zeros(model.nq)
 
     @classmethod
     def from_embodiment(cls, spec: EmbodimentSpec, sites: list[str]) -> HandKinematics:
         return cls(spec.load_mjspec().compile(), spec.root_body, list(spec.joint_names), sites)
+
+    # ---- allocation-free path (the solver's inner loop) ------------------------------------------------------
+    def forward(self, q: np.ndarray) -> np.ndarray:
+        """qpos <- expand(q); mj_kinematics. Returns the keypoint positions (S, 3) in the wrist frame, in a buffer
+        that the next call overwrites."""
+        m, d = self.model, self.data
+        if self._identity_dofs:
+            d.qpos[:] = q
+        elif self._direct:
+            d.qpos[self._qadr] = q
+        else:
+            np.matmul(self.coupling, q, out=self._qpos)
+            self._qpos += self.offset
+            d.qpos[:] = self._qpos
+        mujoco.mj_kinematics(m, d)
+        np.take(d.site_xpos, self._site_index, axis=0, out=self._sites_world)
+        if self._root_identity:
+            return self._sites_world
+        np.subtract(self._sites_world, self._root_pos, out=self._sites_world)
+        return np.matmul(self._sites_world, self._root_rot, out=self._sites_local)
+
+    def jacobians(self) -> np.ndarray:
+        """d sites / d q (S, 3, n), wrist frame, at the configuration of the last `forward` (mj_comPos,
+        mj_jacSite); a buffer that the next call overwrites."""
+        m, d = self.model, self.data
+        mujoco.mj_comPos(m, d)
+        jac = self._jac_dof
+        for i, s in enumerate(self.site_ids):
+            mujoco.mj_jacSite(m, d, jac[i], None, s)
+        if self._identity_dofs:
+            out = jac
+        elif self._direct:
+            out = np.take(jac, self._qadr, axis=2, out=self._jac_q)
+        else:
+            out = np.matmul(jac, self.coupling, out=self._jac_q)
+        if self._root_identity:
+            return out
+        return np.matmul(self._root_rot.T, out, out=self._jac_rot)
 
     def evaluate(self, q: np.ndarray, jacobian: bool = True) -> KinematicsResult:
         m, d = self.model, self.data

@@ -122,7 +122,10 @@ class LiveSessionActor:
         self._seq: Counter[int] = Counter()
         self.mode = MODES[config.mode]
         self.ticks = 0
-        self.tick_seconds: deque[float] = deque(maxlen=4096)
+        self.tick_seconds: deque[float] = deque(maxlen=4096)  # one control step: retarget -> step -> encode
+        # per applied hand frame: its decode + the control step that applied it (decode -> ... -> encode)
+        self.frame_seconds: deque[float] = deque(maxlen=4096)
+        self._latest_decode_s = 0.0
         self.episodes_finished = 0
         self._recorder: Recorder | None = None
         self.recorded_steps = 0
@@ -179,6 +182,14 @@ class LiveSessionActor:
         self.operator_in_control = self.mode != Mode.INTERVENTION
         self.recorded_steps = 0
 
+    def reset_episode(self, seed: int | None = None) -> None:
+        """End the current episode (interrupted if unfinished) and start a new one from `seed` (default: the
+        previous seed + 1). The last hand frame is forgotten: the robot holds its initial pose until a new one."""
+        self._end_episode(status="interrupted")
+        self.seed = self.seed + 1 if seed is None else int(seed)
+        self._start_episode()
+        self.latest_hand = self._applied_hand = None
+
     # ---- messages --------------------------------------------------------------------------------------------
     def next_seq(self, kind: frames.FrameType) -> int:
         self._seq[kind] += 1
@@ -219,10 +230,12 @@ class LiveSessionActor:
         """Decode one client message; answer PING with PONG and bad input with an ERROR frame."""
         if isinstance(data, str):
             return self.error(frames.ErrorCode.MALFORMED, "text messages are not part of the protocol")
+        decode_start = time.perf_counter()
         try:
             header, body = frames.decode_client_frame(data)
         except frames.FrameError as exc:
             return self.error(exc.code, str(exc))
+        decode_s = time.perf_counter() - decode_start
         if header.type == frames.FrameType.PING:
             return frames.encode_pong(self.next_seq(frames.FrameType.PONG), self.sim_time, header.time, time.time())
         if header.type == frames.FrameType.CONTROL:
@@ -241,6 +254,7 @@ class LiveSessionActor:
             self.coalesced += 1  # never applied: the newer frame replaces it
         self.latest_hand = hand
         self._latest_received = self.clock() if received_at is None else received_at
+        self._latest_decode_s = decode_s
         self.hand_frames += 1
         return None
 
@@ -251,9 +265,7 @@ class LiveSessionActor:
         elif command == Command.PAUSE:
             self.armed = False
         elif command == Command.RESET:
-            self._end_episode(status="interrupted")
-            self.seed = argument or self.seed + 1
-            self._start_episode()
+            self.reset_episode(argument or None)
         elif command == Command.DISCARD:
             if self._recorder is not None:
                 self._recorder.finish(status="discarded") if _accepts_status(self._recorder) else \
@@ -303,6 +315,7 @@ class LiveSessionActor:
         while self._commands:
             self._apply(*self._commands.popleft())
         hand_frame = self.latest_hand
+        fresh = hand_frame is not None and hand_frame is not self._applied_hand
         self._applied_hand, self._applied_received = hand_frame, self._latest_received
         hand = HandInput.from_frame(hand_frame, self.config.side) if hand_frame is not None else None
         tracked = hand is not None and hand.tracked
@@ -367,7 +380,10 @@ class LiveSessionActor:
         t = env.time
         out = [(frames.encode_poses(self.next_seq(frames.FrameType.POSES), t, env.body_poses()), True),
                (frames.encode_state(self.next_seq(frames.FrameType.STATE), t, state), True)]
-        self.tick_seconds.append(time.perf_counter() - start)
+        elapsed = time.perf_counter() - start
+        self.tick_seconds.append(elapsed)
+        if fresh:
+            self.frame_seconds.append(elapsed + self._latest_decode_s)
         return out
 
     def _will_record(self) -> bool:
@@ -442,12 +458,20 @@ class LiveSessionActor:
             self.env.close()
 
     def stats(self) -> dict:
+        """Counters and timing percentiles (ms): `tick_ms` per control step (retarget -> step -> encode),
+        `frame_ms` per applied hand frame (its decode + the step that applied it)."""
         ticks = np.array(self.tick_seconds) * 1e3
+        per_frame = np.array(self.frame_seconds) * 1e3
+
+        def pct(a: np.ndarray, q: float) -> float | None:
+            return float(np.percentile(a, q)) if len(a) else None
+
         return {"ticks": self.ticks, "hand_frames": self.hand_frames, "coalesced": self.coalesced,
-                "errors": dict(self.errors), "sim_time": self.sim_time,
-                "tick_ms_p50": float(np.percentile(ticks, 50)) if len(ticks) else None,
-                "tick_ms_p99": float(np.percentile(ticks, 99)) if len(ticks) else None,
-                "recorded_while_red": self.recorded_while_red,
+                "errors": {str(k): v for k, v in self.errors.items()}, "sim_time": self.sim_time,
+                "tick_ms_p50": pct(ticks, 50), "tick_ms_p99": pct(ticks, 99),
+                "frame_ms_p50": pct(per_frame, 50), "frame_ms_p99": pct(per_frame, 99),
+                "frame_ms_max": float(per_frame.max()) if len(per_frame) else None, "frames_applied": len(per_frame),
+                "recorded_steps": self.recorded_steps, "recorded_while_red": self.recorded_while_red,
                 "record_failures": self.record_failures, "episodes_finished": self.episodes_finished}
 
 

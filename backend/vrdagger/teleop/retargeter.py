@@ -6,16 +6,20 @@
                     + lambda_T |diag(s_t, s_r) log(T_prev^-1 T)|^2           (PoseSmoothnessTerm)
     s.t.  q_l <= q <= q_u
 
-Solver. The state is (q, t, r6): R is carried in the continuous 6D representation (its first two columns) and
-mapped to SO(3) by Gram-Schmidt. Gram-Schmidt is a submersion of R^6 onto SO(3) whose differential has the
-tangent space of SO(3) as its range, so a Gauss-Newton step in r6 that moves R equals a step dw in that tangent
-space; the solver takes the step there (3 columns instead of 6, no null space) and retracts,
-R <- GS(first two columns of R exp([dw]x)). Each iteration:
+Solver. The wrist rotation is exchanged with the rest of the system in the continuous 6D representation (its
+first two columns, `RetargetResult.r6`, the action's rotation; Gram-Schmidt maps it to SO(3)). Gram-Schmidt is a
+submersion of R^6 onto SO(3) whose differential has the tangent space of SO(3) as its range, so a Gauss-Newton
+step in r6 that moves R equals a step dw in that tangent space; the solver takes the step there (3 columns
+instead of 6, no null space) and retracts with the exponential map, R <- R exp([dw]x) (kept as a unit
+quaternion: `mju_quatIntegrate`, `mju_quat2Mat`). Each iteration:
 
-    J, r  <- stack of the terms' Jacobians and residuals (MuJoCo kinematics for K^R(q), dK^R/dq)
+    J, r  <- Eq. 1 stacked (`vrdagger.teleop.stacked`: MuJoCo kinematics for K^R(q), mj_jacSite for dK^R/dq)
     dx = argmin 1/2 dx^T (J^T J + mu diag(J^T J) + eps I) dx + (J^T r)^T dx
          s.t. q_l - q <= dq <= q_u - q,  |dt_k| <= 0.25 m,  |dw_k| <= 0.5 rad      (`mujoco.mju_boxQP`)
-    accept if the cost decreased (mu /= 3), else reject (mu *= 5)
+    accept if the cost decreased (mu /= 3; J at the new point), else reject (mu *= 5; same J)
+
+Every buffer is allocated once per retargeter (numpy's per-call overhead, not arithmetic, dominates at this
+size), so a warm-started frame (3 iterations: 4 kinematics passes, 3 Jacobians, 3 box QPs) costs ~0.2 ms.
 
 with a fixed iteration budget, warm-started from the previous solution (q_{t-1}, T_{t-1}). The first frame (or
 the first after tracking was lost for `reinit_after_s`) starts from the default joint pose and the rigid fit
@@ -38,6 +42,7 @@ import numpy as np
 from vrdagger.sim.embodiment import WEBXR_JOINTS, EmbodimentSpec, load_embodiment
 from vrdagger.teleop import lie
 from vrdagger.teleop.kinematics import HandKinematics
+from vrdagger.teleop.stacked import StackedProblem
 from vrdagger.teleop.terms import (
     AnchorTerm,
     Evaluation,
@@ -131,12 +136,21 @@ class Retargeter:
         self.fingertip_sites = np.array(tips, dtype=int)
         self.fingertip_joints = np.array([JOINT_INDEX[k] for k in FINGERTIP_JOINTS if k in site_of], dtype=int)
         self.default_q = np.clip(spec.default_pose, self.lower, self.upper)
+        self.problem = StackedProblem(self.kin, self.vectors, self.anchors, self.joint_smoothness,
+                                      self.pose_smoothness)
         dim = self.n + 6
         self._box_lo = np.concatenate([np.zeros(self.n), np.full(3, -0.25), np.full(3, -0.5)])
         self._box_hi = -self._box_lo
         self._qp_step = np.zeros(dim)
         self._qp_scratch = np.zeros(dim * (dim + 7))
         self._qp_index = np.zeros(dim, dtype=np.int32)
+        self._damped = np.zeros((dim, dim))
+        self._diag = np.zeros(dim)
+        # two solver points (current, candidate), indexed by the problem's residual slot
+        self._q = [np.zeros(self.n), np.zeros(self.n)]
+        self._t = [np.zeros(3), np.zeros(3)]
+        self._quat = [np.array([1.0, 0, 0, 0]), np.array([1.0, 0, 0, 0])]
+        self._rot9 = [np.eye(3).reshape(9), np.eye(3).reshape(9)]
         self.reset()
 
     # ---- state -----------------------------------------------------------------------------------------------
@@ -152,6 +166,7 @@ class Retargeter:
         self.q = np.clip(np.asarray(q, float), self.lower, self.upper)
         self.rot = lie.gram_schmidt(np.concatenate([rot[:, 0], rot[:, 1]]))
         self.trans = np.asarray(trans, float).copy()
+        self._last_tracked = None
 
     @property
     def initialised(self) -> bool:
@@ -189,54 +204,68 @@ class Retargeter:
             self.q, self.rot, self.trans = self.initial_guess(human)
             budget = self.config.init_iterations
         self._last_tracked = now
-        q, rot, trans, cost, iters = self._lm(human, self.q, self.rot, self.trans, budget)
-        self.q, self.rot, self.trans = q, rot, trans
-        return RetargetResult(q.copy(), rot.copy(), trans.copy(), cost, iters)
+        cost = self._lm(human, budget)
+        return RetargetResult(self.q.copy(), self.rot.copy(), self.trans.copy(), cost, budget)
 
-    def _residual(self, ev: Evaluation) -> np.ndarray:
-        return np.concatenate([t.compute_residual(ev) for t in self.terms])
-
-    def _lm(self, human, q0, rot0, trans0, budget):
-        n = self.n
-        target = FrameTarget(human, q0, rot0, trans0)
+    def objective_terms(self, human: np.ndarray, q: np.ndarray, rot: np.ndarray, trans: np.ndarray,
+                        q_prev: np.ndarray, rot_prev: np.ndarray, trans_prev: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """(r, J) of Eq. 1 from the terms themselves (the reference the stacked fast path is tested against)."""
         for term in self.terms:
-            term.set_target(target)
-        q, rot, trans = q0, rot0, trans0
+            term.set_target(FrameTarget(human, q_prev, rot_prev, trans_prev))
         kin = self.kin.evaluate(q)
-        ev = Evaluation(q, rot, trans, kin.sites, kin.jac)
-        r = self._residual(ev)
-        cost = float(r @ r)
+        ev = Evaluation(q, rot, trans, kin.sites, kin.jac.copy())
+        return (np.concatenate([t.compute_residual(ev) for t in self.terms]),
+                np.concatenate([t.compute_jacobian(ev) for t in self.terms]))
+
+    def _lm(self, human: np.ndarray, budget: int) -> float:
+        """Bounded Levenberg-Marquardt from the warm start (self.q, self.rot, self.trans); updates them."""
+        n, dim, prob = self.n, self.n + 6, self.problem
+        prob.set_frame(human, self.q, self.rot, self.trans)
+        qs, ts, quats, rots = self._q, self._t, self._quat, self._rot9
+        slot = 0
+        qs[0][:] = self.q
+        ts[0][:] = self.trans
+        mujoco.mju_mat2Quat(quats[0], np.ascontiguousarray(self.rot).reshape(9))
+        mujoco.mju_normalize4(quats[0])
+        mujoco.mju_quat2Mat(rots[0], quats[0])
+        cost = prob.residual(qs[0], rots[0].reshape(3, 3), ts[0], 0)
+        prob.jacobian(rots[0].reshape(3, 3), 0)
+        diag, damped = self._diag, self._damped
+        np.copyto(diag, np.diagonal(prob.hess))
         mu = self.config.damping
         box_lo, box_hi = self._box_lo, self._box_hi
         step, scratch, index = self._qp_step, self._qp_scratch, self._qp_index
-        hess = grad = None
+        lower, upper = self.lower, self.upper
         for it in range(budget):
-            if hess is None:
-                jac = np.concatenate([t.compute_jacobian(ev) for t in self.terms])
-                hess = jac.T @ jac
-                grad = jac.T @ r
-                diag = hess.flat[:: n + 7].copy()
-            damped = hess.copy()
-            damped.flat[:: n + 7] += mu * diag + 1e-9
-            np.subtract(self.lower, q, out=box_lo[:n])
-            np.subtract(self.upper, q, out=box_hi[:n])
+            np.copyto(damped, prob.hess)
+            damped.flat[:: dim + 1] += mu * diag + 1e-9
+            q = qs[slot]
+            np.subtract(lower, q, out=box_lo[:n])
+            np.subtract(upper, q, out=box_hi[:n])
             step.fill(0.0)
-            mujoco.mju_boxQP(step, scratch, index, damped, grad, box_lo, box_hi)
-            q_new = np.minimum(np.maximum(q + step[:n], self.lower), self.upper)
-            trans_new = trans + step[n:n + 3]
-            rot_step = rot @ lie.so3_exp(step[n + 3:])
-            rot_new = lie.gram_schmidt(np.concatenate([rot_step[:, 0], rot_step[:, 1]]))
-            kin = self.kin.evaluate(q_new, jacobian=it < budget - 1)
-            ev_new = Evaluation(q_new, rot_new, trans_new, kin.sites, kin.jac)
-            r_new = self._residual(ev_new)
-            cost_new = float(r_new @ r_new)
+            mujoco.mju_boxQP(step, scratch, index, damped, prob.grad, box_lo, box_hi)
+            new = 1 - slot
+            q_new = qs[new]
+            np.add(q, step[:n], out=q_new)
+            np.clip(q_new, lower, upper, out=q_new)
+            np.add(ts[slot], step[n:n + 3], out=ts[new])
+            quats[new][:] = quats[slot]
+            mujoco.mju_quatIntegrate(quats[new], step[n + 3:], 1.0)
+            mujoco.mju_quat2Mat(rots[new], quats[new])
+            cost_new = prob.residual(q_new, rots[new].reshape(3, 3), ts[new], new)
             if cost_new < cost:
-                q, rot, trans, ev, r, cost = q_new, rot_new, trans_new, ev_new, r_new, cost_new
+                slot, cost = new, cost_new
                 mu = max(mu / 3.0, 1e-7)
-                hess = None
+                if it < budget - 1:
+                    prob.jacobian(rots[slot].reshape(3, 3), slot)
+                    np.copyto(diag, np.diagonal(prob.hess))
             else:
                 mu *= 5.0
-        return q, rot, trans, cost, budget
+        self.q = qs[slot].copy()
+        self.trans = ts[slot].copy()
+        self.rot = rots[slot].reshape(3, 3).copy()
+        return cost
 
     def fingertip_error(self, result: RetargetResult, human: np.ndarray) -> float:
         """Mean distance (m) between robot and human fingertips in the world frame."""

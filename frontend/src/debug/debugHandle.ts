@@ -2,6 +2,9 @@ import { connectionStore } from '../state/connectionStore';
 import { latestPose, poseStore } from '../state/poseStore';
 import { sceneStore } from '../state/sceneStore';
 import { xrStatusStore } from '../state/xrStatusStore';
+import { teleopStore } from '../state/teleopStore';
+import { playbackStore } from '../desktop/playback';
+import { xrFromMujoco } from '../xr/xrFrame';
 
 /** Read-only handle for tests and the console: `window.__vrdagger`. */
 export interface DebugHandle {
@@ -17,6 +20,17 @@ export interface DebugHandle {
   lastError: () => string | null;
   /** WebXR: supported (null while checking), the running session mode, tracked hands. */
   xr: () => { supported: boolean | null; mode: string | null; hands: number };
+  /** Teleoperation: the latest STATE and this page's input. */
+  teleop: () => {
+    states: number; flags: number; mode: number; phase: number; alignmentError: number | null; recorded: number;
+    ack: number; haptics: number[]; input: string; leftTracked: boolean; rightTracked: boolean; emptyHandData: boolean;
+    stalled: boolean; notices: string[]; handFramesSent: number; reconnects: number; errorCount: number;
+  };
+  playback: () => { episodeId: string | null; step: number; nSteps: number; playing: boolean; finishedLoops: number };
+  /** performance.now() when the scene was first drawn (null before). */
+  sceneVisibleAt: () => number | null;
+  /** A MuJoCo-world pose (px..qz) in the page's XR reference space, [px, py, pz, qx, qy, qz, qw] (tests). */
+  xrFromMujoco: (pose: number[]) => number[];
 }
 
 declare global {
@@ -43,6 +57,23 @@ export function installDebugHandle(target: Window = window): void {
       const { supported, mode, hands } = xrStatusStore.getState();
       return { supported, mode, hands };
     },
+    teleop: () => {
+      const t = teleopStore.getState();
+      const c = connectionStore.getState();
+      return {
+        states: t.states, flags: t.flags, mode: t.mode, phase: t.phase,
+        alignmentError: Number.isFinite(t.alignmentError) ? t.alignmentError : null, recorded: t.recorded,
+        ack: t.ack, haptics: Array.from(t.haptics), input: t.input, leftTracked: t.leftTracked,
+        rightTracked: t.rightTracked, emptyHandData: t.emptyHandData, stalled: t.stalled, notices: [...t.notices],
+        handFramesSent: t.handFramesSent, reconnects: c.reconnects, errorCount: c.errorCount,
+      };
+    },
+    playback: () => {
+      const { episodeId, step, nSteps, playing, finishedLoops } = playbackStore.getState();
+      return { episodeId, step, nSteps, playing, finishedLoops };
+    },
+    sceneVisibleAt: () => sceneStore.getState().visibleAt,
+    xrFromMujoco: (pose) => xrFromMujoco(pose),
   };
   Object.defineProperty(target, '__vrdagger', { value: Object.freeze(handle), writable: false, configurable: true });
 }

@@ -5,6 +5,7 @@ import {
   type ErrorFrame,
   type HelloFrame,
   type PosesFrame,
+  type StateFrame,
 } from '../protocol/frames';
 import { backoffDelay } from './backoff';
 
@@ -14,6 +15,8 @@ export interface SessionSocketHandlers {
   onStatus?: (status: SocketStatus) => void;
   onHello?: (frame: HelloFrame) => void;
   onPoses?: (frame: PosesFrame) => void;
+  /** Session state after each control step: alignment, recording, mode, haptics. */
+  onState?: (frame: StateFrame) => void;
   /** Round trip of a PING in milliseconds. */
   onLatency?: (ms: number) => void;
   /** An ERROR frame from the server (the session goes on). */
@@ -45,6 +48,8 @@ export class SessionSocket {
   private attempt = 0;
   private pingSeq = 0;
   private stopped = false;
+  /** performance.now() of the last message from the server (stall detection). */
+  lastMessageAt = 0;
   private readonly options: Required<SessionSocketOptions>;
 
   constructor(
@@ -80,14 +85,39 @@ export class SessionSocket {
     const socket = new this.options.WebSocketImpl(this.url);
     socket.binaryType = 'arraybuffer';
     this.socket = socket;
-    socket.onopen = () => this.startPinging(socket);
+    socket.onopen = () => {
+      this.lastMessageAt = performance.now();
+      this.startPinging(socket);
+    };
     socket.onmessage = (event: MessageEvent) => this.receive(event.data);
     socket.onclose = (event: CloseEvent) => this.closed(socket, event);
     // Errors are followed by a close event, which decides what happens next.
     socket.onerror = () => undefined;
   }
 
+  /** Send a frame if the socket is open; false (the frame is dropped) while it is (re)connecting. */
+  send(bytes: Uint8Array): boolean {
+    const socket = this.socket;
+    if (!socket || socket.readyState !== 1) return false;
+    socket.send(bytes);
+    return true;
+  }
+
+  get isOpen(): boolean {
+    return this.socket?.readyState === 1;
+  }
+
+  /** Drop the current socket and reconnect (a stalled stream: open but silent). */
+  restart(reason = 'stream stalled'): void {
+    const socket = this.socket;
+    if (this.stopped || !socket) return;
+    socket.onclose = null;
+    socket.close(1000, reason);
+    this.closed(socket, { code: 1006, reason } as CloseEvent);
+  }
+
   private receive(data: unknown): void {
+    this.lastMessageAt = performance.now();
     if (!(data instanceof ArrayBuffer)) {
       this.handlers.onProblem?.('the server sent a text message; only binary frames are expected');
       return;
@@ -108,6 +138,9 @@ export class SessionSocket {
         break;
       case 'POSES':
         this.handlers.onPoses?.(frame);
+        break;
+      case 'STATE':
+        this.handlers.onState?.(frame);
         break;
       case 'PONG':
         this.handlers.onLatency?.(Math.max(0, (this.options.now() - frame.echoed) * 1000));

@@ -2,21 +2,38 @@ import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { describe, expect, it } from 'vitest';
 import {
+  Buttons,
+  Command,
+  CONTROL_FRAME_BYTES,
+  decodeClientFrame,
   decodeFrame,
   decodeServerFrame,
+  encodeControl,
   encodeError,
   encodeHandFrame,
   encodeHello,
   encodePing,
   encodePong,
   encodePoses,
+  encodeState,
   ErrorCode,
   FrameError,
+  FrameType,
   HAND_FRAME_BYTES,
+  InputKind,
   MAX_FRAME_BYTES,
+  Mode,
+  NO_ACK,
+  Phase,
+  STATE_PREFIX_BYTES,
+  StateFlag,
+  type CommandValue,
   type Frame,
   type HelloInfo,
   type InputKindValue,
+  type ModeValue,
+  type PhaseValue,
+  type StateInput,
 } from './frames';
 
 interface Vector {
@@ -26,8 +43,36 @@ interface Vector {
   hex: string;
 }
 
+interface InvalidFrame {
+  name: string;
+  decoder: 'client' | 'server';
+  hex: string;
+  code: number;
+}
+
 const vectorsPath = fileURLToPath(new URL('../../../docs/protocol-vectors.json', import.meta.url));
-const vectors: Vector[] = JSON.parse(readFileSync(vectorsPath, 'utf8')).vectors;
+const vectorFile = JSON.parse(readFileSync(vectorsPath, 'utf8'));
+const vectors: Vector[] = vectorFile.vectors;
+const invalidFrames: InvalidFrame[] = vectorFile.invalid;
+const enums: Record<string, Record<string, number>> = vectorFile.enums;
+
+/** JSON has no NaN: the vector file writes it as null. */
+const num = (x: unknown): number => (x === null ? Number.NaN : (x as number));
+
+function stateInput(f: Record<string, any>): StateInput {
+  return {
+    ack: f.ack,
+    alignmentError: num(f.alignment_error),
+    tau: f.tau,
+    latencyMs: num(f.latency_ms),
+    flags: f.flags,
+    mode: f.mode as ModeValue,
+    phase: f.phase as PhaseValue,
+    errors: f.errors,
+    recorded: f.recorded,
+    haptics: f.haptics,
+  };
+}
 
 function fromHex(hex: string): Uint8Array {
   const out = new Uint8Array(hex.length / 2);
@@ -55,6 +100,10 @@ function encodeVector(v: Vector): Uint8Array {
       return encodeError(f.seq, f.time, f.code, f.message);
     case 'PING':
       return encodePing(f.seq, f.time);
+    case 'STATE':
+      return encodeState(f.seq, f.time, stateInput(f));
+    case 'CONTROL':
+      return encodeControl(f.seq, f.time, f.command as CommandValue, f.argument);
     case 'HAND_FRAME':
       return encodeHandFrame({
         seq: f.seq,
@@ -87,6 +136,22 @@ function toVectorFields(frame: Frame): Record<string, unknown> {
       return { ...base, code: frame.code, message: frame.message };
     case 'PING':
       return base;
+    case 'STATE':
+      return {
+        ...base,
+        ack: frame.ack,
+        alignment_error: frame.alignmentError,
+        tau: frame.tau,
+        latency_ms: frame.latencyMs,
+        flags: frame.flags,
+        mode: frame.mode,
+        phase: frame.phase,
+        errors: frame.errors,
+        recorded: frame.recorded,
+        haptics: Array.from(frame.haptics),
+      };
+    case 'CONTROL':
+      return { ...base, command: frame.command, argument: frame.argument };
     case 'HAND_FRAME':
       return {
         ...base,
@@ -118,14 +183,35 @@ function expectedFields(v: Vector): Record<string, unknown> {
     f.left = roundRows(f.left);
     f.right = roundRows(f.right);
   }
+  if (v.type === 'STATE') {
+    f.alignment_error = Math.fround(num(f.alignment_error));
+    f.tau = Math.fround(f.tau);
+    f.latency_ms = Math.fround(num(f.latency_ms));
+    f.haptics = fround(f.haptics);
+  }
   return f;
 }
 
 describe('protocol vectors', () => {
-  it('cover every frame type', () => {
-    expect(new Set(vectors.map((v) => v.type))).toEqual(
-      new Set(['HELLO', 'POSES', 'PONG', 'ERROR', 'PING', 'HAND_FRAME']),
-    );
+  it('cover every frame type, command, mode, phase and flag', () => {
+    expect(new Set(vectors.map((v) => v.type))).toEqual(new Set(Object.keys(FrameType)));
+    const controls = vectors.filter((v) => v.type === 'CONTROL').map((v) => v.fields.command);
+    expect(new Set(controls)).toEqual(new Set(Object.values(Command)));
+    const states = vectors.filter((v) => v.type === 'STATE').map((v) => v.fields as Record<string, number>);
+    expect(new Set(states.map((s) => s.mode))).toEqual(new Set(Object.values(Mode)));
+    expect(new Set(states.map((s) => s.phase))).toEqual(new Set(Object.values(Phase)));
+    expect(states.reduce((acc, s) => acc | s.flags, 0)).toBe(0x7f);
+  });
+
+  it('agree with the codec on every enum value', () => {
+    expect(enums.FrameType).toStrictEqual({ ...FrameType });
+    expect(enums.ErrorCode).toStrictEqual({ ...ErrorCode });
+    expect(enums.InputKind).toStrictEqual({ ...InputKind });
+    expect(enums.Buttons).toStrictEqual({ ...Buttons });
+    expect(enums.StateFlag).toStrictEqual({ ...StateFlag });
+    expect(enums.Mode).toStrictEqual({ ...Mode });
+    expect(enums.Phase).toStrictEqual({ ...Phase });
+    expect(enums.Command).toStrictEqual({ ...Command });
   });
 
   for (const v of vectors) {
@@ -148,6 +234,23 @@ describe('protocol vectors', () => {
       const fromView = toVectorFields(decodeFrame(padded.subarray(3)));
       expect(fromBuffer).toStrictEqual(expectedFields(v));
       expect(fromView).toStrictEqual(expectedFields(v));
+    });
+  }
+});
+
+describe('invalid frames from the shared file', () => {
+  for (const c of invalidFrames) {
+    it(`refuses ${c.name} with ${c.code} (${c.decoder} decoder)`, () => {
+      const decode = c.decoder === 'client' ? decodeClientFrame : decodeServerFrame;
+      let caught: unknown;
+      try {
+        decode(fromHex(c.hex));
+      } catch (err) {
+        caught = err;
+      }
+      expect(caught).toBeInstanceOf(FrameError);
+      expect((caught as FrameError).code).toBe(c.code);
+      expect((caught as FrameError).message).not.toMatch(/\n/);
     });
   }
 });
@@ -251,13 +354,63 @@ describe('malformed input', () => {
     expectFrameError(bytes, ErrorCode.MALFORMED, /input kind 3/);
   });
 
-  it('refuses client frames where a server frame is expected', () => {
+  it('refuses client frames where a server frame is expected, and the reverse', () => {
     expect(() => decodeServerFrame(vector('ping'))).toThrow(FrameError);
+    expect(() => decodeServerFrame(vector('control_record'))).toThrow(FrameError);
     expect(decodeServerFrame(vector('poses')).type).toBe('POSES');
+    expect(decodeServerFrame(vector('state')).type).toBe('STATE');
+    expect(() => decodeClientFrame(vector('state'))).toThrow(FrameError);
+    expect(decodeClientFrame(vector('control_reset_seed')).type).toBe('CONTROL');
+  });
+
+  it('reads a STATE frame with NaN "none" values and no haptics', () => {
+    const state = decodeServerFrame(vector('state_before_first_hand'));
+    expect(state.type).toBe('STATE');
+    if (state.type !== 'STATE') return;
+    expect(state.ack).toBe(NO_ACK);
+    expect(Number.isNaN(state.alignmentError) && Number.isNaN(state.latencyMs)).toBe(true);
+    expect(state.haptics.length).toBe(0);
+    expect(fromHex(vectors.find((v) => v.name === 'state_before_first_hand')!.hex).length).toBe(STATE_PREFIX_BYTES);
+  });
+
+  it('rejects a STATE frame whose haptics count disagrees with its size', () => {
+    const bytes = vector('state');
+    expectFrameError(bytes.subarray(0, bytes.length - 4), ErrorCode.MALFORMED, /STATE must be/);
+    expectFrameError(bytes.subarray(0, STATE_PREFIX_BYTES - 1), ErrorCode.MALFORMED, /prefix/);
+  });
+
+  it('rejects a CONTROL frame of the wrong size or with an unknown command', () => {
+    const bytes = vector('control_record');
+    expect(bytes.length).toBe(CONTROL_FRAME_BYTES);
+    expectFrameError(bytes.subarray(0, 23), ErrorCode.MALFORMED, /CONTROL must be 24/);
+    bytes[16] = 9;
+    expectFrameError(bytes, ErrorCode.MALFORMED, /unknown CONTROL command 9/);
   });
 });
 
 describe('encoders', () => {
+  const state: StateInput = {
+    ack: 1, alignmentError: 0.01, tau: 0.15, latencyMs: 2, flags: StateFlag.ALIGNED, mode: Mode.TELEOP,
+    phase: Phase.ACTIVE, errors: 0, recorded: 0, haptics: [0, 0.5],
+  };
+
+  it('refuse STATE values the decoder would refuse', () => {
+    expect(encodeState(0, 0, state).length).toBe(STATE_PREFIX_BYTES + 8);
+    expect(() => encodeState(0, 0, { ...state, haptics: new Float32Array(256) })).toThrow(RangeError);
+    expect(() => encodeState(0, 0, { ...state, mode: 7 as ModeValue })).toThrow(/mode/);
+    expect(() => encodeState(0, 0, { ...state, phase: 9 as PhaseValue })).toThrow(/phase/);
+    expect(() => encodeState(0, 0, { ...state, flags: 0x80 })).toThrow(/reserved/);
+    expect(() => encodeState(0, 0, { ...state, tau: Number.NaN })).toThrow(/tau/);
+    expect(() => encodeState(0, 0, { ...state, alignmentError: Number.POSITIVE_INFINITY })).toThrow(RangeError);
+    expect(() => encodeState(0, 0, { ...state, haptics: [Number.NaN] })).toThrow(/not finite/);
+  });
+
+  it('refuse unknown CONTROL commands and wrap the argument to u32', () => {
+    expect(() => encodeControl(0, 0, 0 as CommandValue)).toThrow(RangeError);
+    const frame = decodeClientFrame(encodeControl(1, 2, Command.RESET, 2 ** 32 + 7));
+    expect(frame.type === 'CONTROL' && frame.argument).toBe(7);
+  });
+
   it('refuse poses that are not whole bodies', () => {
     expect(() => encodePoses(0, 0, [1, 2, 3])).toThrow(RangeError);
   });

@@ -32,14 +32,23 @@ export const HAND_JOINT_COUNT = HAND_JOINTS.length; // 25
 const HAND_PREFIX_BYTES = 8; // tracked u8, input u8, reserved u16, buttons u32
 export const HAND_FLOATS = HAND_JOINT_COUNT * POSE_FLOATS; // 175
 export const HAND_FRAME_BYTES = HEADER_BYTES + HAND_PREFIX_BYTES + 4 * POSE_FLOATS * (1 + 2 * HAND_JOINT_COUNT);
+/** STATE: 16-byte header + 28-byte prefix, then n x f32 haptics. */
+export const STATE_PREFIX_BYTES = HEADER_BYTES + 28;
+/** CONTROL: 16-byte header + command u8, reserved u8, reserved u16, argument u32. */
+export const CONTROL_FRAME_BYTES = HEADER_BYTES + 8;
+/** STATE `ack` before the first applied HAND_FRAME. */
+export const NO_ACK = 0xffffffff;
+export const MAX_HAPTIC_CHANNELS = 0xff;
 
 export const FrameType = {
   HELLO: 0x01,
   POSES: 0x02,
+  STATE: 0x03,
   PONG: 0x04,
   ERROR: 0x7f,
   HAND_FRAME: 0x10,
   PING: 0x11,
+  CONTROL: 0x12,
 } as const;
 export type FrameTypeName = keyof typeof FrameType;
 export type FrameTypeCode = (typeof FrameType)[FrameTypeName];
@@ -60,6 +69,40 @@ export const InputKind = { HANDS: 0, CONTROLLERS: 1, NONE: 2 } as const;
 export type InputKindValue = (typeof InputKind)[keyof typeof InputKind];
 
 export const Buttons = { RECORD: 1 << 0, PAUSE: 1 << 1, RESET: 1 << 2, TAKEOVER: 1 << 3 } as const;
+
+/** STATE `flags` bits; bit 7 is reserved (0). */
+export const StateFlag = {
+  ALIGNED: 1 << 0, // alignment error <= tau (green)
+  RECORDING: 1 << 1, // this control step was recorded
+  TRACKING: 1 << 2, // the driving hand is tracked and plausible
+  HOLDING: 1 << 3, // tracking lost: the last pose is held
+  OPERATOR: 1 << 4, // the operator (not the policy) is in control
+  DONE: 1 << 5, // the episode has ended (success or time limit)
+  SUCCESS: 1 << 6, // the task has succeeded
+} as const;
+export const STATE_FLAG_MASK = 0x7f;
+
+export const Mode = { TELEOP: 0, INTERVENTION: 1, TAKEOVER: 2 } as const;
+export type ModeValue = (typeof Mode)[keyof typeof Mode];
+
+export const Phase = { IDLE: 0, ALIGNING: 1, ACTIVE: 2, DONE: 3 } as const;
+export type PhaseValue = (typeof Phase)[keyof typeof Phase];
+
+/** CONTROL commands (the `argument` is used by RESET: the next episode's seed, 0 = previous seed + 1). */
+export const Command = {
+  RECORD: 1,
+  PAUSE: 2,
+  RESET: 3,
+  TAKE_OVER: 4,
+  HAND_BACK: 5,
+  DISCARD: 6,
+  CALIBRATE: 7,
+} as const;
+export type CommandValue = (typeof Command)[keyof typeof Command];
+
+const MODE_VALUES = new Set<number>(Object.values(Mode));
+const PHASE_VALUES = new Set<number>(Object.values(Phase));
+const COMMAND_VALUES = new Set<number>(Object.values(Command));
 
 /** A frame that cannot be decoded; `code` is the protocol error code that describes why. */
 export class FrameError extends Error {
@@ -96,6 +139,29 @@ export interface PosesFrame extends Header { type: 'POSES'; count: number; flags
 export interface PongFrame extends Header { type: 'PONG'; echoed: number; serverWallTime: number }
 export interface ErrorFrame extends Header { type: 'ERROR'; code: number; message: string }
 export interface PingFrame extends Header { type: 'PING' }
+/** Session state after a control step. NaN `alignmentError` / `latencyMs` mean "none" (no tracked hand yet). */
+export interface StateFrame extends Header {
+  type: 'STATE';
+  /** seq of the last HAND_FRAME applied, NO_ACK before the first. */
+  ack: number;
+  /** Mean keypoint distance (m) between the tracked hand and the robot hand; NaN while tracking is lost. */
+  alignmentError: number;
+  /** The alignment threshold (m): green while alignmentError <= tau. */
+  tau: number;
+  /** Server-side age (ms) of the applied hand frame when this state was sent; NaN before the first. */
+  latencyMs: number;
+  /** StateFlag bits. */
+  flags: number;
+  mode: ModeValue;
+  phase: PhaseValue;
+  /** Bad client frames answered with ERROR in this session. */
+  errors: number;
+  /** Steps recorded in the current episode. */
+  recorded: number;
+  /** Per-finger haptic amplitude in [0, 1], in HELLO's `fingers` order. */
+  haptics: Float32Array;
+}
+export interface ControlFrame extends Header { type: 'CONTROL'; command: CommandValue; argument: number }
 export interface HandFrame extends Header {
   type: 'HAND_FRAME';
   leftTracked: boolean;
@@ -110,8 +176,8 @@ export interface HandFrame extends Header {
   right: Float32Array;
 }
 
-export type ServerFrame = HelloFrame | PosesFrame | PongFrame | ErrorFrame;
-export type ClientFrame = PingFrame | HandFrame;
+export type ServerFrame = HelloFrame | PosesFrame | StateFrame | PongFrame | ErrorFrame;
+export type ClientFrame = PingFrame | HandFrame | ControlFrame;
 export type Frame = ServerFrame | ClientFrame;
 
 /** What an encoder needs for a HAND_FRAME (poses may be any array-like of numbers). */
@@ -126,6 +192,20 @@ export interface HandFrameInput {
   head: ArrayLike<number>;
   left: ArrayLike<number>;
   right: ArrayLike<number>;
+}
+
+/** What an encoder needs for a STATE frame. */
+export interface StateInput {
+  ack: number;
+  alignmentError: number;
+  tau: number;
+  latencyMs: number;
+  flags: number;
+  mode: ModeValue;
+  phase: PhaseValue;
+  errors: number;
+  recorded: number;
+  haptics: ArrayLike<number>;
 }
 
 const utf8Encoder = new TextEncoder();
@@ -224,6 +304,50 @@ export function encodeError(seq: number, time: number, code: number, message: st
   view.setUint16(HEADER_BYTES + 2, text.byteLength, true);
   bytes.set(text, HEADER_BYTES + 4);
   return bytes;
+}
+
+/** STATE (the server's; here for tests and tools). Refuses values the decoder would refuse. */
+export function encodeState(seq: number, time: number, state: StateInput): Uint8Array {
+  const n = state.haptics.length;
+  if (n > MAX_HAPTIC_CHANNELS) throw new RangeError(`${n} haptic channels do not fit a u8`);
+  if (!MODE_VALUES.has(state.mode)) throw new RangeError(`unknown mode ${state.mode}`);
+  if (!PHASE_VALUES.has(state.phase)) throw new RangeError(`unknown phase ${state.phase}`);
+  if ((state.flags & ~STATE_FLAG_MASK) !== 0) throw new RangeError(`flags 0x${state.flags.toString(16)} set reserved bits`);
+  if (!Number.isFinite(state.tau)) throw new RangeError('tau is not finite');
+  if (!nanOrFinite(state.alignmentError) || !nanOrFinite(state.latencyMs)) {
+    throw new RangeError('alignmentError and latencyMs must be finite or NaN');
+  }
+  checkLength('haptics', state.haptics, n);
+  const [bytes, view] = allocate(FrameType.STATE, seq, time, STATE_PREFIX_BYTES - HEADER_BYTES + 4 * n);
+  let o = HEADER_BYTES;
+  view.setUint32(o, state.ack >>> 0, true);
+  view.setFloat32(o + 4, state.alignmentError, true);
+  view.setFloat32(o + 8, state.tau, true);
+  view.setFloat32(o + 12, state.latencyMs, true);
+  view.setUint8(o + 16, state.flags);
+  view.setUint8(o + 17, state.mode);
+  view.setUint8(o + 18, state.phase);
+  view.setUint8(o + 19, n);
+  view.setUint32(o + 20, state.errors >>> 0, true);
+  view.setUint32(o + 24, state.recorded >>> 0, true);
+  o = STATE_PREFIX_BYTES;
+  writeFloats(view, o, state.haptics);
+  return bytes;
+}
+
+/** CONTROL: a command from the page (record, pause, reset, take over, hand back, discard, calibrate). */
+export function encodeControl(seq: number, clientTime: number, command: CommandValue, argument = 0): Uint8Array {
+  if (!COMMAND_VALUES.has(command)) throw new RangeError(`unknown CONTROL command ${command}`);
+  const [bytes, view] = allocate(FrameType.CONTROL, seq, clientTime, CONTROL_FRAME_BYTES - HEADER_BYTES);
+  view.setUint8(HEADER_BYTES, command);
+  view.setUint8(HEADER_BYTES + 1, 0);
+  view.setUint16(HEADER_BYTES + 2, 0, true);
+  view.setUint32(HEADER_BYTES + 4, argument >>> 0, true);
+  return bytes;
+}
+
+function nanOrFinite(value: number): boolean {
+  return Number.isNaN(value) || Number.isFinite(value);
 }
 
 /** `clientTime` is the client clock in seconds (`performance.now() / 1000`). */
@@ -348,9 +472,52 @@ export function decodeFrame(data: ArrayBuffer | ArrayBufferView): Frame {
       expectSize('ERROR', size, body + 4 + length);
       return { ...header, type: 'ERROR', code, message: decodeText('ERROR', bytes.subarray(body + 4)) };
     }
+    case 'STATE': {
+      if (size < STATE_PREFIX_BYTES) {
+        throw malformed(`STATE of ${size} bytes is shorter than its ${STATE_PREFIX_BYTES}-byte prefix`);
+      }
+      const flags = view.getUint8(body + 16);
+      const mode = view.getUint8(body + 17);
+      const phase = view.getUint8(body + 18);
+      const n = view.getUint8(body + 19);
+      expectSize('STATE', size, STATE_PREFIX_BYTES + 4 * n);
+      if (!MODE_VALUES.has(mode)) throw malformed(`unknown STATE mode ${mode}`);
+      if (!PHASE_VALUES.has(phase)) throw malformed(`unknown STATE phase ${phase}`);
+      if ((flags & ~STATE_FLAG_MASK) !== 0) {
+        throw malformed(`STATE flags 0x${hex(flags)} set the reserved bit 7`);
+      }
+      const alignmentError = view.getFloat32(body + 4, true);
+      const tau = view.getFloat32(body + 8, true);
+      const latencyMs = view.getFloat32(body + 12, true);
+      if (!Number.isFinite(tau) || !nanOrFinite(alignmentError) || !nanOrFinite(latencyMs)) {
+        throw malformed('STATE holds infinite values (NaN is allowed only in alignment_error and latency_ms)');
+      }
+      const haptics = readFloats(view, STATE_PREFIX_BYTES, n);
+      if (!allFinite(haptics)) throw malformed('STATE haptics hold NaN or infinite values');
+      return {
+        ...header,
+        type: 'STATE',
+        ack: view.getUint32(body, true),
+        alignmentError,
+        tau,
+        latencyMs,
+        flags,
+        mode: mode as ModeValue,
+        phase: phase as PhaseValue,
+        errors: view.getUint32(body + 20, true),
+        recorded: view.getUint32(body + 24, true),
+        haptics,
+      };
+    }
     case 'PING':
       expectSize('PING', size, HEADER_BYTES);
       return { ...header, type: 'PING' };
+    case 'CONTROL': {
+      expectSize('CONTROL', size, CONTROL_FRAME_BYTES);
+      const command = view.getUint8(body);
+      if (!COMMAND_VALUES.has(command)) throw malformed(`unknown CONTROL command ${command}`);
+      return { ...header, type: 'CONTROL', command: command as CommandValue, argument: view.getUint32(body + 4, true) };
+    }
     case 'HAND_FRAME': {
       expectSize('HAND_FRAME', size, HAND_FRAME_BYTES);
       const tracked = view.getUint8(body);
@@ -374,11 +541,22 @@ export function decodeFrame(data: ArrayBuffer | ArrayBufferView): Frame {
   }
 }
 
+const CLIENT_TYPES = new Set<FrameTypeName>(['PING', 'HAND_FRAME', 'CONTROL']);
+
 /** Decode a frame the server sends; a client frame type gives FrameError 415. */
 export function decodeServerFrame(data: ArrayBuffer | ArrayBufferView): ServerFrame {
-  const frame = decodeFrame(data);
-  if (frame.type === 'PING' || frame.type === 'HAND_FRAME') {
-    throw new FrameError(ErrorCode.UNKNOWN_TYPE, `${frame.type} is not a server frame`);
+  const header = decodeHeader(data);
+  if (CLIENT_TYPES.has(header.type)) {
+    throw new FrameError(ErrorCode.UNKNOWN_TYPE, `${header.type} is not a server frame`);
   }
-  return frame;
+  return decodeFrame(data) as ServerFrame;
+}
+
+/** Decode a frame a client sends (what the server does); a server frame type gives FrameError 415. */
+export function decodeClientFrame(data: ArrayBuffer | ArrayBufferView): ClientFrame {
+  const header = decodeHeader(data);
+  if (!CLIENT_TYPES.has(header.type)) {
+    throw new FrameError(ErrorCode.UNKNOWN_TYPE, `${header.type} is not a client frame`);
+  }
+  return decodeFrame(data) as ClientFrame;
 }

@@ -16,6 +16,8 @@ export function SceneModel({ url }: { url: string }) {
       object.receiveShadow = true;
     });
     sceneStore.getState().setNodes(bodyNodes(gltf));
+    // the first frame with the scene in it is drawn after this commit
+    requestAnimationFrame(() => sceneStore.setState((s) => (s.visibleAt === null ? { visibleAt: performance.now() } : {})));
   }, [gltf]);
   return (
     <group name="mujoco-world" rotation={Z_UP_TO_Y_UP}>

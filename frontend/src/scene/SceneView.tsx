@@ -2,6 +2,7 @@ import { Component, Suspense, type ReactNode } from 'react';
 import { sceneStore } from '../state/sceneStore';
 import { BodyPoses } from './BodyPoses';
 import { CameraRig } from './CameraRig';
+import { RobotHandOverlay } from './RobotHandOverlay';
 import { SceneModel } from './SceneModel';
 import { Stage } from './Stage';
 
@@ -16,6 +17,7 @@ export function SceneView({ glbUrl }: { glbUrl: string }) {
         </Suspense>
       </SceneErrorBoundary>
       <BodyPoses />
+      <RobotHandOverlay />
       <CameraRig />
     </>
   );

@@ -6,6 +6,7 @@ import { createXRStore, XR, XROrigin } from '@react-three/xr';
 import type { ReactNode } from 'react';
 import { XR_ORIGIN_POSITION, XR_ORIGIN_ROTATION } from '../scene/operatorStation';
 import { xrStatusStore } from '../state/xrStatusStore';
+import { HandStreamer } from './HandStreamer';
 import { JointHand } from './JointHand';
 
 export const vrStore = createXRStore({
@@ -36,6 +37,7 @@ export function VrRoot({ children }: { children: ReactNode }) {
   return (
     <XR store={vrStore}>
       <XROrigin position={XR_ORIGIN_POSITION} rotation={XR_ORIGIN_ROTATION} />
+      <HandStreamer />
       {children}
     </XR>
   );

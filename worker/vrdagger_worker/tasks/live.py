@@ -2,37 +2,51 @@
 
 The backend's websocket and this task talk through Redis (`vrdagger.teleop.bus`); the task ends when the
 backend sends a stop message or when no message arrived for `idle_timeout_s` (the session was abandoned).
+Settings (Redis URL, data directory, database) are those the Celery app was made with (`make_celery`).
 """
 
 from __future__ import annotations
 
+import logging
+
 from celery import shared_task
 
-from vrdagger.settings import get_settings
+from vrdagger.settings import Settings, get_settings
 from vrdagger.teleop.bus import ActorRunner, RedisActorEndpoint
 from vrdagger.teleop.live_session import LiveConfig, LiveSessionActor
 
+log = logging.getLogger(__name__)
 
-@shared_task(name="vrdagger.live.run_session", acks_late=False)
-def run_session(session_id: str, config: dict, idle_timeout_s: float = 60.0, redis_url: str | None = None) -> dict:
-    settings = get_settings()
+
+@shared_task(name="vrdagger.live.run_session", bind=True, acks_late=False)
+def run_session(self, session_id: str, config: dict, idle_timeout_s: float = 60.0,
+                redis_url: str | None = None) -> dict:
+    settings = getattr(self.app.conf, "vrdagger_settings", None)
+    settings = settings if isinstance(settings, Settings) else get_settings()
     url = redis_url or settings.redis_url
     if not url:
         raise RuntimeError("the live queue needs REDIS_URL (the embedded default runs sessions in-process)")
+    endpoint = RedisActorEndpoint(url, session_id)
+    endpoint.heartbeat()  # claim the session before the (slow) environment build
+    database = None
     recorder_factory = None
     try:
         from vrdagger.data.database import Database
         from vrdagger.teleop.recording import store_recorder_factory
 
-        recorder_factory = store_recorder_factory(settings.data_dir, Database(settings.resolved_database_url))
+        database = Database(settings.resolved_database_url)
+        recorder_factory = store_recorder_factory(settings.data_dir, database)
     except Exception:  # noqa: BLE001 - a session without a store still streams; the summary says so
-        recorder_factory = None
-    endpoint = RedisActorEndpoint(url, session_id)
-    actor = LiveSessionActor(session_id, LiveConfig(**config), recorder_factory=recorder_factory)
-    endpoint.heartbeat()
+        log.exception("live session %s: no episode store, the session will not record", session_id)
+    actor = None
     try:
-        return ActorRunner(actor, endpoint, idle_timeout_s=idle_timeout_s, heartbeat=endpoint.heartbeat).run()
+        actor = LiveSessionActor(session_id, LiveConfig(**config), recorder_factory=recorder_factory)
+        summary = ActorRunner(actor, endpoint, idle_timeout_s=idle_timeout_s, heartbeat=endpoint.heartbeat).run()
+        return {**summary, "recording": recorder_factory is not None}
     finally:
-        actor.close()
+        if actor is not None:
+            actor.close()
         endpoint.clear()
         endpoint.close()
+        if database is not None:
+            database.dispose()

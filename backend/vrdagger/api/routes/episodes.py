@@ -187,6 +187,54 @@ def get_episode(episode_id: EpisodeId, db: DbSession,
     )
 
 
+class PoseTrack(BaseModel):
+    """Body poses of every recorded step, replayed from the recorded simulator states (desktop playback)."""
+
+    episode_id: str
+    scene_id: str
+    bodies: list[str]
+    control_hz: float
+    n_steps: int
+    stride: int
+    times: list[float]
+    poses: list[list[float]] = Field(description="per step: len(bodies) x 7 floats (px, py, pz, qw, qx, qy, qz)")
+
+
+@router.get("/api/episodes/{episode_id}/poses", response_model=PoseTrack)
+def episode_poses(episode_id: EpisodeId, db: DbSession, store: EpisodeStore = Depends(get_store),
+                  stride: Annotated[int, Query(ge=1, le=100)] = 1) -> PoseTrack:
+    """The episode's pose track: every `stride`-th recorded state restored into the task's model."""
+    try:
+        row = service.get_episode(db, episode_id)
+        if row.status == "recording":
+            raise HTTPException(status_code=409, detail=f"episode {episode_id} is still being recorded")
+        reader = store.open(episode_id)
+    except (service.NotFound, EpisodeNotFound) as error:
+        raise _not_found(error) from None
+    meta, extra = reader.meta, reader.meta.get("extra") or {}
+    task = row.task_id or meta.get("task_id") or extra.get("task_id")
+    embodiment = row.embodiment_id or meta.get("embodiment_id") or extra.get("embodiment_id") or "xhand_right"
+    if not task or not reader.has("sim_state"):
+        raise HTTPException(status_code=422, detail=f"episode {episode_id} has no task or no recorded states")
+    from vrdagger.sim.env import VRDaggerEnv
+    from vrdagger.sim.glb_export import body_names
+    from vrdagger.sim.state import SimState
+
+    env = VRDaggerEnv(task, embodiment)
+    try:
+        states = reader.read("sim_state")[::stride]
+        times, poses = [], []
+        for vector in states:
+            env.set_state(SimState(vector, env.signature))
+            times.append(float(vector[0]))
+            poses.append(env.body_poses().reshape(-1).round(5).tolist())
+        scene_id = extra.get("scene_id") or f"{task}/{embodiment}"
+        return PoseTrack(episode_id=episode_id, scene_id=scene_id, bodies=body_names(env.model),
+                         control_hz=row.control_hz, n_steps=row.n_steps, stride=stride, times=times, poses=poses)
+    finally:
+        env.close()
+
+
 @router.patch("/api/episodes/{episode_id}", response_model=EpisodeSummary)
 def label_episode(episode_id: EpisodeId, body: EpisodeLabel, db: DbSession) -> dict:
     changes = body.model_dump(exclude_unset=True)

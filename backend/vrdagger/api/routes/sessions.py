@@ -23,15 +23,21 @@ class SessionCreate(BaseModel):
     task: str | None = Field(default=None, min_length=1, max_length=64)
     embodiment: str = Field(default="xhand_right", min_length=1, max_length=64)
     difficulty: Literal["default", "hard"] = "default"
-    mode: Literal["teleop", "intervention"] = "teleop"
+    mode: Literal["teleop", "intervention", "takeover"] = "teleop"
     seed: int = Field(default=0, ge=0)
     control_hz: float = Field(default=50.0, ge=30.0, le=250.0)
     tau: float = Field(default=0.15, gt=0.0, le=1.0)
+    time_limit: float = Field(default=60.0, gt=0.0, le=600.0, description="episode time limit (simulated s)")
+    # takeover: restore the simulator to this recorded step of this episode, hold there until aligned
+    episode_id: str | None = Field(default=None, pattern=r"^[0-9a-f]{32}$")
+    step: int | None = Field(default=None, ge=0)
 
     @model_validator(mode="after")
     def _scene_or_task(self):
         if self.scene_id is None and self.task is None:
             raise ValueError("give scene_id or task")
+        if self.mode == "takeover" and (self.episode_id is None or self.step is None):
+            raise ValueError("takeover mode needs episode_id and step (the recorded state to restore)")
         return self
 
 
@@ -62,7 +68,10 @@ def create_session(body: SessionCreate, request: Request, db: Session = Depends(
         except EmbodimentError as error:
             raise HTTPException(status_code=404, detail=str(error)) from None
         overrides = {"task": body.task, "embodiment": body.embodiment, "difficulty": body.difficulty,
-                     "mode": body.mode, "seed": body.seed, "control_hz": body.control_hz, "tau": body.tau}
+                     "mode": body.mode, "seed": body.seed, "control_hz": body.control_hz, "tau": body.tau,
+                     "time_limit": body.time_limit}
+        if body.mode == "takeover":
+            overrides.update(_takeover_state(request, body.episode_id, body.step))
         scene_id = body.task
     else:
         try:
@@ -76,6 +85,23 @@ def create_session(body: SessionCreate, request: Request, db: Session = Depends(
     if overrides:
         request.app.state.live_hub.register(row.id, overrides)
     return _out(row)
+
+
+def _takeover_state(request: Request, episode_id: str, step: int) -> dict:
+    """The recorded simulator state of `episode_id` at `step`, for a takeover session (404 / 422 otherwise)."""
+    from vrdagger.data.store import EpisodeNotFound, EpisodeStore
+
+    store = getattr(request.app.state, "episode_store", None) or EpisodeStore(request.app.state.settings.data_dir)
+    try:
+        reader = store.open(episode_id)
+    except EpisodeNotFound:
+        raise HTTPException(status_code=404, detail=f"unknown or unfinished episode {episode_id!r}") from None
+    n_steps = int(reader.meta.get("n_steps") or 0) or len(reader.read("sim_time"))
+    if not reader.has("sim_state") or step >= n_steps:
+        raise HTTPException(status_code=422, detail=f"episode {episode_id} has no recorded state at step {step} "
+                                                    f"({n_steps} steps)")
+    return {"takeover_state": reader.read("sim_state", step, step + 1)[0].tolist(),
+            "parent_episode_id": episode_id, "takeover_step": step}
 
 
 @router.get("/api/sessions/{session_id}", response_model=SessionOut)

@@ -88,6 +88,7 @@ class Expert:
         self.v_cmd = np.zeros(3)
         self.hand_cmd: np.ndarray | None = None
         self.wrist_target: tuple[np.ndarray, np.ndarray] | None = None
+        self.wrist_command: tuple[np.ndarray, np.ndarray] | None = None
 
     def set_phase(self, phase: str) -> None:
         if phase != self.phase:
@@ -132,6 +133,8 @@ class Expert:
         wmax = self.style.rot_speed * self.dt
         if ang > wmax:
             rv *= wmax / ang
+        # the absolute wrist pose this command asks for (what a person's wrist would be at)
+        self.wrist_command = (ee_pos + ee_rot @ dp, ee_rot @ rotvec_to_mat(rv))
         q_prev = obs["hand_qpos"] if self.hand_cmd is None else self.hand_cmd
         step = self.style.finger_speed * self.dt
         self.hand_cmd = q_prev + np.clip(q_t - q_prev, -step, step)
@@ -151,10 +154,12 @@ def wrap(angle: np.ndarray | float) -> np.ndarray | float:
 
 
 def expert_keypoints(expert: Expert, model=None) -> np.ndarray:
-    """(25, 7) WebXR joint poses of a human hand making the expert's last command (call after `act`)."""
+    """(25, 7) WebXR joint poses of a human hand making the expert's last command (call after `act`): the
+    commanded joint targets at the commanded absolute wrist pose (the delta action composed with the measured
+    end-effector pose), so keypoints -> retargeter -> absolute-mode action reproduces the expert's action."""
     from vrdagger.operators.human_hand import keypoints_for_command
 
-    if expert.hand_cmd is None or expert.wrist_target is None:
+    if expert.hand_cmd is None or expert.wrist_command is None:
         raise RuntimeError("expert_keypoints needs a command: call act(obs) first")
-    pos, rot = expert.wrist_target
+    pos, rot = expert.wrist_command
     return keypoints_for_command(expert.embodiment, expert.hand_cmd, pos, rot, model)

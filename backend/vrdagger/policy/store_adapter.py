@@ -1,0 +1,68 @@
+"""Episodes from the data engineer's episode store (`vrdagger.data.store`) in the policy's episode format.
+
+The store keeps per step `proprio`, `joint_targets`, `ee_delta` (the wrist command in the current end-effector
+frame: 3 position + 6D rotation), `sim_state` (mjSTATE_INTEGRATION) and `camera/<name>` images. The policy's
+fields are recomputed from `sim_state` through the task's environment (`VRDaggerEnv.observe`), so they are the
+very numbers a rollout sees (`sim_adapter.policy_fields`), and the action is [joint_targets, ee_delta].
+
+Uncertainty traces are written beside the store, not into the (finalised, immutable) episode directory:
+``DATA_DIR/uncertainty/<episode id>.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from vrdagger.policy.dataset import DatasetError
+from vrdagger.policy.sim_adapter import policy_fields
+
+
+def episode_from_store(data_dir: str | Path, episode_id: str, task: str | None = None,
+                       embodiment: str | None = None) -> tuple[dict[str, np.ndarray], dict]:
+    import mujoco
+
+    from vrdagger.data.store import EpisodeStore
+    from vrdagger.sim.env import VRDaggerEnv
+    from vrdagger.sim.state import STATE_SPEC
+
+    reader = EpisodeStore(data_dir).open(episode_id)
+    meta = dict(reader.meta)
+    task = task or meta.get("task_id")
+    if not task:
+        raise DatasetError(f"episode {episode_id}: no task in its metadata; pass the task")
+    missing = [f for f in ("sim_state", "joint_targets", "ee_delta") if not reader.has(f)]
+    if missing:
+        raise DatasetError(f"episode {episode_id} lacks {', '.join(missing)}")
+    env = VRDaggerEnv(task, embodiment or meta.get("embodiment_id") or "xhand_right")
+    states = reader.read("sim_state")
+    if states.shape[1:] != (mujoco.mj_stateSize(env.model, STATE_SPEC),):
+        raise DatasetError(f"episode {episode_id}: sim_state has {states.shape[1:]} numbers per step, the {task} "
+                           f"scene needs {mujoco.mj_stateSize(env.model, STATE_SPEC)}")
+    rows = []
+    for vec in states:
+        mujoco.mj_setState(env.model, env.data, np.ascontiguousarray(vec, dtype=np.float64), STATE_SPEC)
+        mujoco.mj_forward(env.model, env.data)
+        rows.append(policy_fields(env.observe()))
+    episode = {k: np.stack([r[k] for r in rows]) for k in rows[0]} if rows else {}
+    episode["action"] = np.concatenate([reader.read("joint_targets"), reader.read("ee_delta")], axis=1)
+    for cam in reader.cameras:
+        episode[f"image.{cam}"] = reader.camera(cam)
+    env.close()
+    return episode, meta
+
+
+def write_trace(data_dir: str | Path, episode_id: str, trace: np.ndarray, info: dict) -> Path:
+    path = Path(data_dir) / "uncertainty" / f"{episode_id}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps({"episode_id": episode_id, **info, "trace": [float(x) for x in trace]}))
+    os.replace(tmp, path)
+    return path
+
+
+def read_trace(data_dir: str | Path, episode_id: str) -> dict:
+    return json.loads((Path(data_dir) / "uncertainty" / f"{episode_id}.json").read_text())

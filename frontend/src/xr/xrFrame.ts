@@ -1,0 +1,47 @@
+import { Euler, Matrix4, Quaternion, Vector3 } from 'three';
+import { XR_ORIGIN_POSITION, XR_ORIGIN_ROTATION } from '../scene/operatorStation';
+
+/**
+ * WebXR reference space (the XR origin at the operator station, Y up) <-> MuJoCo world (Z up).
+ *
+ *   three world = T(origin) R_y(origin) xr          (the XROrigin)
+ *   MuJoCo      = R_x(+90 deg) three world          (inverse of the scene root's -90 deg about X)
+ *
+ * Poses here are (px, py, pz, qw, qx, qy, qz) like the protocol; WebXR joint orientations keep their own
+ * convention (-Z along the bone, +Y dorsal), only expressed in the MuJoCo frame.
+ */
+const originRotation = new Quaternion().setFromEuler(new Euler(...XR_ORIGIN_ROTATION));
+const zUp = new Quaternion().setFromAxisAngle(new Vector3(1, 0, 0), Math.PI / 2);
+const rotation = zUp.clone().multiply(originRotation);
+const translation = new Vector3(...XR_ORIGIN_POSITION).applyQuaternion(zUp);
+const inverseRotation = rotation.clone().invert();
+
+export const MUJOCO_FROM_XR = new Matrix4().compose(translation, rotation, new Vector3(1, 1, 1));
+
+const v = new Vector3();
+const q = new Quaternion();
+
+/** Write the MuJoCo pose of an XR-space position and orientation (x, y, z, w) into `out` at `offset`. */
+export function mujocoFromXr(
+  p: { x: number; y: number; z: number },
+  o: { x: number; y: number; z: number; w: number },
+  out: Float32Array | number[],
+  offset = 0,
+): void {
+  v.set(p.x, p.y, p.z).applyQuaternion(rotation).add(translation);
+  q.set(o.x, o.y, o.z, o.w).premultiply(rotation);
+  out[offset] = v.x;
+  out[offset + 1] = v.y;
+  out[offset + 2] = v.z;
+  out[offset + 3] = q.w;
+  out[offset + 4] = q.x;
+  out[offset + 5] = q.y;
+  out[offset + 6] = q.z;
+}
+
+/** The XR-space pose of a MuJoCo pose, as [px, py, pz, qx, qy, qz, qw] (WebXR order), for tests and tools. */
+export function xrFromMujoco(pose: ArrayLike<number>): number[] {
+  v.set(pose[0], pose[1], pose[2]).sub(translation).applyQuaternion(inverseRotation);
+  q.set(pose[4], pose[5], pose[6], pose[3]).premultiply(inverseRotation);
+  return [v.x, v.y, v.z, q.x, q.y, q.z, q.w];
+}

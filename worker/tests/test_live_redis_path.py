@@ -1,0 +1,140 @@
+"""The deployed topology for real: the backend bridges the session websocket through Redis to a live session
+actor running on a Celery worker (`live` queue), as `docker-compose.yml` runs it.
+
+    TestClient(backend, REDIS_URL) --ws--> LiveHub --RPUSH--> Redis --BLPOP--> worker: LiveSessionActor
+                                   <--ws-- Outbox  <--SUB---  Redis <--PUB---  (POSES, STATE, PONG, ERROR)
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import redis
+from celery.contrib.testing.worker import start_worker
+from fastapi.testclient import TestClient
+
+from vrdagger.api.app import create_app
+from vrdagger.protocol import frames
+from vrdagger.protocol.frames import FrameType, StateFlag
+from vrdagger.settings import Settings
+from vrdagger.teleop.client import expert_stream
+from vrdagger_worker.app import make_celery
+
+
+@pytest.fixture(scope="module")
+def deployment(tmp_path_factory, redis_url: str):
+    """A real Celery worker on the `live` queue, made with the same settings (REDIS_URL, store) as the backend."""
+    tmp = tmp_path_factory.mktemp("deployed")
+    settings = Settings(data_dir=tmp / "var" / "data", frontend_dist=tmp / "none", redis_url=redis_url)
+    celery_app = make_celery(settings)
+    with start_worker(celery_app, pool="threads", concurrency=2, perform_ping_check=False, queues=["live"],
+                      shutdown_timeout=30):
+        yield settings
+
+
+def _alive_keys(redis_url: str) -> list[bytes]:
+    return redis.Redis.from_url(redis_url).keys("vrdagger:live:*:alive")
+
+
+@pytest.fixture
+def deployed(deployment: Settings):
+    """A backend app on REDIS_URL; on exit its hub stops the sessions and the worker's actors end."""
+    with TestClient(create_app(deployment)) as client:
+        yield client
+    deadline = time.monotonic() + 15
+    while _alive_keys(deployment.redis_url) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive_keys(deployment.redis_url), "every actor stopped after the backend's stop message"
+
+
+def _receive(ws, want: set[FrameType], limit: int = 400):
+    for _ in range(limit):
+        header, payload = frames.decode_server_frame(ws.receive_bytes())
+        if header.type in want:
+            return header, payload
+    raise AssertionError(f"none of {[w.name for w in want]} in {limit} frames")
+
+
+def test_hand_frames_through_redis_to_a_celery_worker_and_state_back(deployed):
+    client = deployed
+    session = client.post("/api/sessions", json={"task": "valve", "time_limit": 30.0}).json()
+    hub = client.app.state.live_hub
+    with client.websocket_connect(session["websocket"]) as ws:
+        header, hello = frames.decode_server_frame(ws.receive_bytes())  # waits for the worker's actor
+        assert header.type == FrameType.HELLO and hello["session_id"] == session["id"]
+        assert hello["task"] == "valve" and hello["fingers"]
+        live = hub.sessions[session["id"]]
+        assert live.redis is not None and live.actor is None, "the actor runs on the worker, not in the backend"
+        _, poses = _receive(ws, {FrameType.POSES})
+        assert poses.shape == (len(hello["bodies"]), 7)
+        joints, _ = expert_stream(hello, poses, 60, 90.0)
+        states, acks = [], set()
+        for k, j in enumerate(joints):
+            ws.send_bytes(frames.encode_hand_frame(frames.HandFrame(
+                seq=k, time=k / 90, left_tracked=False, right_tracked=True, head_tracked=True,
+                head=np.array([0, 0, 1.5, 1, 0, 0, 0], np.float32), right=j)))
+            if k % 3 == 2:  # the actor ticks at 50 Hz; read what came back meanwhile
+                _, state = _receive(ws, {FrameType.STATE})
+                states.append(state)
+                acks.add(state.ack)
+        ws.send_bytes(frames.encode_ping(0, 42.5))
+        _, (echoed, wall) = _receive(ws, {FrameType.PONG})
+        assert echoed == 42.5 and abs(wall - time.time()) < 5
+    assert len(states) == 20 and max(acks) > 30, "hand frames reached the actor and were applied"
+    tracked = [s for s in states if s.flags & StateFlag.TRACKING]
+    assert len(tracked) >= 15
+    assert all(s.flags & StateFlag.ALIGNED for s in tracked[-10:]), "the robot follows the hand (green)"
+    assert all(s.recorded > 0 for s in tracked[-5:]) and states[-1].errors == 0
+    assert len(states[-1].haptics) == len(hello["fingers"])
+
+
+def test_the_worker_records_into_the_shared_store(deployment):
+    with TestClient(create_app(deployment)) as client:
+        session = client.post("/api/sessions", json={"task": "valve", "seed": 7}).json()
+        with client.websocket_connect(session["websocket"]) as ws:
+            _, hello = frames.decode_server_frame(ws.receive_bytes())
+            _, poses = _receive(ws, {FrameType.POSES})
+            joints, _ = expert_stream(hello, poses, 30, 90.0)
+            for k, j in enumerate(joints):
+                ws.send_bytes(frames.encode_hand_frame(frames.HandFrame(
+                    seq=k, time=k / 90, left_tracked=False, right_tracked=True, head_tracked=True, right=j)))
+            recorded = 0
+            for _ in range(40):
+                recorded = _receive(ws, {FrameType.STATE})[1].recorded
+                if recorded >= 5:
+                    break
+            assert recorded >= 5
+    # the backend stopped the session: the worker ended the unfinished episode in the store the backend reads
+    deadline = time.monotonic() + 15
+    items: list = []
+    with TestClient(create_app(deployment)) as client:
+        while time.monotonic() < deadline:
+            items = [e for e in client.get("/api/episodes").json()["items"] if e["seed"] == 7]
+            if items and items[0]["status"] != "recording":
+                break
+            time.sleep(0.2)
+    assert items and items[0]["status"] != "recording" and items[0]["n_steps"] >= recorded, items
+
+
+@pytest.mark.parametrize("bad, code", [
+    (b"VD\x01\x10" + bytes(100), frames.ErrorCode.MALFORMED),
+    (b"VD\x02\x10" + bytes(1436), frames.ErrorCode.UNSUPPORTED_VERSION),
+    (b"VD\x01\x03" + bytes(40), frames.ErrorCode.UNKNOWN_TYPE),  # a server frame sent by the client
+    (bytes(70_000), frames.ErrorCode.TOO_LARGE),
+    ("text", frames.ErrorCode.MALFORMED),
+])
+def test_bad_input_through_redis_gets_an_error_frame_and_the_session_goes_on(deployed, bad, code):
+    client = deployed
+    session = client.post("/api/sessions", json={"task": "valve"}).json()
+    with client.websocket_connect(session["websocket"]) as ws:
+        ws.receive_bytes()  # HELLO
+        first, _ = _receive(ws, {FrameType.POSES})
+        ws.send_text(bad) if isinstance(bad, str) else ws.send_bytes(bad)
+        _, (error_code, message) = _receive(ws, {FrameType.ERROR})
+        assert error_code == code and message and "\n" not in message
+        _, state = _receive(ws, {FrameType.STATE})
+        later, _ = _receive(ws, {FrameType.POSES})
+    assert state.errors >= 1 and later.seq > first.seq and later.time > first.time
