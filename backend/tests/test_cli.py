@@ -36,3 +36,17 @@ def test_db_upgrade_bad_url_is_one_line_and_exit_1(tmp_path):
     assert result.returncode == 1
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: migration to head failed")
+
+
+def test_hand_check_reports_the_retargeting_error(tmp_path):
+    result = _run(["hand", "check", "xhand_right"], {}, tmp_path)
+    assert result.returncode == 0, result.stderr
+    line = next(line for line in result.stdout.splitlines() if "retargeting error" in line)
+    mean_mm = float(line.split("mean ")[1].split(" mm")[0])
+    assert mean_mm < 2.0  # the standard motion is reachable: a sound spec retargets it almost exactly
+
+
+def test_hand_check_unknown_spec_is_one_line_and_exit_1(tmp_path):
+    result = _run(["hand", "check", str(tmp_path / "nope.yaml")], {}, tmp_path)
+    assert result.returncode == 1
+    assert len(result.stderr.strip().splitlines()) == 1 and "no such spec file" in result.stderr

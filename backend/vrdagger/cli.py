@@ -130,9 +130,11 @@ def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.
 def _mount_subcommands() -> None:
     """The command groups each package owns: `hand` (sim), `dataset` (data), `client` (teleop)."""
     from vrdagger.data.cli import dataset_app
-    from vrdagger.sim.cli import hand_app
+    from vrdagger.sim.cli import RETARGET_REPORTERS, hand_app
     from vrdagger.teleop.cli import client
+    from vrdagger.teleop.standard_motion import standard_motion_summary
 
+    RETARGET_REPORTERS.append(standard_motion_summary)  # sim may not import teleop; the CLI joins them
     app.add_typer(hand_app, name="hand")
     app.add_typer(dataset_app, name="dataset")
     app.command("client")(client)
