@@ -9,6 +9,7 @@ from fastapi.responses import HTMLResponse
 from fastapi.staticfiles import StaticFiles
 
 import vrdagger
+from vrdagger.api.catalog import sync_catalog
 from vrdagger.api.live_hub import LiveHub
 from vrdagger.api.routes import episodes, exports, health, scenes, session_socket, sessions
 from vrdagger.data.database import Database
@@ -29,6 +30,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         settings.ensure_dirs()
         upgrade(settings.resolved_database_url)  # idempotent: at head it does nothing
         app.state.database = Database(settings.resolved_database_url)
+        sync_catalog(app.state.database)  # tasks, scenes, embodiments: episodes reference them
         app.state.episode_store = EpisodeStore(settings.data_dir)
         app.state.recovery = recover_interrupted(app.state.episode_store, app.state.database)  # after a crash
         from vrdagger.teleop.recording import store_recorder_factory

@@ -21,6 +21,8 @@ class SceneEntry:
     name: str
     build: Callable[[], mujoco.MjModel]
     motion: Callable[[mujoco.MjModel], object] | None = None
+    task: str | None = None  # the task this scene poses, if any
+    embodiment: str | None = None
 
 
 SCENES: dict[str, SceneEntry] = {
@@ -39,11 +41,15 @@ def _task_scene(task: str, embodiment: str = "xhand_right") -> Callable[[], mujo
 
 
 TASK_SCENES: dict[str, SceneEntry] = {
-    "pan": SceneEntry("pan", "Pan: grasp the pan, place it on the marked burner (XHand)", _task_scene("pan")),
-    "drawer": SceneEntry("drawer", "Drawer: pull open the marked drawer (XHand)", _task_scene("drawer")),
-    "valve": SceneEntry("valve", "Valve: turn the wall valve a quarter turn (XHand)", _task_scene("valve")),
+    "pan": SceneEntry("pan", "Pan: grasp the pan, place it on the marked burner (XHand)", _task_scene("pan"),
+                      task="pan", embodiment="xhand_right"),
+    "drawer": SceneEntry("drawer", "Drawer: pull open the marked drawer (XHand)", _task_scene("drawer"),
+                         task="drawer", embodiment="xhand_right"),
+    "valve": SceneEntry("valve", "Valve: turn the wall valve a quarter turn (XHand)", _task_scene("valve"),
+                        task="valve", embodiment="xhand_right"),
     "valve-gripper": SceneEntry("valve-gripper", "Valve with the parallel-jaw gripper",
-                                _task_scene("valve", "parallel_gripper")),
+                                _task_scene("valve", "parallel_gripper"), task="valve",
+                                embodiment="parallel_gripper"),
 }
 # ---- end TASK_SCENES ---------------------------------------------------------------------------------------
 
