@@ -148,10 +148,10 @@ test('desktop mode without WebXR: the episode list plays back the recorded episo
   await expect(page.getByTestId('vr-unavailable')).toContainText('no WebXR');
   await page.getByTestId(`episode-${recordedEpisode}`).click();
   await expect(page).toHaveURL(new RegExp(`playback=${recordedEpisode}`));
-  await expect.poll(() => page.evaluate(() => window.__vrdagger!.sceneLoaded()), { timeout: 60_000 }).toBe(true);
+  await expect.poll(() => page.evaluate(() => window.__vrdagger?.sceneLoaded() ?? false), { timeout: 60_000 }).toBe(true);
   const track = (await (await page.request.get(`/api/episodes/${recordedEpisode}/poses`)).json()) as { bodies: string[]; poses: number[][] };
   const wrist = track.bodies.indexOf(WRIST);
-  await expect.poll(async () => (await page.evaluate(() => window.__vrdagger!.playback())).step, { timeout: 60_000 }).toBeGreaterThan(track.poses.length / 3);
+  await expect.poll(async () => (await page.evaluate(() => window.__vrdagger?.playback() ?? { step: 0 })).step, { timeout: 60_000 }).toBeGreaterThan(track.poses.length / 3);
   await saveScreenshot(testInfo, 'desktop-playback', await page.screenshot());
   await expect.poll(async () => (await page.evaluate(() => window.__vrdagger!.playback())).finishedLoops, { timeout: 60_000 }).toBe(1);
   // the scene node shows the episode's last recorded wrist pose

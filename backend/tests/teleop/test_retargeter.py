@@ -121,3 +121,39 @@ def test_recorded_style_stream_stays_bounded(rt):
         result = rt.solve(pos, s.time, tracked=s.tracked and not plausibility(pos, None, 0.35, 3.0))
         assert np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.trans))
         assert np.linalg.norm(result.trans - s.trans) < 0.2
+
+
+def test_stacked_fast_path_equals_the_terms(rt):
+    """The solver's allocation-free evaluation gives the terms' cost, J^T J and J^T r (same objective)."""
+    rng = np.random.default_rng(6)
+    prob = rt.problem
+    for _ in range(3):
+        q = rng.uniform(rt.lower, rt.upper)
+        rot, trans = lie.so3_exp(rng.normal(size=3)), rng.normal(size=3)
+        q_prev = np.clip(q + rng.normal(scale=0.05, size=rt.n), rt.lower, rt.upper)
+        rot_prev, trans_prev = rot @ lie.so3_exp(rng.normal(scale=0.1, size=3)), trans + rng.normal(scale=0.02, size=3)
+        human = rng.normal(scale=0.1, size=(25, 3)) + trans
+        r, jac = rt.objective_terms(human, q, rot, trans, q_prev, rot_prev, trans_prev)
+        prob.set_frame(human, q_prev, rot_prev, trans_prev)
+        cost = prob.residual(q, rot, trans, 1)
+        prob.jacobian(rot, 1)
+        assert cost == pytest.approx(float(r @ r), rel=1e-12, abs=1e-15)
+        assert np.allclose(prob.hess, jac.T @ jac, rtol=1e-10, atol=1e-12)
+        assert np.allclose(prob.grad, jac.T @ r, rtol=1e-10, atol=1e-12)
+
+
+def test_a_warm_frame_allocates_nothing_that_grows(rt):
+    """Solving frame after frame reuses the solver's buffers (no per-frame arrays beyond the result)."""
+    import tracemalloc
+
+    stream = scripted_motion(rt, 60, seed=8)
+    rt.reset()
+    for s in stream[:10]:
+        rt.solve(s.joints[:, :3], s.time)
+    tracemalloc.start()
+    before = tracemalloc.take_snapshot()
+    for s in stream[10:]:
+        rt.solve(s.joints[:, :3], s.time)
+    grown = sum(d.size_diff for d in tracemalloc.take_snapshot().compare_to(before, "filename") if d.size_diff > 0)
+    tracemalloc.stop()
+    assert grown < 20_000, grown

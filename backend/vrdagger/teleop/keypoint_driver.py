@@ -83,6 +83,7 @@ class KeypointDriver:
             self.actor.calibration = calibrate([open_hand], self.actor.retargeter)
         self.seq = 0
         self._episodes = 0
+        self.keypoints_sent: list[np.ndarray] = []  # the last episode's hand frames (25, 7), as sent
 
     @property
     def hand_scale(self) -> float:
@@ -96,8 +97,11 @@ class KeypointDriver:
                 raise RuntimeError(f"the actor refused a frame: {payload}")
         self.seq += 1
 
-    def run_episode(self, seed: int) -> EpisodeOutcome:
+    def run_episode(self, seed: int, keep_keypoints: bool = False) -> EpisodeOutcome:
+        """One episode from `seed` until success or the time limit; `keep_keypoints` keeps what was streamed
+        in `keypoints_sent` (a recorded operator stream)."""
         start = time.perf_counter()
+        self.keypoints_sent = []
         actor, env, dt = self.actor, self.env, 1.0 / self.config.control_hz
         if self._episodes > 0 or seed != actor.seed:
             actor.reset_episode(seed)  # what Command.RESET does, with any seed (its argument 0 means "next")
@@ -109,6 +113,8 @@ class KeypointDriver:
             obs = env.observe()
             q, p, rot = commanded_pose(obs, controller(obs), n)
             joints = self.keypoints(q, p, rot).astype(np.float32)
+            if keep_keypoints:
+                self.keypoints_sent.append(joints)
             self._send(frames.encode_hand_frame(frames.HandFrame(
                 seq=self.seq, time=self.clock.t, left_tracked=False, right_tracked=True, head_tracked=True,
                 head=HEAD, right=joints)))

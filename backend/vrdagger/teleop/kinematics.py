@@ -112,7 +112,7 @@ class HandKinematics:
             self._qpos += self.offset
             d.qpos[:] = self._qpos
         mujoco.mj_kinematics(m, d)
-        np.take(d.site_xpos, self._site_index, axis=0, out=self._sites_world)
+        d.site_xpos.take(self._site_index, axis=0, out=self._sites_world)
         if self._root_identity:
             return self._sites_world
         np.subtract(self._sites_world, self._root_pos, out=self._sites_world)
@@ -129,7 +129,7 @@ class HandKinematics:
         if self._identity_dofs:
             out = jac
         elif self._direct:
-            out = np.take(jac, self._qadr, axis=2, out=self._jac_q)
+            out = jac.take(self._qadr, axis=2, out=self._jac_q)
         else:
             out = np.matmul(jac, self.coupling, out=self._jac_q)
         if self._root_identity:

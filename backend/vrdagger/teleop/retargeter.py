@@ -248,7 +248,8 @@ class Retargeter:
             new = 1 - slot
             q_new = qs[new]
             np.add(q, step[:n], out=q_new)
-            np.clip(q_new, lower, upper, out=q_new)
+            np.maximum(q_new, lower, out=q_new)
+            np.minimum(q_new, upper, out=q_new)
             np.add(ts[slot], step[n:n + 3], out=ts[new])
             quats[new][:] = quats[slot]
             mujoco.mju_quatIntegrate(quats[new], step[n + 3:], 1.0)

@@ -6,8 +6,12 @@ joints with a robot counterpart sit on it, the others (metacarpal bases, distal 
 unused fingers) are interpolated or taken from a template of an open hand. Orientations follow the WebXR joint
 convention (-Z along the bone towards the tip, +Y dorsal) from the wrist rotation.
 
-`scripted_motion` drives (q, T) through reach / grasp / rotate cycles, `recorded_style` adds what real tracking
-does: Gaussian jitter, brief tracking losses, and rare glitches (a joint thrown metres away).
+`scripted_motion` drives (q, T) through reach / grasp / rotate cycles, `corrupt` / `recorded_style` add what real
+tracking does: Gaussian jitter, brief tracking losses, and rare glitches (a joint thrown metres away).
+
+These streams are generated from the robot hand's own kinematics (a human hand that *is* the robot hand), which
+makes them ground truth for testing the solver; they are not a fair benchmark input. The retargeting benchmark
+uses the parametric human hand of `vrdagger.operators.human_hand` driven by the scripted experts instead.
 """
 
 from __future__ import annotations
@@ -93,24 +97,35 @@ def scripted_motion(retargeter, n_frames: int, rate_hz: float = 90.0, seed: int 
     return out
 
 
-def recorded_style(samples: list[StreamSample], seed: int = 0, noise_m: float = 0.003, loss_rate: float = 0.004,
-                   loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002) -> list[StreamSample]:
-    """Tracking as a headset delivers it: jitter, bursts of lost tracking, and rare wild joints (flagged tracked)."""
+def corrupt(joints: np.ndarray, seed: int = 0, noise_m: float = 0.003, loss_rate: float = 0.004,
+            loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002) -> tuple[np.ndarray, np.ndarray]:
+    """Tracking as a headset delivers it, for a clean stream (N, 25, 7): Gaussian jitter on the positions, bursts
+    of lost tracking (joints zero, flag clear), and rare wild joints (a joint thrown metres away, flag still set).
+    Returns (joints, tracked)."""
     rng = np.random.default_rng(seed)
-    out, lost = [], 0
-    for s in samples:
-        joints = s.joints.copy()
-        joints[:, :3] += rng.normal(0.0, noise_m, (25, 3))
+    out = np.array(joints, dtype=float, copy=True)
+    tracked = np.ones(len(out), bool)
+    lost = 0
+    for k in range(len(out)):
+        out[k, :, :3] += rng.normal(0.0, noise_m, (25, 3))
         if lost == 0 and rng.random() < loss_rate:
             lost = int(rng.integers(*loss_frames))
-        tracked = lost == 0
         if lost:
             lost -= 1
-            joints[:] = 0.0
+            out[k] = 0.0
+            tracked[k] = False
         elif rng.random() < glitch_rate:
-            joints[int(rng.integers(25)), :3] += rng.normal(0, 50.0, 3)
-        out.append(StreamSample(s.time, joints, tracked, s.q, s.rot, s.trans))
-    return out
+            out[k, int(rng.integers(25)), :3] += rng.normal(0, 50.0, 3)
+    return out, tracked
+
+
+def recorded_style(samples: list[StreamSample], seed: int = 0, noise_m: float = 0.003, loss_rate: float = 0.004,
+                   loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002) -> list[StreamSample]:
+    """`corrupt` applied to a stream of samples (ground truth kept)."""
+    joints, tracked = corrupt(np.stack([s.joints for s in samples]), seed, noise_m, loss_rate, loss_frames,
+                              glitch_rate)
+    return [StreamSample(s.time, j, bool(t), s.q, s.rot, s.trans)
+            for s, j, t in zip(samples, joints, tracked, strict=True)]
 
 
 def hand_frame(sample: StreamSample, seq: int, client_time: float, buttons: int = 0,
