@@ -18,8 +18,8 @@ from vrdagger.data.models import CollectionTime, Round, Task, User
 def recorded(api):
     client, store, database = api
     with database.session() as db:
-        db.add_all([Task(id="valve", name="Valve", description="turn the valve"),
-                    User(id="op1", name="alice", role="operator")])
+        assert db.get(Task, "valve") is not None  # the app's start synced the catalog
+        db.add(User(id="op1", name="alice", role="operator"))
         db.flush()
         db.add(Round(id="r1", task_id="valve", index=1))
     demo, _ = simdata.record(store, database, 12, kind="demo", human_from=0, task_id="valve", operator_id="op1")
