@@ -86,7 +86,7 @@ def create_session(port: int, task: str = "valve") -> str:
 def run_clients(port: int, ids: list[str], seconds: float) -> list[dict]:
     """The clients in their own process (a headset is not inside the server's interpreter)."""
     cmd = [sys.executable, __file__, "--client", str(port), "--seconds", str(seconds), *ids]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds * 4 + 120)
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=seconds * 4 + 120, check=False)
     if done.returncode != 0:
         raise RuntimeError(f"client process failed: {done.stderr.strip()[-2000:]}")
     return json.loads(done.stdout)
@@ -173,20 +173,20 @@ def live_worker(env: dict, concurrency: int):
     cmd = [sys.executable, "-m", "celery", "-A", "vrdagger_worker.app", "worker", "--pool=prefork",
            f"--concurrency={concurrency}", "--queues=live", "--without-gossip", "--without-mingle",
            "--loglevel=WARNING"]
-    log = tempfile.TemporaryFile()
-    process = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    try:
-        yield process
-    finally:
-        process.terminate()
+    with tempfile.TemporaryFile() as log:
+        process = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            process.wait(30)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(10)
-        if process.returncode not in (0, -15):
-            log.seek(0)
-            print(log.read().decode(errors="replace")[-3000:], file=sys.stderr)
+            yield process
+        finally:
+            process.terminate()
+            try:
+                process.wait(30)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait(10)
+            if process.returncode not in (0, -15):
+                log.seek(0)
+                print(log.read().decode(errors="replace")[-3000:], file=sys.stderr)
 
 
 def redis_path(seconds: float, sessions: list[int]) -> dict:

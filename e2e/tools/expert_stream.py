@@ -37,7 +37,7 @@ def expert_stream(task: str, seed: int, difficulty: str, control_hz: float, extr
         # the absolute wrist pose the delta action commands, and the commanded fingers
         frames.append(keypoints_for_command(env.embodiment.name, expert.hand_cmd, ee_pos + ee_rot @ dp,
                                             ee_rot @ d_rot))
-        obs, _, terminated, truncated, info = env.step(action)
+        obs, _, _terminated, truncated, info = env.step(action)
         steps += 1
         if info.get("success"):
             success = True

@@ -8,7 +8,6 @@ actor running on a Celery worker (`live` queue), as `docker-compose.yml` runs it
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest

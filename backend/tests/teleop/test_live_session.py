@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import robot_hand_frame
 
 from vrdagger.protocol import frames
 from vrdagger.protocol.frames import Command, Phase, StateFlag
@@ -143,3 +142,42 @@ def test_intervention_operator_takes_over_and_hands_back(make_actor):
     actor.on_message(make(3))
     assert not _state(actor.tick()).flags & StateFlag.OPERATOR
     assert [s["actor"] for s in episodes[0].segments] == ["policy", "human", "policy"]
+
+
+def test_control_commands_pause_record_reset_and_calibrate(make_actor):
+    from vrdagger.sim.rotation6d import r6_to_mat
+    from vrdagger.teleop.synthetic_hand import StreamSample, hand_frame, human_keypoints
+
+    actor, episodes, clock = make_actor(task="valve")
+    make = _frozen_frame(actor)
+    control = iter(range(100))
+
+    def command(cmd, argument=0):
+        assert actor.on_message(frames.encode_control(next(control), clock.t, cmd, argument)) is None
+
+    actor.on_message(make(0))
+    assert _state(actor.tick()).flags & StateFlag.RECORDING
+    command(Command.PAUSE)
+    actor.on_message(make(1))
+    state = _state(actor.tick())
+    assert state.flags & StateFlag.ALIGNED and not state.flags & StateFlag.RECORDING
+    command(Command.RECORD)
+    actor.on_message(make(2))
+    assert _state(actor.tick()).flags & StateFlag.RECORDING
+    command(Command.RESET, 7)
+    state = _state(actor.tick())
+    assert actor.seed == 7 and episodes[0].status == "interrupted" and len(episodes[0].steps) == 2
+    assert state.ack == frames.NO_ACK and state.recorded == 0, "a new episode; the old hand frame is forgotten"
+    # an operator whose hand is 1.25x the robot's holds it open: CALIBRATE measures it from the next frames
+    obs = actor.env.observe()
+    rot, trans = r6_to_mat(obs["ee_pose"][3:]), obs["ee_pose"][:3]
+    q_open = np.clip(np.zeros(actor.retargeter.n), actor.retargeter.lower, actor.retargeter.upper)
+    joints = human_keypoints(actor.retargeter, q_open, rot, trans, hand_scale=1.25)
+    command(Command.CALIBRATE)
+    for k in range(actor.config.calibration_frames + 1):
+        sample = StreamSample(0.0, joints, True, q_open, rot, trans)
+        actor.on_message(frames.encode_hand_frame(hand_frame(sample, 10 + k, clock.t)))
+        actor.tick()
+        clock.t += 1 / 50
+    assert actor.calibration.scale == pytest.approx(1 / 1.25, rel=1e-3)
+    assert actor.calibration.samples == actor.config.calibration_frames

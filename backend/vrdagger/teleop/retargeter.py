@@ -71,7 +71,7 @@ class RetargeterConfig:
     translation_scale: float = 1.0  # s_t (1/m)
     rotation_scale: float = 0.05  # s_r (m/rad: a radian weighs like 5 cm)
     iterations: int = 3  # fixed budget per frame (warm start)
-    init_iterations: int = 12  # budget of the first frame
+    init_iterations: int = 8  # budget of the first frame
     damping: float = 1e-3  # initial mu
     reinit_after_s: float = 1.0  # tracking lost this long: start from the rigid fit again
 

@@ -97,10 +97,20 @@ def scripted_motion(retargeter, n_frames: int, rate_hz: float = 90.0, seed: int 
     return out
 
 
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton products of (..., 4) quaternions (w, x, y, z)."""
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(b, -1, 0)
+    return np.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], axis=-1)
+
+
 def corrupt(joints: np.ndarray, seed: int = 0, noise_m: float = 0.003, loss_rate: float = 0.004,
-            loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002) -> tuple[np.ndarray, np.ndarray]:
-    """Tracking as a headset delivers it, for a clean stream (N, 25, 7): Gaussian jitter on the positions, bursts
-    of lost tracking (joints zero, flag clear), and rare wild joints (a joint thrown metres away, flag still set).
+            loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002,
+            noise_rad: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+    """Tracking as a headset delivers it, for a clean stream (N, 25, 7): Gaussian jitter on the positions (std
+    `noise_m`) and orientations (a rotation of std `noise_rad` per axis, applied in the joint frame), bursts of lost
+    tracking (joints zero, flag clear), and rare wild joints (a joint thrown metres away, flag still set).
     Returns (joints, tracked)."""
     rng = np.random.default_rng(seed)
     out = np.array(joints, dtype=float, copy=True)
@@ -108,6 +118,11 @@ def corrupt(joints: np.ndarray, seed: int = 0, noise_m: float = 0.003, loss_rate
     lost = 0
     for k in range(len(out)):
         out[k, :, :3] += rng.normal(0.0, noise_m, (25, 3))
+        if noise_rad > 0:
+            half = 0.5 * rng.normal(0.0, noise_rad, (25, 3))
+            dq = np.concatenate([np.ones((25, 1)), half], axis=1)
+            q = _quat_mul(out[k, :, 3:7], dq)
+            out[k, :, 3:7] = q / np.linalg.norm(q, axis=1, keepdims=True)
         if lost == 0 and rng.random() < loss_rate:
             lost = int(rng.integers(*loss_frames))
         if lost:
