@@ -30,7 +30,7 @@ setup: $(STAMPS)/apt-runtime $(STAMPS)/venv frontend/dist/index.html
 
 setup-test: $(STAMPS)/apt-test $(STAMPS)/e2e-npm
 
-bench: setup
+bench: setup $(STAMPS)/venv-bench
 	@for script in benchmarks/*.py; do echo "== $$script"; $(BIN)/python $$script || exit 1; done
 
 lint: $(STAMPS)/venv
@@ -60,6 +60,10 @@ $(STAMPS)/apt-test: | $(STAMPS)
 $(STAMPS)/venv: backend/pyproject.toml worker/pyproject.toml | $(STAMPS)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q -e './backend[test]' -e ./worker
+	touch $@
+
+$(STAMPS)/venv-bench: $(STAMPS)/venv
+	$(BIN)/pip install -q -e './backend[test,bench]'
 	touch $@
 
 $(STAMPS)/frontend-npm: frontend/package-lock.json | $(STAMPS)
