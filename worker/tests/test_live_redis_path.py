@@ -106,8 +106,11 @@ def test_the_worker_records_into_the_shared_store(deployment):
                 if recorded >= 5:
                     break
             assert recorded >= 5
-    # the backend stopped the session: the worker ended the unfinished episode in the store the backend reads
+    # the backend stopped the session: the worker ends the unfinished episode in the store the backend reads
+    # (and then drops its key; a backend starting meanwhile would run crash recovery on an episode being written)
     deadline = time.monotonic() + 15
+    while _alive_keys(deployment.redis_url) and time.monotonic() < deadline:
+        time.sleep(0.05)
     items: list = []
     with TestClient(create_app(deployment)) as client:
         while time.monotonic() < deadline:
@@ -137,3 +140,27 @@ def test_bad_input_through_redis_gets_an_error_frame_and_the_session_goes_on(dep
         _, state = _receive(ws, {FrameType.STATE})
         later, _ = _receive(ws, {FrameType.POSES})
     assert state.errors >= 1 and later.seq > first.seq and later.time > first.time
+
+
+def test_a_lost_actor_is_restarted_when_the_client_reconnects(deployed, deployment):
+    """The worker hosting a session goes away (here: its actor is stopped behind the backend's back); the next
+    socket of that session gets a fresh actor instead of silence."""
+    from vrdagger.teleop.bus import stop_remote
+
+    client = deployed
+    session = client.post("/api/sessions", json={"task": "valve"}).json()
+    with client.websocket_connect(session["websocket"]) as ws:
+        ws.receive_bytes()
+        _receive(ws, {FrameType.POSES})
+        first_task = client.app.state.live_hub.sessions[session["id"]].task_id
+        stop_remote(deployment.redis_url, session["id"])
+        deadline = time.monotonic() + 10
+        while _alive_keys(deployment.redis_url) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _alive_keys(deployment.redis_url)
+    with client.websocket_connect(session["websocket"]) as ws:
+        header, hello = frames.decode_server_frame(ws.receive_bytes())
+        assert header.type == FrameType.HELLO and hello["session_id"] == session["id"]
+        _receive(ws, {FrameType.POSES})
+    restarted = client.app.state.live_hub.sessions[session["id"]].task_id
+    assert first_task and restarted and restarted != first_task, "a new actor on the live queue"

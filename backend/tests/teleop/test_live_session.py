@@ -181,3 +181,44 @@ def test_control_commands_pause_record_reset_and_calibrate(make_actor):
         clock.t += 1 / 50
     assert actor.calibration.scale == pytest.approx(1 / 1.25, rel=1e-3)
     assert actor.calibration.samples == actor.config.calibration_frames
+
+
+def test_store_recording_runs_off_the_control_step_and_discard_marks_the_episode(tmp_path):
+    """Through the data package's store and a real SQLite database: the episode is written on a background
+    thread, DISCARD ends it as discarded, and a later episode is finalised with its steps."""
+    from vrdagger.data.database import Database
+    from vrdagger.data.migrate import upgrade
+    from vrdagger.data.models import Episode
+    from vrdagger.teleop.live_session import LiveConfig, LiveSessionActor
+    from vrdagger.teleop.recording import store_recorder_factory
+
+    url = f"sqlite:///{tmp_path / 'db.sqlite'}"
+    upgrade(url)
+    database = Database(url)
+    class Clock:
+        t = 1000.0
+
+        def __call__(self):
+            return self.t
+
+    clock = Clock()
+    actor = LiveSessionActor("store", LiveConfig(task="valve"), clock=clock,
+                             recorder_factory=store_recorder_factory(tmp_path / "data", database))
+    make = _frozen_frame(actor)
+    for k in range(5):
+        actor.on_message(make(k))
+        assert _state(actor.tick()).flags & StateFlag.RECORDING
+        clock.t += 1 / 50
+    actor.on_message(frames.encode_control(0, clock.t, Command.DISCARD))
+    actor.on_message(make(5))
+    actor.tick()  # the DISCARD applies first; this step opens a new episode
+    for k in range(6, 9):
+        actor.on_message(make(k))
+        actor.tick()
+    actor.close()
+    assert actor.record_failures == 0
+    with database.session() as db:
+        rows = sorted(db.query(Episode).all(), key=lambda e: e.n_steps)
+    assert [(r.discarded, r.status) for r in rows] == [(False, "interrupted"), (True, "interrupted")]
+    assert [r.n_steps for r in rows] == [4, 5]
+    database.dispose()

@@ -101,9 +101,11 @@ class LiveHub:
             config = config_for(scene_id, self._overrides(session_id))
             live = self.sessions[session_id] = HubSession(session_id, config)
             if self.redis_url:
-                await self._start_remote(live)
+                live.redis = RedisSocketSide(self.redis_url, live.session_id)
             else:
                 await asyncio.get_running_loop().run_in_executor(None, self._start_local, live)
+        if live.redis is not None:
+            await self._ensure_remote(live)  # also on a reconnect: a worker that died leaves no live actor
         outbox = Outbox()
         live.outboxes.add(outbox)
         await self._subscribe(live, outbox)
@@ -115,9 +117,9 @@ class LiveHub:
         live.runner = ActorRunner(live.actor, live.bus)
         live.thread = live.runner.start_thread()
 
-    async def _start_remote(self, live: HubSession) -> None:
-        live.redis = RedisSocketSide(self.redis_url, live.session_id)
-        if await live.redis.claim():  # no actor for this session on any worker: start one
+    async def _ensure_remote(self, live: HubSession) -> None:
+        """Start the session's actor on a `live` worker unless one runs (or is starting) for it anywhere."""
+        if await live.redis.claim():
             app = self.celery_app
             if app is None:
                 from celery import Celery
@@ -175,8 +177,9 @@ class LiveHub:
     async def _stop(self, live: HubSession) -> None:
         if live.runner is not None:
             live.runner.stop()
-            await asyncio.get_running_loop().run_in_executor(None, live.thread.join, 5.0)
-            live.actor.close()
+            loop = asyncio.get_running_loop()
+            await loop.run_in_executor(None, live.thread.join, 5.0)
+            await loop.run_in_executor(None, live.actor.close)  # waits for its episode to be written
         if live.redis is not None:
             await live.redis.send(stop_message())
             await live.redis.close()

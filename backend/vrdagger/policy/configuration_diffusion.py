@@ -11,8 +11,11 @@ The fields fall in three groups, and `DiffusionConfig.incompatibilities` only co
 
 Presets (`DiffusionConfig.preset(name)`):
 
-* ``cpu-small``: state mode, U-Net widths 64/128/256, a 2-layer MLP encoder; trains in minutes on 2 CPU cores and
-  samples a chunk with 10 DDIM steps in a few milliseconds on one core;
+* ``cpu-small``: state mode, U-Net widths 96/192 (kernel 3), a 2-layer MLP encoder; trains in minutes on 2 CPU
+  cores and samples a chunk with 10 DDIM steps in ~20 ms on one core. The U-Net's narrowest representation
+  (widest width x horizon / 2^(levels-1)) must stay well above action_dim x horizon (21 x 16 for the XHand), or
+  the network cannot even pass the noise through: widths 32/64/128 (128 x 4 = 512 numbers) plateaued at an MSE of
+  0.35 on Valve, 96/192 (192 x 8) reaches 0.05;
 * ``paper``: rgb mode, a ResNet-18-size encoder per camera (widths 64/128/256/512, two basic blocks per stage,
   GroupNorm, spatial softmax), U-Net widths 256/512/1024, 1200 epochs; for a GPU;
 * ``tiny``: for tests, seconds on a CPU.
@@ -68,8 +71,8 @@ class DiffusionConfig:
     image_feature_dim: int = 64
     encoder_dropout: float = 0.1  # in the encoder's feature heads
     # ---- U-Net -----------------------------------------------------------------------------------------------
-    down_dims: tuple[int, ...] = (32, 64, 128)
-    kernel_size: int = 5
+    down_dims: tuple[int, ...] = (96, 192)
+    kernel_size: int = 3
     n_groups: int = 8
     diffusion_step_embed_dim: int = 64
     unet_dropout: float = 0.1  # inside every residual block
@@ -87,8 +90,8 @@ class DiffusionConfig:
     mc_over: str = "first"  # first | chunk: u_t over the first predicted action or the whole chunk
     mc_sampler_noise: bool = False  # True: a fresh initial noise per pass (variance then includes the sampler)
     # ---- training (free to change) ---------------------------------------------------------------------------
-    epochs: int = 300
-    batch_size: int = 256
+    epochs: int = 200
+    batch_size: int = 64
     lr: float = 1e-3
     weight_decay: float = 1e-6
     warmup_steps: int = 200

@@ -24,8 +24,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from vrdagger.protocol import frames
-from vrdagger.sim.rotation6d import r6_to_mat
 from vrdagger.teleop.calibration import calibrate
+from vrdagger.teleop.lie import gram_schmidt
 from vrdagger.teleop.live_session import LiveConfig, LiveSessionActor
 
 Controller = Callable[[dict], np.ndarray]  # observation -> delta-mode action
@@ -38,8 +38,8 @@ HEAD = np.array([0.0, 0.0, 1.5, 1.0, 0.0, 0.0, 0.0], np.float32)
 def commanded_pose(obs: dict, action: np.ndarray, n_joints: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q*, p*, R*) of a delta-mode action at observation `obs` (world frame)."""
     a = np.asarray(action, dtype=float)
-    p_ee, r_ee = obs["ee_pose"][:3], r6_to_mat(obs["ee_pose"][3:9])
-    return a[:n_joints], p_ee + r_ee @ a[n_joints:n_joints + 3], r_ee @ r6_to_mat(a[n_joints + 3:n_joints + 9])
+    p_ee, r_ee = obs["ee_pose"][:3], gram_schmidt(obs["ee_pose"][3:9])
+    return a[:n_joints], p_ee + r_ee @ a[n_joints:n_joints + 3], r_ee @ gram_schmidt(a[n_joints + 3:n_joints + 9])
 
 
 @dataclass

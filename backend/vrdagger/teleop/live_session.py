@@ -128,6 +128,7 @@ class LiveSessionActor:
         self._latest_decode_s = 0.0
         self.episodes_finished = 0
         self._recorder: Recorder | None = None
+        self._finished_recorders: list[Recorder] = []  # background recorders still writing (joined at close)
         self.recorded_steps = 0
         self.recorded_while_red = 0
         self.record_failures = 0
@@ -268,8 +269,8 @@ class LiveSessionActor:
             self.reset_episode(argument or None)
         elif command == Command.DISCARD:
             if self._recorder is not None:
-                self._recorder.finish(status="discarded") if _accepts_status(self._recorder) else \
-                    self._recorder.interrupt()
+                self._recorder.discard("discarded by the operator")
+                self._finished_recorders.append(self._recorder)
                 self._recorder = None
                 self.recorded_steps = 0
         elif command == Command.TAKE_OVER and self.mode == Mode.INTERVENTION and not self.operator_in_control:
@@ -362,6 +363,12 @@ class LiveSessionActor:
                     log.exception("live session %s: recording failed; recording disarmed", self.session_id)
                     self.armed = False
                     self._recorder = None
+        if self._recorder is not None and getattr(self._recorder, "failed", False):
+            self.record_failures += 1
+            log.error("live session %s: recording failed (%s); recording disarmed", self.session_id,
+                      getattr(self._recorder, "error", None))
+            self.armed = False
+            self._recorder = None
         self._check_episode_end()
         flags = StateFlag(0)
         flags |= StateFlag.ALIGNED if aligned.ok else 0
@@ -391,7 +398,7 @@ class LiveSessionActor:
 
     def _record(self, state_vector, obs, action, actor, hand_frame, error, aligned) -> None:
         from vrdagger.data.store import StepRecord
-        from vrdagger.sim.rotation6d import mat_to_r6, r6_to_mat
+        from vrdagger.teleop.lie import gram_schmidt  # scalar Gram-Schmidt: this runs every recorded step
 
         env = self.env
         if self._recorder is None:
@@ -402,8 +409,9 @@ class LiveSessionActor:
         a = np.asarray(action, dtype=np.float64)
         if actor == "human":  # absolute wrist target -> pose in the current end-effector frame (the policy's action)
             p_ee, q_ee = obs["ee_pose"][:3], obs["ee_pose"][3:]
-            r_ee = r6_to_mat(q_ee)
-            delta = np.concatenate([r_ee.T @ (a[n:n + 3] - p_ee), mat_to_r6(r_ee.T @ r6_to_mat(a[n + 3:]))])
+            r_ee = gram_schmidt(q_ee)
+            r_rel = r_ee.T @ gram_schmidt(a[n + 3:n + 9])
+            delta = np.concatenate([r_ee.T @ (a[n:n + 3] - p_ee), r_rel[:, 0], r_rel[:, 1]])
         else:
             delta = a[n:]
         keypoints = hand_frame.right if (hand_frame is not None and self.config.side == "right") else (
@@ -448,13 +456,21 @@ class LiveSessionActor:
             self._recorder.finish(success=bool(env.success), completion_time_s=info["completion_time"])
         else:
             self._recorder.interrupt()
+        self._finished_recorders = [r for r in self._finished_recorders if _writing(r)] + [self._recorder]
         self._recorder = None
 
-    def close(self) -> None:
+    def close(self, timeout_s: float = 30.0) -> None:
+        """End the session: an unfinished episode is interrupted, and background recorders are waited for."""
         if self.env is not None:
             if self._recorder is not None:
                 self._recorder.interrupt()
+                self._finished_recorders.append(self._recorder)
                 self._recorder = None
+            for recorder in self._finished_recorders:
+                join = getattr(recorder, "join", None)
+                if join is not None and not join(timeout_s):
+                    log.error("live session %s: an episode was still being written at close", self.session_id)
+            self._finished_recorders = []
             self.env.close()
 
     def stats(self) -> dict:
@@ -475,10 +491,7 @@ class LiveSessionActor:
                 "record_failures": self.record_failures, "episodes_finished": self.episodes_finished}
 
 
-def _accepts_status(recorder) -> bool:
-    import inspect
-
-    try:
-        return "status" in inspect.signature(recorder.finish).parameters
-    except (TypeError, ValueError):
-        return False
+def _writing(recorder) -> bool:
+    """A background recorder whose thread has not finished writing yet."""
+    join = getattr(recorder, "join", None)
+    return join is not None and not join(0)

@@ -2,16 +2,25 @@
 
 The actor opens an episode lazily, at the first step that is actually recorded (a session that never gets
 aligned leaves no empty episode), labels segments by who acts ("human" / "policy"), and finishes the episode
-when the task succeeds, the time limit is reached, or the operator resets.
+when the task succeeds, the time limit is reached, or the operator resets (or discards it).
+
+The store recorder runs on its own thread (`BackgroundRecorder`): opening an episode commits a database row and
+creates its directory, and appends write chunks, which must not stall the control step (a 50 Hz step has 20 ms;
+opening an episode alone takes tens of milliseconds on SQLite).
 """
 
 from __future__ import annotations
 
+import logging
+import queue
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from vrdagger.data.store import StepRecord
+
+log = logging.getLogger(__name__)
 
 
 class Recorder(Protocol):
@@ -20,6 +29,7 @@ class Recorder(Protocol):
                     notes: str = "") -> int: ...
     def finish(self, *, success: bool | None = None, **kwargs: Any) -> Any: ...
     def interrupt(self) -> Any: ...
+    def discard(self, reason: str = "") -> Any: ...
 
 
 RecorderFactory = Callable[[dict], Recorder]
@@ -59,13 +69,107 @@ class MemoryRecorder:
     def interrupt(self) -> MemoryEpisode:
         return self.finish(status="interrupted")
 
+    def discard(self, reason: str = "") -> MemoryEpisode:
+        return self.finish(status="discarded")
+
+
+class StoreRecorder:
+    """An `EpisodeRecorder` (the data package's) with `discard`: end the episode, then mark it discarded."""
+
+    def __init__(self, inner, database):
+        self.inner, self.database = inner, database
+
+    def append(self, step: StepRecord) -> int:
+        return self.inner.append(step)
+
+    def add_segment(self, actor: str, label: str = "", *, takeover_step: int | None = None, notes: str = "") -> int:
+        return self.inner.add_segment(actor, label, takeover_step=takeover_step, notes=notes)
+
+    def finish(self, *, success: bool | None = None, **kwargs: Any) -> Any:
+        return self.inner.finish(success=success, **kwargs)
+
+    def interrupt(self) -> Any:
+        return self.inner.interrupt()
+
+    def discard(self, reason: str = "") -> Any:
+        from vrdagger.data.episodes import discard_episode
+
+        episode = self.inner.interrupt()
+        with self.database.session() as db:
+            return discard_episode(db, episode.id, reason)
+
+
+class BackgroundRecorder:
+    """A recorder whose calls run in order on its own thread; the caller never waits for disk or database.
+
+    The real recorder is made by `factory(meta)` on that thread. The first failure is kept in `error` (and
+    logged); later calls are dropped, and the actor, which checks `failed` every step, stops recording. The
+    thread ends after `finish` / `interrupt` / `discard`; `join` waits for it (session shutdown)."""
+
+    def __init__(self, factory: Callable[[dict], Recorder], meta: dict):
+        self._calls: queue.SimpleQueue = queue.SimpleQueue()
+        self.error: BaseException | None = None
+        self.result: Any = None
+        self._thread = threading.Thread(target=self._run, args=(factory, meta), name="episode-recorder",
+                                        daemon=True)
+        self._thread.start()
+
+    @property
+    def failed(self) -> bool:
+        return self.error is not None
+
+    def _run(self, factory: Callable[[dict], Recorder], meta: dict) -> None:
+        recorder = None
+        try:
+            recorder = factory(meta)
+        except Exception as exc:  # noqa: BLE001 - reported through `failed`
+            self.error = exc
+            log.exception("cannot open the episode recorder")
+        while True:
+            name, args, kwargs = self._calls.get()
+            if recorder is not None and self.error is None:
+                try:
+                    self.result = getattr(recorder, name)(*args, **kwargs)
+                except Exception as exc:  # noqa: BLE001 - reported through `failed`
+                    self.error = exc
+                    log.exception("episode recorder: %s failed", name)
+            if name in ("finish", "interrupt", "discard"):
+                return
+
+    def _call(self, name: str, *args: Any, **kwargs: Any) -> None:
+        if self._thread.is_alive():
+            self._calls.put((name, args, kwargs))
+
+    def append(self, step: StepRecord) -> int:
+        self._call("append", step)
+        return -1
+
+    def add_segment(self, actor: str, label: str = "", *, takeover_step: int | None = None, notes: str = "") -> int:
+        self._call("add_segment", actor, label, takeover_step=takeover_step, notes=notes)
+        return -1
+
+    def finish(self, *, success: bool | None = None, **kwargs: Any) -> None:
+        self._call("finish", success=success, **kwargs)
+
+    def interrupt(self) -> None:
+        self._call("interrupt")
+
+    def discard(self, reason: str = "") -> None:
+        self._call("discard", reason)
+
+    def join(self, timeout: float | None = None) -> bool:
+        """Wait until the episode is written (after finish / interrupt / discard); True if it is."""
+        self._thread.join(timeout)
+        return not self._thread.is_alive()
+
 
 def memory_recorder_factory(sink: list[MemoryEpisode]) -> RecorderFactory:
     return lambda meta: MemoryRecorder(meta, sink)
 
 
-def store_recorder_factory(data_dir, database) -> RecorderFactory:
-    """Record into the episode store under `data_dir` and the database (`vrdagger.data`)."""
+def store_recorder_factory(data_dir, database, background: bool = True) -> RecorderFactory:
+    """Record into the episode store under `data_dir` and the database (`vrdagger.data`), on a background
+    thread per episode unless `background=False`."""
     from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
     from vrdagger.data.store import EpisodeStore
 
@@ -75,10 +179,13 @@ def store_recorder_factory(data_dir, database) -> RecorderFactory:
     def make(meta: dict) -> Recorder:
         meta = {k: v for k, v in meta.items() if k in fields}
         try:
-            return EpisodeRecorder(store, database, EpisodeMeta(**meta))
+            inner = EpisodeRecorder(store, database, EpisodeMeta(**meta))
         except Exception:  # noqa: BLE001 - a foreign key (task, operator...) with no row yet: keep them in extra
             keys = ("task_id", "scene_id", "embodiment_id", "operator_id", "session_id")
             extra = {**meta.get("extra", {}), **{k: meta.get(k) for k in keys}}
-            return EpisodeRecorder(store, database, EpisodeMeta(**{**meta, **dict.fromkeys(keys), "extra": extra}))
+            inner = EpisodeRecorder(store, database, EpisodeMeta(**{**meta, **dict.fromkeys(keys), "extra": extra}))
+        return StoreRecorder(inner, database)
 
-    return make
+    if not background:
+        return make
+    return lambda meta: BackgroundRecorder(make, meta)

@@ -55,7 +55,8 @@ def _out(row: OperatorSession) -> SessionOut:
 
 
 @router.post("/api/sessions", response_model=SessionOut, status_code=201)
-def create_session(body: SessionCreate, request: Request, db: Session = Depends(get_db, scope="function")) -> SessionOut:
+def create_session(body: SessionCreate, request: Request,
+                   db: Session = Depends(get_db, scope="function")) -> SessionOut:
     overrides: dict = {}
     if body.task is not None:
         from vrdagger.sim.embodiment import EmbodimentError, load_embodiment
