@@ -16,6 +16,7 @@ row's final commit):
 
 from __future__ import annotations
 
+import logging
 import shutil
 from dataclasses import dataclass, field
 
@@ -24,6 +25,8 @@ from sqlalchemy import select
 from vrdagger.data.database import Database
 from vrdagger.data.models import Episode, Segment, utc_now
 from vrdagger.data.store import EpisodeStore, read_json
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -35,6 +38,7 @@ class RecoveryReport:
     deleted_rows: list[str] = field(default_factory=list)
     live: list[str] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)
+    failed: dict[str, str] = field(default_factory=dict)  # episode id -> why it could not be recovered
 
     @property
     def changed(self) -> bool:
@@ -76,31 +80,41 @@ def _sync_segments(db, episode_id: str, n_steps: int) -> None:
             segment.end_step = n_steps
 
 
+def _recover_recording(store: EpisodeStore, database: Database, episode_id: str, report: RecoveryReport) -> None:
+    with store.abandoned(episode_id) as dead:
+        if not dead:
+            report.live.append(episode_id)
+            return
+        with database.session() as db:
+            row = db.get(Episode, episode_id)
+            if row is None:
+                directory = store.recording_dir(episode_id)
+                progress = directory / "progress.json"
+                committed = read_json(progress).get("committed_steps", 0) if progress.exists() else 0
+                if committed:
+                    store.quarantine(directory)
+                    report.quarantined.append(episode_id)
+                else:
+                    shutil.rmtree(directory, ignore_errors=True)
+                    report.removed_empty.append(episode_id)
+                return
+            meta = store.salvage(episode_id)
+            _apply_meta(row, meta, store)
+            _sync_segments(db, episode_id, row.n_steps)
+            report.salvaged.append(episode_id)
+
+
 def recover_interrupted(store: EpisodeStore, database: Database) -> RecoveryReport:
     report = RecoveryReport()
+    for staging in store.stale_staging_dirs():
+        shutil.rmtree(staging, ignore_errors=True)
     # 1. recordings whose writer died
     for episode_id in store.recording_ids():
-        with store.abandoned(episode_id) as dead:
-            if not dead:
-                report.live.append(episode_id)
-                continue
-            with database.session() as db:
-                row = db.get(Episode, episode_id)
-                if row is None:
-                    directory = store.recording_dir(episode_id)
-                    progress = directory / "progress.json"
-                    committed = read_json(progress).get("committed_steps", 0) if progress.exists() else 0
-                    if committed:
-                        store.quarantine(directory)
-                        report.quarantined.append(episode_id)
-                    else:
-                        shutil.rmtree(directory, ignore_errors=True)
-                        report.removed_empty.append(episode_id)
-                    continue
-                meta = store.salvage(episode_id)
-                _apply_meta(row, meta, store)
-                _sync_segments(db, episode_id, row.n_steps)
-                report.salvaged.append(episode_id)
+        try:
+            _recover_recording(store, database, episode_id, report)
+        except Exception as error:  # noqa: BLE001 - one unreadable recording must not stop the others, or startup
+            log.exception("could not recover episode %s", episode_id)
+            report.failed[episode_id] = f"{type(error).__name__}: {error}"
     # 2. and 3. rows still "recording"
     in_progress = set(report.live)
     with database.session() as db:

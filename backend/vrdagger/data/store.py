@@ -47,6 +47,7 @@ from zarr.core.sync import sync
 from vrdagger.data.paths import check_episode_id, check_name, inside
 
 FORMAT_VERSION = 1
+STAGING_PREFIX = ".new-"  # a recording directory before it is visible (see EpisodeWriter)
 MAX_STEPS = 1 << 24  # capacity of an array while recording (155 h at 30 Hz); only written chunks use disk
 MODES = ("policy", "human", "idle", "paused")
 N_KEYPOINTS = 25  # WebXR hand joints: wrist, thumb-metacarpal ... pinky-finger-tip
@@ -190,7 +191,15 @@ class EpisodeStore:
     def recording_ids(self) -> list[str]:
         if not self.recording_root.exists():
             return []
-        return sorted(p.name for p in self.recording_root.iterdir() if p.is_dir())
+        return sorted(p.name for p in self.recording_root.iterdir() if p.is_dir() and not p.name.startswith("."))
+
+    def stale_staging_dirs(self, older_than_s: float = 600.0) -> list[Path]:
+        """Staging directories of writers that died before their recording became visible."""
+        if not self.recording_root.exists():
+            return []
+        cutoff = time.time() - older_than_s
+        return [p for p in self.recording_root.iterdir()
+                if p.name.startswith(STAGING_PREFIX) and p.stat().st_mtime < cutoff]
 
     # --- writing -----------------------------------------------------------------------------------------
     def create(self, episode_id: str, meta: dict, chunk_steps: int = 32, fsync_chunks: bool = False,
@@ -299,9 +308,10 @@ def _clamp_segments(segments: list[dict], n_steps: int) -> list[dict]:
 
 
 def _finish_directory(store: EpisodeStore, episode_id: str, directory: Path, final_meta: dict) -> None:
-    """The atomic step: meta.json, fsync everything, rename out of .recording."""
-    with contextlib.suppress(FileNotFoundError):
-        (directory / "lock").unlink()
+    """The atomic step: meta.json, fsync everything, rename out of .recording.
+
+    The caller holds the recording's lock throughout: the lock file goes with the directory and is removed only
+    once the rename is done, so recovery in another process never sees an unlocked half-finished recording."""
     write_json_atomic(directory / "meta.json", final_meta, fsync=False)
     fsync_tree(directory)
     target = store.final_dir(episode_id)
@@ -309,6 +319,8 @@ def _finish_directory(store: EpisodeStore, episode_id: str, directory: Path, fin
     if target.exists():
         raise StoreError(f"episode {episode_id} already exists in the store")
     os.replace(directory, target)
+    with contextlib.suppress(FileNotFoundError):
+        (target / "lock").unlink()
     _fsync_dir(target.parent)
     _fsync_dir(directory.parent)
 
@@ -327,9 +339,13 @@ class EpisodeWriter:
         self.directory = store.recording_dir(episode_id)
         if self.directory.exists() or store.exists(episode_id):
             raise StoreError(f"episode {episode_id} already exists")
-        self.directory.mkdir(parents=True)
-        self._lock = open(self.directory / "lock", "a+")
+        # The recording appears under its real name with its lock already held: recovery in another process
+        # must never find it unlocked (it would take it for abandoned and salvage it under our feet).
+        staging = self.directory.with_name(f"{STAGING_PREFIX}{episode_id}")
+        staging.mkdir(parents=True)
+        self._lock = open(staging / "lock", "a+")
         fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        os.rename(staging, self.directory)
         self.meta = {"format_version": FORMAT_VERSION, "id": episode_id, "status": "recording",
                      "chunk_steps": chunk_steps, "modes": list(MODES), **meta}
         write_json_atomic(self.directory / "meta.json", self.meta, fsync=fsync_chunks)
