@@ -191,7 +191,9 @@ def main() -> None:
     state_cfg = DiffusionConfig.preset("cpu-small")
     report["speed_state_cpu_small"] = speed(policy, demos[0], demos, state_cfg, 256, None)
     print(json.dumps(report["speed_state_cpu_small"], indent=1))
-    if not args.skip_rgb:
+    if args.skip_rgb:
+        report["speed_rgb96_cpu_small"] = previous.get("speed_rgb96_cpu_small")
+    else:
         rgb_cfg = DiffusionConfig.preset("cpu-small-rgb")
         rgb_demos = collect_expert_demos("valve", 4, seed=args.seed, cameras=("wrist", "external"),
                                          image_size=(96, 96)).episodes
@@ -213,6 +215,8 @@ def main() -> None:
         "score_8s_episode_le_10s": s["score_8s_episode_s"] <= 10,
         "default_success_ge_60pct": (report["quality_state_valve"] or {}).get("acceptance_default_success_ge_0_6"),
     }
+    report["runs"] = {"quality": "this run" if not args.skip_quality else "previous run (kept)",
+                      "rgb": "this run" if not args.skip_rgb else "previous run (kept)"}
     report["gpu_paper_preset_train_step"] = "not measured: no GPU machine was lent to this task"
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(report, indent=1) + "\n")

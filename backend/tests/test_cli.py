@@ -50,3 +50,11 @@ def test_hand_check_unknown_spec_is_one_line_and_exit_1(tmp_path):
     result = _run(["hand", "check", str(tmp_path / "nope.yaml")], {}, tmp_path)
     assert result.returncode == 1
     assert len(result.stderr.strip().splitlines()) == 1 and "no such spec file" in result.stderr
+
+
+def test_policy_commands_are_mounted_and_refuse_bad_input(tmp_path):
+    result = _run(["train", "--task", "nope"], {}, tmp_path)
+    assert result.returncode == 1
+    assert result.stderr.strip().splitlines()[-1] == "error: unknown task 'nope'; known tasks: drawer, pan, valve"
+    for command in ("evaluate", "score"):
+        assert _run([command, "--help"], {}, tmp_path).returncode == 0

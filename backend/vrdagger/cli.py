@@ -128,8 +128,10 @@ def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.
 
 
 def _mount_subcommands() -> None:
-    """The command groups each package owns: `hand` (sim), `dataset` (data), `client` (teleop)."""
+    """The commands each package owns: `hand` (sim), `dataset` (data), `client` (teleop),
+    `train`, `evaluate`, `score` (policy)."""
     from vrdagger.data.cli import dataset_app
+    from vrdagger.policy.cli import evaluate, score, train
     from vrdagger.sim.cli import RETARGET_REPORTERS, hand_app
     from vrdagger.teleop.cli import client
     from vrdagger.teleop.standard_motion import standard_motion_summary
@@ -138,6 +140,8 @@ def _mount_subcommands() -> None:
     app.add_typer(hand_app, name="hand")
     app.add_typer(dataset_app, name="dataset")
     app.command("client")(client)
+    for command in (train, evaluate, score):
+        app.command()(command)
 
 
 _mount_subcommands()

@@ -30,7 +30,7 @@ def test_presets_validate_and_round_trip():
 
 
 @pytest.mark.parametrize("field,value,needle", [
-    ("obs_mode", "depth", "obs_mode"), ("horizon", 15, "multiple of 4"), ("unet_dropout", 1.0, "[0, 1)"),
+    ("obs_mode", "depth", "obs_mode"), ("horizon", 15, "multiple of 2"), ("unet_dropout", 1.0, "[0, 1)"),
     ("n_action_steps", 16, "n_action_steps"), ("num_inference_steps", 0, "num_inference_steps")])
 def test_bad_config_is_refused_with_the_field(field, value, needle):
     with pytest.raises(ConfigError, match=None) as err:

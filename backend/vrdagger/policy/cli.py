@@ -12,16 +12,22 @@ from typing import Annotated
 
 import typer
 
-from vrdagger.policy.checkpoint import CheckpointError
 from vrdagger.policy.configuration_diffusion import ConfigError, DiffusionConfig
-from vrdagger.policy.dataset import DatasetError
 
-BAD_INPUT = (CheckpointError, ConfigError, DatasetError, ValueError, KeyError, FileNotFoundError)
+# torch is imported inside the commands, so that registering them keeps `vrdagger --help` fast; every error
+# type below that is not a builtin subclasses ValueError (ConfigError, DatasetError, CheckpointError)
+BAD_INPUT = (ConfigError, ValueError, KeyError, FileNotFoundError)
 
 
 def _fail(message: str) -> None:
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code=1)
+
+
+def _message(error: Exception) -> str:
+    """One line; a KeyError's message without the quotes its str() adds."""
+    text = str(error.args[0]) if isinstance(error, KeyError) and error.args else str(error)
+    return " ".join(text.split())
 
 
 def _parse_overrides(items: list[str] | None) -> dict:
@@ -81,7 +87,7 @@ def train(
         result = train_policy(config, episodes, run_dir, resume=resume, progress_bar=True,
                               meta={"task": task, "seed": seed, "preset": preset})
     except BAD_INPUT as error:
-        _fail(str(error).strip("'\""))
+        _fail(_message(error))
     typer.echo(json.dumps({"checkpoint": str(result.final_checkpoint), "epochs": result.epochs,
                            "steps": result.steps, "resumed_from_epoch": result.resumed_from_epoch,
                            "final_loss": result.loss_history[-1] if result.loss_history else None,
@@ -135,7 +141,7 @@ def evaluate(
                                 nthread=nthread, num_inference_steps=ddim_steps, progress=progress)
         bar.close()
     except BAD_INPUT as error:
-        _fail(str(error).strip("'\""))
+        _fail(_message(error))
     if out is not None:
         out.write_text(json.dumps(result.to_dict(), indent=1))
     typer.echo(json.dumps(result.summary()))
@@ -155,6 +161,7 @@ def score(
     """MC-dropout uncertainty trace u_t of one episode; stored beside it (DATA_DIR/uncertainty/<id>.json)."""
     from tqdm import tqdm
 
+    from vrdagger.data.store import StoreError
     from vrdagger.policy.checkpoint import load_policy
     from vrdagger.policy.mc_dropout import MCDropoutScorer
     from vrdagger.policy.store_adapter import episode_from_store, write_trace
@@ -170,8 +177,8 @@ def score(
         bar = tqdm(total=len(fields["proprio"]), desc="score", unit="step")
         trace = scorer.score_episode(fields, progress=lambda i, n: bar.update(i - bar.n))
         bar.close()
-    except BAD_INPUT as error:
-        _fail(str(error).strip("'\""))
+    except (*BAD_INPUT, StoreError) as error:
+        _fail(_message(error))
     from vrdagger.policy.peaks import top_peaks
 
     top = top_peaks(trace, peaks)
