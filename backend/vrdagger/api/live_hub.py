@@ -112,7 +112,13 @@ class LiveHub:
         return live, outbox
 
     def _start_local(self, live: HubSession) -> None:
-        live.actor = LiveSessionActor(live.session_id, live.config, recorder_factory=self.recorder_factory)
+        policy = None
+        if live.config.checkpoint is not None:  # torch loads only when a session needs it
+            from vrdagger.policy.live_policy import LivePolicy
+
+            policy = LivePolicy(live.config.checkpoint, seed=live.config.seed)
+        live.actor = LiveSessionActor(live.session_id, live.config, recorder_factory=self.recorder_factory,
+                                      policy=policy)
         live.bus = InProcessBus()
         live.runner = ActorRunner(live.actor, live.bus)
         live.thread = live.runner.start_thread()

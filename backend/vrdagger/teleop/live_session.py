@@ -83,13 +83,16 @@ class LiveConfig:
     hand_scale: float | None = None  # a known calibration scale (skips CALIBRATE)
     retargeter: dict = field(default_factory=dict)  # RetargeterConfig fields
     haptics: dict = field(default_factory=dict)  # HapticsConfig fields
+    # intervention: the trained policy that drives (a checkpoint path; the API and the worker load it)
+    checkpoint: str | None = None
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
         if self.task is None and self.scene_id is None:
             raise ValueError("a live session needs a task or a scene_id")
-        if self.control_hz < 30:
+        policy_driven = self.mode == "intervention" and self.checkpoint is not None
+        if self.control_hz < 30 and not policy_driven:  # a policy runs at the rate it was trained at
             raise ValueError(f"control_hz must be at least 30 for teleoperation, got {self.control_hz}")
         if self.mode == "takeover" and self.takeover_state is None:
             raise ValueError("takeover mode needs takeover_state (the recorded state to restore)")
@@ -188,6 +191,8 @@ class LiveSessionActor:
         previous seed + 1). The last hand frame is forgotten: the robot holds its initial pose until a new one."""
         self._end_episode(status="interrupted")
         self.seed = self.seed + 1 if seed is None else int(seed)
+        if hasattr(self.policy, "reset"):  # a chunking policy forgets its history and queued actions
+            self.policy.reset()
         self._start_episode()
         self.latest_hand = self._applied_hand = None
 

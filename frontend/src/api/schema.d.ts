@@ -631,6 +631,8 @@ export interface components {
          * @description Either a plain scene (`scene_id`) or a teleoperation task (`task`, with embodiment/difficulty/mode).
          */
         SessionCreate: {
+            /** Checkpoint */
+            checkpoint?: string | null;
             /**
              * Control Hz
              * @default 50

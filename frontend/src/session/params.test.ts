@@ -16,6 +16,9 @@ describe('pageRequest', () => {
     expect(pageRequest('?task=valve&difficulty=extreme')).toMatchObject({ kind: 'invalid', message: expect.stringContaining('difficulty') });
     expect(pageRequest('?task=valve&seed=-1')).toMatchObject({ kind: 'invalid' });
     expect(pageRequest('?task=valve&mode=takeover')).toMatchObject({ kind: 'invalid', message: expect.stringContaining('episode') });
+    expect(pageRequest('?task=valve&checkpoint=runs/valve/policy.pt')).toMatchObject({ kind: 'invalid', message: expect.stringContaining('intervention') });
+    expect(pageRequest('?task=valve&mode=intervention&checkpoint=runs/valve/policy.pt')).toMatchObject({
+      kind: 'session', body: { mode: 'intervention', checkpoint: 'runs/valve/policy.pt' } });
     expect(pageRequest('?playback=nope')).toMatchObject({ kind: 'invalid' });
   });
 });

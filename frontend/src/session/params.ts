@@ -12,7 +12,8 @@ export type PageRequest =
 
 /**
  * `?scene=<id>` | `?task=valve&embodiment=xhand_right&difficulty=default&mode=teleop&seed=0&time_limit=60`
- * (`mode=takeover&episode=<id>&step=<n>`) | `?playback=<episode id>`; `&desktop=1` forces desktop mode.
+ * (`mode=takeover&episode=<id>&step=<n>`; `mode=intervention&checkpoint=<path under DATA_DIR>` lets a trained
+ * policy drive) | `?playback=<episode id>`; `&desktop=1` forces desktop mode.
  * Values the server also checks (task, embodiment) go to it; malformed numbers and unknown enums are caught here.
  */
 export function pageRequest(search: string): PageRequest {
@@ -45,6 +46,11 @@ export function pageRequest(search: string): PageRequest {
   }
   const episode = get('episode');
   if (episode) body.episode_id = episode;
+  const checkpoint = get('checkpoint');
+  if (checkpoint) {
+    if (mode !== 'intervention') return { kind: 'invalid', message: 'checkpoint=<path> drives only mode=intervention' };
+    body.checkpoint = checkpoint;
+  }
   if (mode === 'takeover' && (!episode || body.step === undefined)) {
     return { kind: 'invalid', message: 'takeover mode needs episode=<id> and step=<n> (the recorded state to take over from)' };
   }

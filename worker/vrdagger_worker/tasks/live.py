@@ -40,7 +40,13 @@ def run_session(self, session_id: str, config: dict, idle_timeout_s: float = 60.
         log.exception("live session %s: no episode store, the session will not record", session_id)
     actor = None
     try:
-        actor = LiveSessionActor(session_id, LiveConfig(**config), recorder_factory=recorder_factory)
+        live_config = LiveConfig(**config)
+        policy = None
+        if live_config.checkpoint is not None:  # torch loads only for a policy-driven session
+            from vrdagger.policy.live_policy import LivePolicy
+
+            policy = LivePolicy(live_config.checkpoint, seed=live_config.seed)
+        actor = LiveSessionActor(session_id, live_config, recorder_factory=recorder_factory, policy=policy)
         summary = ActorRunner(actor, endpoint, idle_timeout_s=idle_timeout_s, heartbeat=endpoint.heartbeat).run()
         return {**summary, "recording": recorder_factory is not None}
     finally:

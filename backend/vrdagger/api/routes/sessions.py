@@ -31,6 +31,8 @@ class SessionCreate(BaseModel):
     # takeover: restore the simulator to this recorded step of this episode, hold there until aligned
     episode_id: str | None = Field(default=None, pattern=r"^[0-9a-f]{32}$")
     step: int | None = Field(default=None, ge=0)
+    # intervention: the policy that drives, a checkpoint file under DATA_DIR (e.g. "runs/valve/policy.pt")
+    checkpoint: str | None = Field(default=None, min_length=1, max_length=255)
 
     @model_validator(mode="after")
     def _scene_or_task(self):
@@ -73,6 +75,8 @@ def create_session(body: SessionCreate, request: Request,
                      "time_limit": body.time_limit}
         if body.mode == "takeover":
             overrides.update(_takeover_state(request, body.episode_id, body.step))
+        if body.checkpoint is not None:
+            overrides.update(_policy_checkpoint(request, body))
         scene_id = body.task
     else:
         try:
@@ -111,3 +115,26 @@ def get_session(session_id: str, db: Session = Depends(get_db, scope="function")
     if row is None:
         raise HTTPException(status_code=404, detail=f"unknown session {session_id!r}")
     return _out(row)
+
+
+def _policy_checkpoint(request: Request, body: SessionCreate) -> dict:
+    """A checkpoint inside DATA_DIR, trained for this task: it drives the session at its own control rate."""
+    if body.mode != "intervention":
+        raise HTTPException(status_code=422, detail="a checkpoint drives only intervention sessions")
+    data_dir = request.app.state.settings.data_dir.resolve()
+    path = (data_dir / body.checkpoint).resolve()
+    if not path.is_relative_to(data_dir):
+        raise HTTPException(status_code=422, detail="checkpoint must be a path inside the data directory")
+    if not path.is_file():
+        raise HTTPException(status_code=404, detail=f"no checkpoint {body.checkpoint!r} in the data directory")
+    from vrdagger.policy.checkpoint import CheckpointError, load_checkpoint
+    from vrdagger.policy.live_policy import TRAINED_CONTROL_HZ
+
+    try:
+        meta = load_checkpoint(path).get("meta", {})
+    except CheckpointError as error:  # said with the client's path, not the server's
+        raise HTTPException(status_code=422, detail=str(error).replace(str(path), body.checkpoint)) from None
+    if meta.get("task") not in (None, body.task):
+        raise HTTPException(status_code=422,
+                            detail=f"checkpoint was trained on {meta['task']!r}, not on {body.task!r}")
+    return {"checkpoint": str(path), "control_hz": float(meta.get("control_hz", TRAINED_CONTROL_HZ))}
