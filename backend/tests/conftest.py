@@ -1,11 +1,16 @@
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
+from sqlalchemy import text
 
 from vrdagger.api.app import create_app
+from vrdagger.data.database import Database
+from vrdagger.data.migrate import upgrade
+from vrdagger.data.models import Base
 from vrdagger.settings import Settings
 from vrdagger.testing.services import postgres_server, redis_server
 
@@ -31,3 +36,39 @@ def redis_url():
 def postgres_url():
     with postgres_server() as url:
         yield url
+
+
+# ---- the same tests on a real SQLite file and on a real PostgreSQL database ---------------------------------
+@pytest.fixture(scope="session")
+def sqlite_template(tmp_path_factory) -> Path:
+    """One migrated SQLite file, copied for each test (migrating costs more than copying)."""
+    path = tmp_path_factory.mktemp("sqlite-template") / "template.db"
+    upgrade(f"sqlite:///{path}")
+    return path
+
+
+@pytest.fixture(scope="session")
+def migrated_postgres(postgres_url: str) -> str:
+    upgrade(postgres_url)
+    return postgres_url
+
+
+def _truncate_all(url: str) -> None:
+    database = Database(url)
+    try:
+        with database.engine.begin() as connection:
+            names = ", ".join(f'"{table.name}"' for table in Base.metadata.sorted_tables)
+            connection.execute(text(f"TRUNCATE {names} CASCADE"))
+    finally:
+        database.dispose()
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def database_url(request, tmp_path: Path, sqlite_template: Path) -> str:
+    if request.param == "sqlite":
+        path = tmp_path / "vrdagger.db"
+        shutil.copy(sqlite_template, path)
+        return f"sqlite:///{path}"
+    url = request.getfixturevalue("migrated_postgres")
+    _truncate_all(url)
+    return url

@@ -198,8 +198,13 @@ class EpisodeStore:
         if not self.recording_root.exists():
             return []
         cutoff = time.time() - older_than_s
-        return [p for p in self.recording_root.iterdir()
-                if p.name.startswith(STAGING_PREFIX) and p.stat().st_mtime < cutoff]
+        stale = []
+        for path in self.recording_root.iterdir():
+            if path.name.startswith(STAGING_PREFIX):
+                with contextlib.suppress(FileNotFoundError):  # a live writer just renamed it into place
+                    if path.stat().st_mtime < cutoff:
+                        stale.append(path)
+        return stale
 
     # --- writing -----------------------------------------------------------------------------------------
     def create(self, episode_id: str, meta: dict, chunk_steps: int = 32, fsync_chunks: bool = False,

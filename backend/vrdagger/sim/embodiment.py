@@ -22,21 +22,11 @@ import mujoco
 import numpy as np
 import yaml
 
+from vrdagger.protocol.frames import HAND_JOINTS
 from vrdagger.sim.paths import embodiments_dir
 
-WEBXR_JOINTS: tuple[str, ...] = (
-    "wrist",
-    "thumb-metacarpal", "thumb-phalanx-proximal", "thumb-phalanx-distal", "thumb-tip",
-    "index-finger-metacarpal", "index-finger-phalanx-proximal", "index-finger-phalanx-intermediate",
-    "index-finger-phalanx-distal", "index-finger-tip",
-    "middle-finger-metacarpal", "middle-finger-phalanx-proximal", "middle-finger-phalanx-intermediate",
-    "middle-finger-phalanx-distal", "middle-finger-tip",
-    "ring-finger-metacarpal", "ring-finger-phalanx-proximal", "ring-finger-phalanx-intermediate",
-    "ring-finger-phalanx-distal", "ring-finger-tip",
-    "pinky-finger-metacarpal", "pinky-finger-phalanx-proximal", "pinky-finger-phalanx-intermediate",
-    "pinky-finger-phalanx-distal", "pinky-finger-tip",
-)
-"""The 25 joints of the WebXR Hand Input layout, in its order (same as `vrdagger.protocol.frames`)."""
+WEBXR_JOINTS: tuple[str, ...] = HAND_JOINTS
+"""The 25 joints of the WebXR Hand Input layout, in its order: the protocol's, so specs and frames agree."""
 
 
 class EmbodimentError(ValueError):
