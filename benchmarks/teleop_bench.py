@@ -112,6 +112,9 @@ def summarise(clients: list[dict], servers: list[dict]) -> dict:
                             "p99": float(max(values(servers, "frame_ms_p99"))),
                             "max": float(max(values(servers, "frame_ms_max"))),
                             "frames": int(sum(values(servers, "frames_applied")))},
+        # the actor thread's CPU time for the same work: the cost without the time others held the 2 cores
+        "server_frame_cpu_ms": {"p50": float(np.median(values(servers, "frame_cpu_ms_p50"))),
+                                "p99": float(max(values(servers, "frame_cpu_ms_p99")))},
         "server_tick_ms": {"p50": float(np.median(values(servers, "tick_ms_p50"))),
                            "p99": float(max(values(servers, "tick_ms_p99"))), "ticks": int(sum(values(servers, "ticks")))},
         "rtt_ms_p50": float(np.median(values(clients, "rtt_ms_p50"))),

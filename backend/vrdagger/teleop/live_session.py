@@ -128,7 +128,10 @@ class LiveSessionActor:
         self.tick_seconds: deque[float] = deque(maxlen=4096)  # one control step: retarget -> step -> encode
         # per applied hand frame: its decode + the control step that applied it (decode -> ... -> encode)
         self.frame_seconds: deque[float] = deque(maxlen=4096)
+        # the same, in this thread's CPU time: what the work costs, without the time others held the cores
+        self.frame_cpu_seconds: deque[float] = deque(maxlen=4096)
         self._latest_decode_s = 0.0
+        self._latest_decode_cpu_s = 0.0
         self.episodes_finished = 0
         self._recorder: Recorder | None = None
         self._finished_recorders: list[Recorder] = []  # background recorders still writing (joined at close)
@@ -236,12 +239,13 @@ class LiveSessionActor:
         """Decode one client message; answer PING with PONG and bad input with an ERROR frame."""
         if isinstance(data, str):
             return self.error(frames.ErrorCode.MALFORMED, "text messages are not part of the protocol")
-        decode_start = time.perf_counter()
+        decode_start, decode_cpu_start = time.perf_counter(), time.thread_time()
         try:
             header, body = frames.decode_client_frame(data)
         except frames.FrameError as exc:
             return self.error(exc.code, str(exc))
         decode_s = time.perf_counter() - decode_start
+        decode_cpu_s = time.thread_time() - decode_cpu_start
         if header.type == frames.FrameType.PING:
             return frames.encode_pong(self.next_seq(frames.FrameType.PONG), self.sim_time, header.time, time.time())
         if header.type == frames.FrameType.CONTROL:
@@ -261,6 +265,7 @@ class LiveSessionActor:
         self.latest_hand = hand
         self._latest_received = self.clock() if received_at is None else received_at
         self._latest_decode_s = decode_s
+        self._latest_decode_cpu_s = decode_cpu_s
         self.hand_frames += 1
         return None
 
@@ -308,7 +313,7 @@ class LiveSessionActor:
     # ---- the control step ------------------------------------------------------------------------------------
     def tick(self, now: float | None = None) -> list[tuple[bytes, bool]]:
         """One control period: step the simulation and return POSES + STATE frames (droppable)."""
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.thread_time()
         now = self.clock() if now is None else now
         self.ticks += 1
         if self.env is None:
@@ -396,6 +401,7 @@ class LiveSessionActor:
         self.tick_seconds.append(elapsed)
         if fresh:
             self.frame_seconds.append(elapsed + self._latest_decode_s)
+            self.frame_cpu_seconds.append(time.thread_time() - cpu_start + self._latest_decode_cpu_s)
         return out
 
     def _will_record(self) -> bool:
@@ -483,6 +489,7 @@ class LiveSessionActor:
         `frame_ms` per applied hand frame (its decode + the step that applied it)."""
         ticks = np.array(self.tick_seconds) * 1e3
         per_frame = np.array(self.frame_seconds) * 1e3
+        per_frame_cpu = np.array(self.frame_cpu_seconds) * 1e3
 
         def pct(a: np.ndarray, q: float) -> float | None:
             return float(np.percentile(a, q)) if len(a) else None
@@ -492,6 +499,7 @@ class LiveSessionActor:
                 "tick_ms_p50": pct(ticks, 50), "tick_ms_p99": pct(ticks, 99),
                 "frame_ms_p50": pct(per_frame, 50), "frame_ms_p99": pct(per_frame, 99),
                 "frame_ms_max": float(per_frame.max()) if len(per_frame) else None, "frames_applied": len(per_frame),
+                "frame_cpu_ms_p50": pct(per_frame_cpu, 50), "frame_cpu_ms_p99": pct(per_frame_cpu, 99),
                 "recorded_steps": self.recorded_steps, "recorded_while_red": self.recorded_while_red,
                 "record_failures": self.record_failures, "episodes_finished": self.episodes_finished}
 
