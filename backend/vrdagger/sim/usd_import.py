@@ -22,6 +22,7 @@ import numpy as np
 import trimesh
 from pxr import Usd, UsdGeom, UsdPhysics
 
+from vrdagger.sim.rotation6d import mat_to_quat
 from vrdagger.sim.usd_export import NAME_ATTR
 
 GPRIMS = (UsdGeom.Cube, UsdGeom.Sphere, UsdGeom.Capsule, UsdGeom.Cylinder, UsdGeom.Mesh)
@@ -46,12 +47,6 @@ def _rigid(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if np.linalg.det(rot) < 0:
         raise UsdImportError("a transform mirrors its geometry (negative scale); not supported")
     return rot, m[:3, 3].copy(), scale
-
-
-def _quat(rot: np.ndarray) -> np.ndarray:
-    q = np.zeros(4)
-    mujoco.mju_mat2Quat(q, np.ascontiguousarray(rot).reshape(-1))
-    return q
 
 
 def _is_gprim(prim: Usd.Prim) -> bool:
@@ -146,7 +141,7 @@ def import_usd_spec(path: str | Path) -> mujoco.MjSpec:
         names.add(name)
         rot, pos, _ = _rigid(world(prim))
         pos = pos * 1.0
-        body = spec.worldbody.add_body(name=name, pos=pos, quat=_quat(rot))
+        body = spec.worldbody.add_body(name=name, pos=pos, quat=mat_to_quat(rot))
         rb = UsdPhysics.RigidBodyAPI(prim) if prim.HasAPI(UsdPhysics.RigidBodyAPI) else None
         kinematic = bool(rb and rb.GetKinematicEnabledAttr().Get())
         if rb is not None and not kinematic:
@@ -210,7 +205,7 @@ def import_usd_spec(path: str | Path) -> mujoco.MjSpec:
                 h = float(prim.GetHeightAttr().Get()) * scale[ax]
                 kind = mujoco.mjtGeom.mjGEOM_CAPSULE if g.IsA(UsdGeom.Capsule) else mujoco.mjtGeom.mjGEOM_CYLINDER
                 geom.type, geom.size = kind, [r, 0.5 * h, 0]
-            geom.pos, geom.quat = pos, _quat(rot)
+            geom.pos, geom.quat = pos, mat_to_quat(rot)
         color = UsdGeom.Gprim(g).GetDisplayColorAttr().Get()
         if color:
             geom.rgba = [*map(float, color[0]), 1.0]

@@ -3,21 +3,11 @@
 from __future__ import annotations
 
 from vrdagger.operators.experts.base import Expert, ExpertStyle
+from vrdagger.operators.experts.drawer import DrawerExpert
+from vrdagger.operators.experts.pan import PanExpert
 from vrdagger.operators.experts.valve import ValveExpert
 
-EXPERTS: dict[str, type[Expert]] = {"valve": ValveExpert}
-try:
-    from vrdagger.operators.experts.drawer import DrawerExpert
-
-    EXPERTS["drawer"] = DrawerExpert
-except ImportError:  # pragma: no cover
-    pass
-try:
-    from vrdagger.operators.experts.pan import PanExpert
-
-    EXPERTS["pan"] = PanExpert
-except ImportError:  # pragma: no cover
-    pass
+EXPERTS: dict[str, type[Expert]] = {"valve": ValveExpert, "drawer": DrawerExpert, "pan": PanExpert}
 
 
 def make_expert(env, style: ExpertStyle | None = None, seed: int = 0) -> Expert:

@@ -3,22 +3,11 @@
 from __future__ import annotations
 
 from vrdagger.sim.tasks.base import DIFFICULTIES, StateView, Task
+from vrdagger.sim.tasks.drawer import DrawerTask
+from vrdagger.sim.tasks.pan import PanTask
 from vrdagger.sim.tasks.valve import ValveTask
 
-TASKS: dict[str, type[Task]] = {"valve": ValveTask}
-
-try:  # the other tasks register themselves when their modules exist
-    from vrdagger.sim.tasks.drawer import DrawerTask
-
-    TASKS["drawer"] = DrawerTask
-except ImportError:  # pragma: no cover
-    pass
-try:
-    from vrdagger.sim.tasks.pan import PanTask
-
-    TASKS["pan"] = PanTask
-except ImportError:  # pragma: no cover
-    pass
+TASKS: dict[str, type[Task]] = {"valve": ValveTask, "drawer": DrawerTask, "pan": PanTask}
 
 
 def make_task(name: str) -> Task:
