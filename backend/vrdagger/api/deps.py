@@ -7,11 +7,17 @@ from collections.abc import Iterator
 from fastapi import Request
 from sqlalchemy.orm import Session
 
+from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import Settings
 
 
 def get_settings_dep(request: Request) -> Settings:
     return request.app.state.settings
+
+
+def get_store(request: Request) -> EpisodeStore:
+    store = getattr(request.app.state, "episode_store", None)
+    return store if store is not None else EpisodeStore(request.app.state.settings.data_dir)
 
 
 def get_db(request: Request) -> Iterator[Session]:

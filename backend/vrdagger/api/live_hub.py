@@ -17,12 +17,14 @@ import logging
 from dataclasses import dataclass, field
 
 from vrdagger.api.outbox import Outbox
+from vrdagger.protocol.frames import FrameType
 from vrdagger.teleop.bus import ActorRunner, InProcessBus, RedisSocketSide, stop_message
 from vrdagger.teleop.live_session import KIND_BINARY, KIND_HELLO, KIND_TEXT, LiveConfig, LiveSessionActor, envelope
 from vrdagger.teleop.recording import RecorderFactory
 
 log = logging.getLogger(__name__)
 CONFIG_KEY = "vrdagger:live:{}:config"
+_HELLO = bytes([FrameType.HELLO])  # the header's type byte (offset 3) of a HELLO frame
 
 
 def config_for(scene_id: str, overrides: dict | None = None) -> LiveConfig:
@@ -141,7 +143,7 @@ class LiveHub:
 
         def deliver(frame: bytes, droppable: bool) -> None:
             if not outbox.greeted:
-                if frame[3:4] != b"\x01":  # until this socket's HELLO, nothing else (POSES order needs it)
+                if frame[3:4] != _HELLO:  # until this socket's HELLO, nothing else (POSES order needs it)
                     return
                 outbox.greeted = True
             outbox.push(frame, droppable)

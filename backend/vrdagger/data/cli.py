@@ -14,6 +14,7 @@ from pydantic import ValidationError
 from vrdagger.data.database import Database
 from vrdagger.data.episodes import EpisodeFilter, ExportFilter, statistics
 from vrdagger.data.exports import FORMATS, ExportError, export
+from vrdagger.data.paths import EXPORT_NAME
 from vrdagger.data.recovery import recover_interrupted, verify
 from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import Settings
@@ -63,11 +64,9 @@ def export_command(
     include_discarded: bool = typer.Option(False, help="also export discarded episodes"),
 ) -> None:
     """Write the selected episodes in FORMAT (LeRobot v3, Diffusion Policy zarr, robomimic HDF5)."""
-    import re
-
     if format not in FORMATS:
         _fail(f"unknown format {format!r} (one of {', '.join(FORMATS)})")
-    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}", name):
+    if not EXPORT_NAME.fullmatch(name):
         _fail(f"bad name {name!r}: letters, digits, '_' and '-' only")
     spec = _filter(ExportFilter, kind=kind, task_id=task, round_index=round_index, operator_id=operator,
                    status=status or None, episode_ids=episode or None,

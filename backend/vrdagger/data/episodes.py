@@ -9,7 +9,7 @@ from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
-from sqlalchemy import Select, func, select
+from sqlalchemy import Integer, Select, func, select
 from sqlalchemy.orm import Session, selectinload
 
 from vrdagger.data.models import (
@@ -21,7 +21,7 @@ from vrdagger.data.models import (
     Round,
     Segment,
 )
-from vrdagger.data.paths import EPISODE_ID
+from vrdagger.data.paths import EPISODE_ID, NAME, check_episode_id
 from vrdagger.data.store import EpisodeReader
 
 Kind = Literal["demo", "rollout", "correction", "hil_correction", "intervention"]
@@ -30,8 +30,6 @@ Difficulty = Literal["default", "hard"]
 GroupBy = Literal["task", "kind", "round", "operator", "difficulty", "embodiment", "status"]
 assert set(Kind.__args__) == set(EPISODE_KINDS) and set(Status.__args__) == set(EPISODE_STATUSES)  # noqa: S101
 assert set(Difficulty.__args__) == set(DIFFICULTIES)  # noqa: S101
-
-SLUG = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
 
 
 class NotFound(LookupError):
@@ -63,10 +61,8 @@ class EpisodeFilter(BaseModel):
     @field_validator("task_id", "scene_id", "embodiment_id", "operator_id", "round_id")
     @classmethod
     def _slugs(cls, values: list[str] | None) -> list[str] | None:
-        import re
-
         for value in values or []:
-            if not re.fullmatch(SLUG, value):
+            if not NAME.fullmatch(value):
                 raise ValueError(f"bad id {value[:80]!r}: letters, digits, '_', '-', '.' (at most 64)")
         return values
 
@@ -74,8 +70,7 @@ class EpisodeFilter(BaseModel):
     @classmethod
     def _episode_ids(cls, values: list[str] | None) -> list[str] | None:
         for value in values or []:
-            if not EPISODE_ID.fullmatch(value):
-                raise ValueError(f"not an episode id (32 lowercase hex digits): {value[:80]!r}")
+            check_episode_id(value)
         return values
 
     @field_validator("parent_episode_id", "dataset_id")
@@ -231,7 +226,7 @@ def statistics(db: Session, spec: EpisodeFilter, group_by: list[str]) -> list[di
         func.coalesce(func.sum(Episode.n_steps), 0).label("steps"),
         func.coalesce(func.sum(Episode.duration_s), 0.0).label("duration_s"),
         func.count(Episode.success).label("labelled"),
-        func.sum(func.cast(Episode.success, _int_type())).label("successes"),
+        func.sum(func.cast(Episode.success, Integer)).label("successes"),
         func.avg(Episode.completion_time_s).label("mean_completion_time_s"),
         func.count(CollectionTime.id).label("timed_samples"),
         func.avg(CollectionTime.review_s).label("mean_review_s"),
@@ -254,9 +249,3 @@ def statistics(db: Session, spec: EpisodeFilter, group_by: list[str]) -> list[di
         item["group"] = {name: item.pop(name) for name in group_by}
         out.append(item)
     return out
-
-
-def _int_type():
-    from sqlalchemy import Integer
-
-    return Integer

@@ -7,6 +7,7 @@ from pathlib import Path
 
 EPISODE_ID = re.compile(r"^[0-9a-f]{32}$")
 NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")  # camera names, stream names
+EXPORT_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")  # export names (no '.': they get a suffix)
 
 
 class BadIdentifier(ValueError):

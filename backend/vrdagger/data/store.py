@@ -51,7 +51,7 @@ STAGING_PREFIX = ".new-"  # a recording directory before it is visible (see Epis
 MAX_STEPS = 1 << 24  # capacity of an array while recording (155 h at 30 Hz); only written chunks use disk
 MODES = ("policy", "human", "idle", "paused")
 N_KEYPOINTS = 25  # WebXR hand joints: wrist, thumb-metacarpal ... pinky-finger-tip
-KEYPOINT_WIDTH = 7  # position xyz + quaternion xyzw
+KEYPOINT_WIDTH = 7  # position xyz + quaternion (w, x, y, z), as in the protocol's HAND_FRAME
 
 IMAGE_CODEC = BloscCodec(cname="lz4", clevel=1, shuffle="noshuffle")  # images: fast; numbers: zarr's zstd
 

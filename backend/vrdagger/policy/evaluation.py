@@ -66,18 +66,13 @@ class _BatchRenderer:
     def __init__(self, env, cameras: Sequence[str], size: tuple[int, int]) -> None:
         import mujoco
 
-        from vrdagger.sim.env import _ensure_offscreen_gl
+        from vrdagger.sim.env import offscreen_renderer
         from vrdagger.sim.state import STATE_SPEC
 
-        _ensure_offscreen_gl()
         self.mujoco, self.spec = mujoco, STATE_SPEC
         self.env, self.cameras = env, tuple(cameras)
         self.data = mujoco.MjData(env.model)
-        self.renderer = mujoco.Renderer(env.model, height=size[0], width=size[1])
-        flags = self.renderer.scene.flags
-        for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION,
-                     mujoco.mjtRndFlag.mjRND_SKYBOX):
-            flags[flag] = 0
+        self.renderer = offscreen_renderer(env.model, size)
         ix = env.index
         self.cam_ids = {"wrist": ix.wrist_camera, "external": ix.external_camera}
 
@@ -183,7 +178,7 @@ def _rollout_batch(policy: DiffusionPolicy, env, renderer, seeds: list[int], dif
         # observations enter the history only when a query will read them (images are costly)
         needed = (ta - 1 - k) < to
         if needed:
-            history = history[1:] + [fields_now(obs) if renderer is not None else policy_fields(obs)]
+            history = history[1:] + [fields_now(obs)]
         else:
             history = history[1:] + [history[-1]]
     return steps, calls

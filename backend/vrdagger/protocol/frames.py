@@ -339,26 +339,23 @@ def decode_client_frame(data: bytes) -> tuple[Header, HandFrame | ControlFrame |
     with the code to answer (same checks as the TypeScript `decodeClientFrame`)."""
     header = decode_header(data)
     if header.type == FrameType.PING:
-        if len(data) != HEADER_BYTES:
-            raise FrameError(ErrorCode.MALFORMED, f"PING must be {HEADER_BYTES} bytes, got {len(data)}")
+        _expect_size("PING", len(data), HEADER_BYTES)
         return header, None
     if header.type == FrameType.CONTROL:
-        if len(data) != CONTROL_FRAME_BYTES:
-            raise FrameError(ErrorCode.MALFORMED, f"CONTROL must be {CONTROL_FRAME_BYTES} bytes, got {len(data)}")
+        _expect_size("CONTROL", len(data), CONTROL_FRAME_BYTES)
         command, _r1, _r2, argument = CONTROL_BODY.unpack_from(data, HEADER_BYTES)
         if command not in Command._value2member_map_:
-            raise FrameError(ErrorCode.MALFORMED, f"unknown CONTROL command {command}")
+            raise _malformed(f"unknown CONTROL command {command}")
         return header, ControlFrame(header.seq, header.time, Command(command), argument)
     if header.type != FrameType.HAND_FRAME:
         raise FrameError(ErrorCode.UNKNOWN_TYPE, f"{header.type.name} is not a client frame")
-    if len(data) != HAND_FRAME_BYTES:
-        raise FrameError(ErrorCode.MALFORMED, f"HAND_FRAME must be {HAND_FRAME_BYTES} bytes, got {len(data)}")
+    _expect_size("HAND_FRAME", len(data), HAND_FRAME_BYTES)
     tracked, input_kind, _reserved, buttons = HAND_PREFIX.unpack_from(data, HEADER_BYTES)
     if input_kind not in InputKind._value2member_map_:
-        raise FrameError(ErrorCode.MALFORMED, f"unknown input kind {input_kind}")
-    poses = np.frombuffer(data, "<f4", offset=HEADER_BYTES + HAND_PREFIX.size).reshape(-1, POSE_FLOATS)
+        raise _malformed(f"unknown input kind {input_kind}")
+    poses = np.frombuffer(data, "<f4", offset=HEADER_BYTES + HAND_PREFIX.size).reshape(-1, POSE_FLOATS).copy()
     if not np.isfinite(poses).all():
-        raise FrameError(ErrorCode.MALFORMED, "HAND_FRAME holds NaN or infinite values")
+        raise _malformed("HAND_FRAME holds NaN or infinite values")
     n = len(HAND_JOINTS)
     frame = HandFrame(
         seq=header.seq,
@@ -368,8 +365,8 @@ def decode_client_frame(data: bytes) -> tuple[Header, HandFrame | ControlFrame |
         head_tracked=bool(tracked & 4),
         input_kind=InputKind(input_kind),
         buttons=buttons,
-        head=poses[0].copy(),
-        left=poses[1 : 1 + n].copy(),
-        right=poses[1 + n : 1 + 2 * n].copy(),
+        head=poses[0],
+        left=poses[1 : 1 + n],
+        right=poses[1 + n : 1 + 2 * n],
     )
     return header, frame

@@ -26,6 +26,7 @@ import numpy as np
 
 from vrdagger.sim.rotation6d import (
     mat_to_quat,
+    mat_to_r6,
     mat_to_rotvec,
     quat_to_mat,
     r6_degenerate,
@@ -62,10 +63,8 @@ class ActionLayout:
 
     def pack(self, hand: np.ndarray, wrist_pos: np.ndarray, wrist_rot: np.ndarray) -> np.ndarray:
         """Build actions from joint targets (..., n), positions (..., 3) and rotation matrices (..., 3, 3)."""
-        wrist_rot = np.asarray(wrist_rot, dtype=np.float64)
-        r6 = np.concatenate([wrist_rot[..., :, 0], wrist_rot[..., :, 1]], axis=-1)
-        return np.concatenate([np.asarray(hand, dtype=np.float64), np.asarray(wrist_pos, dtype=np.float64), r6],
-                              axis=-1)
+        return np.concatenate([np.asarray(hand, dtype=np.float64), np.asarray(wrist_pos, dtype=np.float64),
+                               mat_to_r6(wrist_rot)], axis=-1)
 
     def validate(self, action: object, batch: int | None = None) -> np.ndarray:
         """Return the action as float64 or raise ActionError saying what is wrong (shape, NaN/inf, 6D)."""

@@ -175,16 +175,16 @@ class ExpertPolicy:
         self.env = env
         self.make = make
         self.experts: list = []
+        self.hold = env.layout.pack(np.zeros(env.layout.n_joints), np.zeros(3), np.eye(3))
 
     def reset(self, seeds: Sequence[int]) -> None:
         self.experts = [self.make(int(s)) for s in seeds]
 
     def __call__(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         out = np.empty((self.env.num_envs, self.env.layout.dim))
-        hold = self.env.layout.pack(np.zeros(self.env.layout.n_joints), np.zeros(3), np.eye(3))
         for i, expert in enumerate(self.experts):
             if self.env.done[i]:
-                out[i] = hold
+                out[i] = self.hold
             else:
                 out[i] = expert.act({k: v[i] for k, v in obs.items()})
         return out

@@ -220,12 +220,7 @@ class VRDaggerEnv:
         if self._renderer is None or (self._renderer.height, self._renderer.width) != size:
             if self._renderer is not None:
                 self._renderer.close()
-            _ensure_offscreen_gl()
-            self._renderer = mujoco.Renderer(self.model, height=size[0], width=size[1])
-            flags = self._renderer.scene.flags
-            flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-            flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-            flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 0
+            self._renderer = offscreen_renderer(self.model, size)
         cam_id = self.index.wrist_camera if camera == "wrist" else self.index.external_camera
         self._renderer.update_scene(self.data, camera=cam_id)
         return self._renderer.render()
@@ -279,6 +274,17 @@ def reset_state(model: mujoco.MjModel, data: mujoco.MjData, index: asm.SceneInde
     data.userdata[asm.USERDATA_SEED] = float(seed)
     data.userdata[asm.USERDATA_PARAMS:asm.USERDATA_PARAMS + task.n_params] = params
     mujoco.mj_forward(model, data)
+
+
+def offscreen_renderer(model: mujoco.MjModel, size: tuple[int, int]) -> mujoco.Renderer:
+    """A (height, width) offscreen renderer without shadows, reflections or skybox (cheap policy images)."""
+    _ensure_offscreen_gl()
+    renderer = mujoco.Renderer(model, height=size[0], width=size[1])
+    flags = renderer.scene.flags
+    flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+    flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+    flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 0
+    return renderer
 
 
 def _ensure_offscreen_gl() -> None:

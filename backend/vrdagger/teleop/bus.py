@@ -73,6 +73,10 @@ def _keys(session_id: str) -> tuple[str, str]:
     return f"vrdagger:live:{session_id}:in", f"vrdagger:live:{session_id}:out"
 
 
+def _alive_key(session_id: str) -> str:
+    return f"vrdagger:live:{session_id}:alive"
+
+
 class RedisActorEndpoint:
     """The actor's side of the Redis bus."""
 
@@ -81,7 +85,7 @@ class RedisActorEndpoint:
 
         self.client = redis.Redis.from_url(redis_url)
         self.inbox, self.channel = _keys(session_id)
-        self.alive_key = f"vrdagger:live:{session_id}:alive"
+        self.alive_key = _alive_key(session_id)
         self.max_inbox = max_inbox
 
     def receive(self, timeout: float) -> list[bytes]:
@@ -122,7 +126,7 @@ class RedisSocketSide:
 
         self.client = aioredis.Redis.from_url(redis_url)
         self.inbox, self.channel = _keys(session_id)
-        self.alive_key = f"vrdagger:live:{session_id}:alive"
+        self.alive_key = _alive_key(session_id)
         self.max_inbox = max_inbox
 
     async def send(self, message: bytes) -> None:

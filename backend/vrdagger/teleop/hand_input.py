@@ -16,6 +16,7 @@ from vrdagger.protocol.frames import HAND_JOINTS, HandFrame
 
 N_JOINTS = len(HAND_JOINTS)
 WRIST = 0
+THUMB_TIP, INDEX_TIP = HAND_JOINTS.index("thumb-tip"), HAND_JOINTS.index("index-finger-tip")
 
 
 @dataclass
@@ -57,4 +58,4 @@ def plausibility(pos: np.ndarray, head: np.ndarray | None, max_span: float, max_
 
 def pinch_distance(pos: np.ndarray) -> float:
     """Thumb tip to index tip (m)."""
-    return float(np.linalg.norm(pos[HAND_JOINTS.index("thumb-tip")] - pos[HAND_JOINTS.index("index-finger-tip")]))
+    return float(np.linalg.norm(pos[THUMB_TIP] - pos[INDEX_TIP]))

@@ -33,22 +33,27 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from vrdagger.data.store import StepRecord
 from vrdagger.protocol import frames
-from vrdagger.protocol.frames import Command, Mode, Phase, StateFlag
+from vrdagger.protocol.frames import Button, Command, Mode, Phase, StateFlag
 from vrdagger.teleop.alignment import AlignmentMonitor
 from vrdagger.teleop.calibration import HandCalibration, calibrate
 from vrdagger.teleop.hand_input import HandInput, pinch_distance
 from vrdagger.teleop.haptics import HapticsConfig, HapticsMapper
+from vrdagger.teleop.lie import gram_schmidt  # scalar Gram-Schmidt: `_record` runs it every recorded step
 from vrdagger.teleop.recording import Recorder, RecorderFactory
 from vrdagger.teleop.retargeter import Retargeter, RetargeterConfig
 
 log = logging.getLogger(__name__)
 
 MODES = {"teleop": Mode.TELEOP, "intervention": Mode.INTERVENTION, "takeover": Mode.TAKEOVER}
-BUTTON_RECORD, BUTTON_PAUSE, BUTTON_RESET, BUTTON_TAKEOVER = 1, 2, 4, 8
+# HAND_FRAME button bits -> the command a press (rising edge) queues
+BUTTON_COMMANDS = ((Button.RECORD, Command.RECORD), (Button.PAUSE, Command.PAUSE), (Button.RESET, Command.RESET),
+                   (Button.TAKEOVER, Command.TAKE_OVER))
 ENVELOPE = struct.Struct("<cI")  # kind, original byte length; then the (possibly truncated) payload
 KIND_BINARY, KIND_TEXT, KIND_HELLO, KIND_STOP = b"B", b"T", b"H", b"Q"
 MAX_PENDING_COMMANDS = 32
+_NO_HAND = np.zeros((len(frames.HAND_JOINTS), 3))  # what the retargeter is given while tracking is lost (unread)
 
 
 def envelope(kind: bytes, payload: bytes = b"") -> bytes:
@@ -254,8 +259,7 @@ class LiveSessionActor:
         hand: frames.HandFrame = body
         pressed = hand.buttons & ~self._buttons
         self._buttons = hand.buttons
-        for bit, command in ((BUTTON_RECORD, Command.RECORD), (BUTTON_PAUSE, Command.PAUSE),
-                             (BUTTON_RESET, Command.RESET), (BUTTON_TAKEOVER, Command.TAKE_OVER)):
+        for bit, command in BUTTON_COMMANDS:
             if pressed & bit:
                 if command == Command.TAKE_OVER and self.operator_in_control and self.mode == Mode.INTERVENTION:
                     command = Command.HAND_BACK
@@ -337,7 +341,7 @@ class LiveSessionActor:
                 self.calibration = calibrate(self._calibrating, self.retargeter)
                 self._calibrating = None
                 self.retargeter.reset()
-        result = self.retargeter.solve(human if tracked else np.zeros((25, 3)), now, tracked)
+        result = self.retargeter.solve(human if tracked else _NO_HAND, now, tracked)
         env = self.env
         state_before = env.get_state().vector if self._will_record() else None
         obs_before = env.observe() if state_before is not None else None
@@ -408,9 +412,6 @@ class LiveSessionActor:
         return self.armed and not self.done and self.phase == Phase.ACTIVE and self.recorder_factory is not None
 
     def _record(self, state_vector, obs, action, actor, hand_frame, error, aligned) -> None:
-        from vrdagger.data.store import StepRecord
-        from vrdagger.teleop.lie import gram_schmidt  # scalar Gram-Schmidt: this runs every recorded step
-
         env = self.env
         if self._recorder is None:
             self._recorder = self.recorder_factory(self._episode_meta())

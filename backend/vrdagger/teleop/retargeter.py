@@ -40,6 +40,7 @@ import mujoco
 import numpy as np
 
 from vrdagger.sim.embodiment import WEBXR_JOINTS, EmbodimentSpec, load_embodiment
+from vrdagger.sim.rotation6d import mat_to_r6
 from vrdagger.teleop import lie
 from vrdagger.teleop.kinematics import HandKinematics
 from vrdagger.teleop.stacked import StackedProblem
@@ -87,7 +88,7 @@ class RetargetResult:
 
     @property
     def r6(self) -> np.ndarray:
-        return np.concatenate([self.rot[:, 0], self.rot[:, 1]])
+        return mat_to_r6(self.rot)
 
 
 class Retargeter:
@@ -164,7 +165,7 @@ class Retargeter:
     def set_state(self, q: np.ndarray, rot: np.ndarray, trans: np.ndarray) -> None:
         """Warm-start from a known robot state (a restored takeover state)."""
         self.q = np.clip(np.asarray(q, float), self.lower, self.upper)
-        self.rot = lie.gram_schmidt(np.concatenate([rot[:, 0], rot[:, 1]]))
+        self.rot = lie.gram_schmidt(mat_to_r6(rot))
         self.trans = np.asarray(trans, float).copy()
         self._last_tracked = None
 

@@ -39,7 +39,7 @@ class StackedProblem:
 
     Call `set_frame` once per hand frame, then `residual` (runs the kinematics) and, for the point the residual
     was last evaluated at, `jacobian`. Residual buffers alternate between two slots so that a candidate can be
-    evaluated without losing the current point's residual (`accept` swaps them).
+    evaluated without losing the current point's residual (the caller keeps the slot it accepts).
     """
 
     def __init__(self, kin: HandKinematics, vectors: KeypointVectorTerm, anchors: AnchorTerm,

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vrdagger.protocol.frames import HAND_JOINTS, HandFrame
-from vrdagger.sim.rotation6d import mat_to_quat
+from vrdagger.sim.rotation6d import mat_to_quat, quat_mul
 from vrdagger.teleop import lie
 
 J = {name: i for i, name in enumerate(HAND_JOINTS)}
@@ -97,14 +97,6 @@ def scripted_motion(retargeter, n_frames: int, rate_hz: float = 90.0, seed: int 
     return out
 
 
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton products of (..., 4) quaternions (w, x, y, z)."""
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], axis=-1)
-
-
 def corrupt(joints: np.ndarray, seed: int = 0, noise_m: float = 0.003, loss_rate: float = 0.004,
             loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002,
             noise_rad: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
@@ -121,7 +113,7 @@ def corrupt(joints: np.ndarray, seed: int = 0, noise_m: float = 0.003, loss_rate
         if noise_rad > 0:
             half = 0.5 * rng.normal(0.0, noise_rad, (25, 3))
             dq = np.concatenate([np.ones((25, 1)), half], axis=1)
-            q = _quat_mul(out[k, :, 3:7], dq)
+            q = quat_mul(out[k, :, 3:7], dq)
             out[k, :, 3:7] = q / np.linalg.norm(q, axis=1, keepdims=True)
         if lost == 0 and rng.random() < loss_rate:
             lost = int(rng.integers(*loss_frames))

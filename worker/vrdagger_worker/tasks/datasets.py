@@ -6,12 +6,11 @@ from celery import shared_task
 
 from vrdagger.data.database import Database
 from vrdagger.data.episodes import ExportFilter
-from vrdagger.data.retarget_job import resolve_retargeter, retarget_dataset
+from vrdagger.data.retarget_job import derived_episodes, resolve_retargeter, retarget_dataset
 from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import get_settings
 
-# The teleoperation package's retargeter is not there yet; until it registers itself (or is named as
-# "vrdagger.teleop.<module>:<factory>"), callers must name a registered retargeter.
+# the live retargeter, run offline over each episode (`vrdagger.teleop.retarget`)
 DEFAULT_RETARGETER = "vrdagger.teleop.retarget:retargeter_for"
 
 
@@ -32,8 +31,6 @@ def retarget(self, source_filter: dict, embodiment_id: str, name: str, retargete
 
         dataset_id = retarget_dataset(store, database, source=spec, embodiment_id=embodiment_id,
                                       retarget=function, name=name, progress=progress)
-        from vrdagger.data.retarget_job import derived_episodes
-
         return {"dataset_id": dataset_id, "episodes": derived_episodes(database, dataset_id)}
     finally:
         database.dispose()

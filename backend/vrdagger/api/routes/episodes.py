@@ -5,13 +5,13 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, Depends, HTTPException, Path, Query, Request
+from fastapi import APIRouter, Depends, HTTPException, Path, Query
 from fastapi.responses import FileResponse
 from pydantic import BaseModel, ConfigDict, Field
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from vrdagger.api.deps import get_db
+from vrdagger.api.deps import get_db, get_store
 from vrdagger.data import episodes as service
 from vrdagger.data.media import episode_media
 from vrdagger.data.models import CollectionTime, Episode, Snippet
@@ -24,11 +24,6 @@ EpisodeId = Annotated[str, Path(pattern=EPISODE_ID.pattern, description="32 lowe
 CameraName = Annotated[str, Path(pattern=NAME.pattern)]
 # committed when the route returns, before the response is sent (see deps.get_db)
 DbSession = Annotated[Session, Depends(get_db, scope="function")]
-
-
-def get_store(request: Request) -> EpisodeStore:
-    store = getattr(request.app.state, "episode_store", None)
-    return store if store is not None else EpisodeStore(request.app.state.settings.data_dir)
 
 
 class EpisodeQuery(service.EpisodeFilter):

@@ -10,10 +10,11 @@ from fastapi.responses import StreamingResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.background import BackgroundTask
 
-from vrdagger.api.routes.episodes import get_store
+from vrdagger.api.deps import get_store
 from vrdagger.data.episodes import ExportFilter
 from vrdagger.data.exports import FORMATS, EmptySelection, ExportError, Format, export
 from vrdagger.data.exports.archive import iter_tar
+from vrdagger.data.paths import EXPORT_NAME
 from vrdagger.data.store import EpisodeStore
 
 router = APIRouter(tags=["exports"])
@@ -23,7 +24,7 @@ class ExportRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     format: Format
     filter: ExportFilter = Field(default_factory=ExportFilter)
-    name: str = Field(default="dataset", pattern=r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$",
+    name: str = Field(default="dataset", pattern=EXPORT_NAME.pattern,
                       description="archive and top-level directory name (letters, digits, '_', '-')")
 
 

@@ -9,8 +9,10 @@ from fastapi import APIRouter, Depends, HTTPException, Request
 from pydantic import BaseModel, Field, model_validator
 from sqlalchemy.orm import Session
 
-from vrdagger.api.deps import get_db
+from vrdagger.api.deps import get_db, get_store
 from vrdagger.data.models import OperatorSession
+from vrdagger.data.paths import EPISODE_ID, BadIdentifier, inside
+from vrdagger.data.store import EpisodeNotFound
 from vrdagger.sim.scenes import UnknownScene, get_scene
 
 router = APIRouter(tags=["sessions"])
@@ -29,7 +31,7 @@ class SessionCreate(BaseModel):
     tau: float = Field(default=0.15, gt=0.0, le=1.0)
     time_limit: float = Field(default=60.0, gt=0.0, le=600.0, description="episode time limit (simulated s)")
     # takeover: restore the simulator to this recorded step of this episode, hold there until aligned
-    episode_id: str | None = Field(default=None, pattern=r"^[0-9a-f]{32}$")
+    episode_id: str | None = Field(default=None, pattern=EPISODE_ID.pattern)
     step: int | None = Field(default=None, ge=0)
     # intervention: the policy that drives, a checkpoint file under DATA_DIR (e.g. "runs/valve/policy.pt")
     checkpoint: str | None = Field(default=None, min_length=1, max_length=255)
@@ -94,14 +96,11 @@ def create_session(body: SessionCreate, request: Request,
 
 def _takeover_state(request: Request, episode_id: str, step: int) -> dict:
     """The recorded simulator state of `episode_id` at `step`, for a takeover session (404 / 422 otherwise)."""
-    from vrdagger.data.store import EpisodeNotFound, EpisodeStore
-
-    store = getattr(request.app.state, "episode_store", None) or EpisodeStore(request.app.state.settings.data_dir)
     try:
-        reader = store.open(episode_id)
+        reader = get_store(request).open(episode_id)
     except EpisodeNotFound:
         raise HTTPException(status_code=404, detail=f"unknown or unfinished episode {episode_id!r}") from None
-    n_steps = int(reader.meta.get("n_steps") or 0) or len(reader.read("sim_time"))
+    n_steps = reader.n_steps
     if not reader.has("sim_state") or step >= n_steps:
         raise HTTPException(status_code=422, detail=f"episode {episode_id} has no recorded state at step {step} "
                                                     f"({n_steps} steps)")
@@ -121,10 +120,10 @@ def _policy_checkpoint(request: Request, body: SessionCreate) -> dict:
     """A checkpoint inside DATA_DIR, trained for this task: it drives the session at its own control rate."""
     if body.mode != "intervention":
         raise HTTPException(status_code=422, detail="a checkpoint drives only intervention sessions")
-    data_dir = request.app.state.settings.data_dir.resolve()
-    path = (data_dir / body.checkpoint).resolve()
-    if not path.is_relative_to(data_dir):
-        raise HTTPException(status_code=422, detail="checkpoint must be a path inside the data directory")
+    try:
+        path = inside(request.app.state.settings.data_dir, body.checkpoint)
+    except BadIdentifier:
+        raise HTTPException(status_code=422, detail="checkpoint must be a path inside the data directory") from None
     if not path.is_file():
         raise HTTPException(status_code=404, detail=f"no checkpoint {body.checkpoint!r} in the data directory")
     from vrdagger.policy.checkpoint import CheckpointError, load_checkpoint

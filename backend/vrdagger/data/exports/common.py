@@ -90,17 +90,14 @@ class Selection:
 def gather(store: EpisodeStore, database: Database, spec: ExportFilter) -> Selection:
     """Rows matching `spec`, opened in the store, masked, and checked to share one layout."""
     with database.session() as db:
-        rows = select_episodes(db, spec)
-        infos = [_info(db, row) for row in rows]
-        masks_input = [(row, info) for row, info in zip(rows, infos, strict=True)]
         episodes = []
-        for row, info in masks_input:
+        for row in select_episodes(db, spec):
             if not store.exists(row.id):
                 raise ExportError(f"episode {row.id} is in the database but not in the store")
             reader = store.open(row.id)
             mask = training_mask(row, reader)
             if mask.any():
-                episodes.append(ExportEpisode(info, reader, mask))
+                episodes.append(ExportEpisode(_info(db, row), reader, mask))
     if not episodes:
         raise EmptySelection("the selection matches no episodes with steps to export "
                              f"(filter: {spec.model_dump(exclude_defaults=True) or 'defaults'})")

@@ -53,7 +53,7 @@ def features(selection: Selection) -> dict[str, dict]:
         "observation.state": _vector("float32", selection.state_dim),
         "action": _vector("float32", selection.action_dim, action_names),
         "observation.human_keypoints": _vector("float32", 25 * 7, [f"joint{j}.{c}" for j in range(25) for c in
-                                                                   ("x", "y", "z", "qx", "qy", "qz", "qw")]),
+                                                                   ("x", "y", "z", "qw", "qx", "qy", "qz")]),
         "observation.sim_state": _vector("float64", selection.sim_state_dim),
         "observation.clock_time": _vector("float64", 1),
         "observation.sim_time": _vector("float64", 1),

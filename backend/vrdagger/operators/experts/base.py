@@ -133,12 +133,13 @@ class Expert:
         wmax = self.style.rot_speed * self.dt
         if ang > wmax:
             rv *= wmax / ang
+        d_rot = rotvec_to_mat(rv)
         # the absolute wrist pose this command asks for (what a person's wrist would be at)
-        self.wrist_command = (ee_pos + ee_rot @ dp, ee_rot @ rotvec_to_mat(rv))
+        self.wrist_command = (ee_pos + ee_rot @ dp, ee_rot @ d_rot)
         q_prev = obs["hand_qpos"] if self.hand_cmd is None else self.hand_cmd
         step = self.style.finger_speed * self.dt
         self.hand_cmd = q_prev + np.clip(q_t - q_prev, -step, step)
-        return self.layout.pack(self.hand_cmd, dp, rotvec_to_mat(rv))
+        return self.layout.pack(self.hand_cmd, dp, d_rot)
 
     def __call__(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         return self.act(obs)
