@@ -5,9 +5,11 @@
     on_frame(frame, droppable) <--- outbox ----- publish(frames)
 
 * `InProcessBus`: a bounded deque with a condition variable in, callbacks out (embedded default).
-* `RedisBus`: a Redis list per session in (RPUSH + LTRIM: bounded; the actor drains it with BLPOP / LPOP),
-  a pub/sub channel per session out (first byte: droppable flag). The actor runs on a Celery worker
-  (`live` queue) and may sit on another machine.
+* Redis (`RedisSocketSide` / `RedisActorEndpoint`): a Redis list per session in (RPUSH + LTRIM: bounded), a
+  pub/sub channel per session out (first byte: droppable flag). The actor runs on a Celery worker (`live` queue)
+  and may sit on another machine. A reader thread drains the list with BLPOP into an `Inbox` and the runner waits
+  on that: Redis checks blocking timeouts only `hz` times a second (10 by default), so a BLPOP asked to wait 15 ms
+  for the next tick waits 100 ms when no message comes, and the control loop would fall behind.
 
 Nothing grows without bound: the inbox keeps the newest `max_inbox` messages (hand frames are coalesced by the
 actor anyway), the socket's `Outbox` keeps at most two droppable frames.
@@ -28,21 +30,44 @@ log = logging.getLogger(__name__)
 FrameCallback = Callable[[bytes, bool], None]
 
 
+class Inbox:
+    """The messages for an actor: bounded (the newest `maxlen` are kept), drained all at once with a timed wait."""
+
+    def __init__(self, maxlen: int = 256):
+        self._messages: deque[bytes] = deque(maxlen=maxlen)
+        self._cond = threading.Condition()
+        self.dropped = 0
+
+    def put(self, messages: list[bytes]) -> None:
+        with self._cond:
+            for message in messages:
+                if len(self._messages) == self._messages.maxlen:
+                    self.dropped += 1
+                self._messages.append(message)
+            self._cond.notify()
+
+    def take_all(self, timeout: float) -> list[bytes]:
+        with self._cond:
+            if not self._messages and timeout > 0:
+                self._cond.wait(timeout)
+            out = list(self._messages)
+            self._messages.clear()
+        return out
+
+
 class InProcessBus:
     def __init__(self, max_inbox: int = 256):
-        self._inbox: deque[bytes] = deque(maxlen=max_inbox)
-        self._cond = threading.Condition()
+        self._inbox = Inbox(max_inbox)
         self._subscribers: set[FrameCallback] = set()
         self._lock = threading.Lock()
-        self.dropped = 0
+
+    @property
+    def dropped(self) -> int:
+        return self._inbox.dropped
 
     # socket side
     def send(self, message: bytes) -> None:
-        with self._cond:
-            if len(self._inbox) == self._inbox.maxlen:
-                self.dropped += 1
-            self._inbox.append(message)
-            self._cond.notify()
+        self._inbox.put([message])
 
     def subscribe(self, callback: FrameCallback) -> None:
         with self._lock:
@@ -54,12 +79,7 @@ class InProcessBus:
 
     # actor side
     def receive(self, timeout: float) -> list[bytes]:
-        with self._cond:
-            if not self._inbox and timeout > 0:
-                self._cond.wait(timeout)
-            out = list(self._inbox)
-            self._inbox.clear()
-        return out
+        return self._inbox.take_all(timeout)
 
     def publish(self, out: list[tuple[bytes, bool]]) -> None:
         with self._lock:
@@ -78,27 +98,55 @@ def _alive_key(session_id: str) -> str:
 
 
 class RedisActorEndpoint:
-    """The actor's side of the Redis bus."""
+    """The actor's side of the Redis bus: a reader thread moves the session's list into an `Inbox`."""
+
+    READ_BLOCK_S = 0.25  # the reader's BLPOP timeout: how long `close` waits for it (to ~0.35 s at hz 10)
 
     def __init__(self, redis_url: str, session_id: str, max_inbox: int = 256):
         import redis
 
-        self.client = redis.Redis.from_url(redis_url)
+        self.client = redis.Redis.from_url(redis_url)  # a connection pool: the reader blocks on its own connection
         self.inbox, self.channel = _keys(session_id)
         self.alive_key = _alive_key(session_id)
         self.max_inbox = max_inbox
+        self._local = Inbox(max_inbox)
+        self._closed = threading.Event()
+        self._reader = threading.Thread(target=self._read, name=f"live-inbox-{session_id}", daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        import redis
+
+        while not self._closed.is_set():
+            try:
+                item = self.client.blpop([self.inbox], timeout=self.READ_BLOCK_S)
+                if item is None:
+                    continue
+                rest = self.client.lpop(self.inbox, self.max_inbox)
+            except redis.RedisError:
+                if self._closed.is_set():
+                    return
+                log.exception("live inbox %s: Redis read failed; retrying", self.inbox)
+                self._closed.wait(0.1)
+                continue
+            batch = [item[1], *(rest or ())]
+            stop = next((i for i, message in enumerate(batch) if message[:1] == KIND_STOP), None)
+            if stop is None:
+                self._local.put(batch)
+                continue
+            # STOP is this actor's last message: what follows is for the session's next actor, so it goes back
+            if batch[stop + 1:]:
+                self.client.lpush(self.inbox, *reversed(batch[stop + 1:]))
+            self._local.put(batch[:stop + 1])
+            return
+
+    def stop_reading(self) -> None:
+        """Leave the session's list to whoever comes next (an actor that ended without STOP: idle timeout)."""
+        self._closed.set()
+        self._reader.join(self.READ_BLOCK_S + 0.5)  # Redis may round the BLPOP timeout up to 1 / hz
 
     def receive(self, timeout: float) -> list[bytes]:
-        out: list[bytes] = []
-        if timeout > 0.001:
-            item = self.client.blpop([self.inbox], timeout=max(timeout, 0.001))
-            if item is None:
-                return out
-            out.append(item[1])
-        rest = self.client.lpop(self.inbox, self.max_inbox)
-        if rest:
-            out.extend(rest)
-        return out
+        return self._local.take_all(timeout)
 
     def publish(self, out: list[tuple[bytes, bool]]) -> None:
         if not out:
@@ -115,6 +163,7 @@ class RedisActorEndpoint:
         self.client.delete(self.alive_key)
 
     def close(self) -> None:
+        self.stop_reading()
         self.client.close()
 
 

@@ -50,6 +50,7 @@ def run_session(self, session_id: str, config: dict, idle_timeout_s: float = 60.
         summary = ActorRunner(actor, endpoint, idle_timeout_s=idle_timeout_s, heartbeat=endpoint.heartbeat).run()
         return {**summary, "recording": recorder_factory is not None}
     finally:
+        endpoint.stop_reading()  # before the (slow) close: messages from here on are for a successor actor
         if actor is not None:
             actor.close()
         endpoint.clear()
