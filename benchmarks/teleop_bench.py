@@ -18,7 +18,7 @@ input with a PING every 9 frames. Per path and number of concurrent sessions (de
 Writes docs/benchmarks/teleop.json. Timings on a shared machine are only as good as its idle time: the load
 average at start and end is recorded.
 
-    .venv/bin/python benchmarks/teleop_bench.py [--path both] [--seconds 6] [--sessions 1,4]
+    .venv/bin/python benchmarks/teleop_bench.py [--path both] [--seconds 20] [--sessions 1,4]
 """
 
 from __future__ import annotations
@@ -220,7 +220,7 @@ def redis_path(seconds: float, sessions: list[int]) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--path", choices=("embedded", "redis", "both"), default="both")
-    parser.add_argument("--seconds", type=float, default=6.0)
+    parser.add_argument("--seconds", type=float, default=20.0)  # ~1000 frames a session: p99 is the 10th worst
     parser.add_argument("--sessions", default="1,4", help="comma-separated numbers of concurrent sessions")
     parser.add_argument("--client", type=int, help=argparse.SUPPRESS)  # internal: the client process
     parser.add_argument("ids", nargs="*", help=argparse.SUPPRESS)

@@ -1,5 +1,6 @@
 """The recording process of the crash test: records a real episode forever, reporting progress on stdout,
-until the test kills it with SIGKILL. Usage: python crash_recorder.py DATABASE_URL DATA_DIR CHUNK_STEPS"""
+until the test kills it with SIGKILL. Usage: python crash_recorder.py DATABASE_URL DATA_DIR CHUNK_STEPS [process]
+("process": chunks are written by the chunk writer process, as live sessions do)"""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from vrdagger.data.store import EpisodeStore
 
 def main() -> None:
     url, data_dir, chunk = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    chunk_process = sys.argv[4:] == ["process"]
     database = Database(url)
     store = EpisodeStore(data_dir)
 
@@ -30,7 +32,7 @@ def main() -> None:
 
     simdata.EpisodeRecorder = Boxed
     simdata.record(store, database, 10**6, human_from=20, chunk_steps=chunk, finish=False, on_step=report,
-                   task_id=None, kind="demo")
+                   task_id=None, kind="demo", chunk_process=chunk_process)
 
 
 if __name__ == "__main__":

@@ -94,13 +94,15 @@ class FakeClock:
 
 
 def record(store, database, n_steps: int, *, kind: str = "demo", cameras: bool = True, human_from: int | None = None,
-           success: bool | None = True, finish: bool = True, chunk_steps: int = 32, on_step=None, **meta):
+           success: bool | None = True, finish: bool = True, chunk_steps: int = 32, on_step=None,
+           chunk_process: bool = False, **meta):
     """Record one real episode: policy (or human) acting on the MuJoCo model, every field filled.
 
     Returns (recorder, expected) where expected holds the arrays as given to the recorder."""
     sim = Sim()
     clock = FakeClock()
-    recorder = EpisodeRecorder(store, database, sim_meta(kind, cameras, **meta), clock=clock, chunk_steps=chunk_steps)
+    recorder = EpisodeRecorder(store, database, sim_meta(kind, cameras, **meta), clock=clock, chunk_steps=chunk_steps,
+                               chunk_process=chunk_process)
     expected: dict[str, list] = {key: [] for key in ("sim_state", "joint_targets", "ee_delta", "proprio", "keypoints",
                                                      "sim_time", "t", "wrist", "external", "mode")}
     recorder.add_segment("policy" if human_from != 0 else "human", "attempt")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 import simdata
@@ -10,8 +12,9 @@ from vrdagger.data.models import Episode, Segment
 from vrdagger.data.recovery import verify
 
 
-def test_round_trip_of_every_field(store, database):
-    recorder, expected = simdata.record(store, database, 70, human_from=40, chunk_steps=16)
+@pytest.mark.parametrize("chunk_process", [False, True], ids=["chunk-thread", "chunk-process"])
+def test_round_trip_of_every_field(store, database, chunk_process):
+    recorder, expected = simdata.record(store, database, 70, human_from=40, chunk_steps=16, chunk_process=chunk_process)
     reader = store.open(recorder.id)
     assert reader.status == "finalised" and reader.n_steps == 70
     np.testing.assert_array_equal(reader.read("sim_state"), expected["sim_state"])
@@ -138,3 +141,28 @@ def test_discard_a_bad_correction_and_undo(store, database):
         row = db.get(Episode, recorder.id)
         assert row.success is False and row.notes == "missed the handle"
         assert db.query(Segment).count() == 2
+
+
+def test_the_chunk_writer_process_refuses_a_recording_that_recovery_holds(store, database):
+    """A chunk writer may finish its write after the recording process died; once recovery holds the episode
+    (its lock, exclusively) the writer must not touch it."""
+    import fcntl
+
+    from vrdagger.data import chunk_process
+    from vrdagger.data.store import StoreError
+
+    recorder, _ = simdata.record(store, database, 20, chunk_steps=16, finish=False, chunk_process=True)
+    writer = recorder.writer
+    writer.flush(wait=True)
+    committed = writer.n_committed
+    buffers = {name: np.zeros_like(buffer) for name, buffer in writer.buffers.items()}
+    writer.abandon()  # the recording process lets go of its lock, as a dead one does
+    with store.abandoned(recorder.id) as abandoned:
+        assert abandoned
+        with pytest.raises(StoreError, match="recovery holds the recording"):
+            chunk_process.shared().write(writer.directory, buffers, committed, committed + 16,
+                                         {"committed_steps": committed + 16}, False)
+    progress = json.loads((writer.directory / "progress.json").read_text())
+    assert progress["committed_steps"] == committed
+    with open(writer.directory / "lock", "a+") as lock:  # and it let go of the lock again
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)

@@ -81,7 +81,8 @@ ROW_FIELDS = ("kind", "task_id", "scene_id", "embodiment_id", "operator_id", "se
 class EpisodeRecorder:
     def __init__(self, store: EpisodeStore, database: Database, meta: EpisodeMeta, *,
                  episode_id: str | None = None, clock: Callable[[], float] = time.monotonic,
-                 chunk_steps: int = 32, fsync_chunks: bool = False, background_writes: bool = True):
+                 chunk_steps: int = 32, fsync_chunks: bool = False, background_writes: bool = True,
+                 chunk_process: bool = False):
         meta.validate()
         self.store = store
         self.database = database
@@ -95,7 +96,8 @@ class EpisodeRecorder:
         self._last_step_t = 0.0
         # the directory (with its lock) first, then the row: a directory without a row is always ours to clean
         self.writer = store.create(self.id, self._store_meta(), chunk_steps=chunk_steps,
-                                   fsync_chunks=fsync_chunks, background=background_writes)
+                                   fsync_chunks=fsync_chunks, background=background_writes,
+                                   chunk_process=chunk_process)
         try:
             with database.session() as db:
                 db.add(Episode(id=self.id, status="recording", **{k: getattr(meta, k) for k in ROW_FIELDS}))

@@ -3,7 +3,8 @@
 Layout (docs/dataset.md has the full description)::
 
     DATA_DIR/episodes/.recording/<id>/     an episode being recorded (a zarr v3 group)
-        lock                               flock held by the recording process (gone when it dies)
+        lock                               flock, shared: held by the recording process (gone when it dies)
+                                           and by its chunk writer while it writes; recovery takes it exclusively
         meta.json                          episode metadata, status "recording"
         progress.json                      {"committed_steps": n, "schema": {...}}: the commit marker
         t/ wall_time/ sim_time/ proprio/ ... camera/<name>/ stream_time/<name>/   zarr arrays, chunk = K steps
@@ -16,8 +17,8 @@ internal B-trees and free-space metadata are updated in place, and a kill at the
 file unreadable (SWMR narrows but does not close this, and cannot add datasets while writing).
 
 Crash safety: steps are buffered in memory K at a time (K = `chunk_steps`, ~1 s at 30 Hz). A full buffer is
-written, by a background thread so the control loop never waits for the disk, as one chunk of every array; then
-progress.json is replaced atomically (write temp, rename) with the new committed count. At most one chunk is in
+written, by a background thread so the control loop never waits for the disk (or, `chunk_process=True`, by a
+child process: `vrdagger.data.chunk_process`), as one chunk of every array; then progress.json is replaced atomically (write temp, rename) with the new committed count. At most one chunk is in
 flight, so a crash loses at most the steps buffered and the chunk being written. Finalisation resizes the
 arrays to the exact length, writes meta.json, fsyncs every file and directory, and renames the directory out of
 .recording in one step; the caller then commits the database row. `salvage()` turns an abandoned recording
@@ -135,6 +136,17 @@ def write_json_atomic(path: Path, payload: dict, fsync: bool = True) -> None:
         _fsync_dir(path.parent)
 
 
+def write_chunk_arrays(arrays: dict[str, zarr.Array], buffers: dict[str, np.ndarray], start: int, stop: int) -> None:
+    """Rows [start, stop) of every array from the first stop - start rows of its buffer."""
+    count = stop - start
+
+    async def write_all() -> None:  # one trip through zarr's event loop for all arrays, written concurrently
+        await asyncio.gather(*(array._async_array.setitem(slice(start, stop), buffers[name][:count])
+                               for name, array in arrays.items()))
+
+    sync(write_all())
+
+
 def _json_default(value: Any) -> Any:
     if isinstance(value, np.generic):
         return value.item()
@@ -208,9 +220,9 @@ class EpisodeStore:
 
     # --- writing -----------------------------------------------------------------------------------------
     def create(self, episode_id: str, meta: dict, chunk_steps: int = 32, fsync_chunks: bool = False,
-               background: bool = True) -> EpisodeWriter:
+               background: bool = True, chunk_process: bool = False) -> EpisodeWriter:
         return EpisodeWriter(self, episode_id, meta, chunk_steps=chunk_steps, fsync_chunks=fsync_chunks,
-                             background=background)
+                             background=background, chunk_process=chunk_process)
 
     def write_episode(self, episode_id: str, meta: dict, arrays: dict[str, np.ndarray]) -> dict:
         """Write a complete episode from whole arrays (derived datasets, imports), with the same atomicity."""
@@ -232,7 +244,10 @@ class EpisodeStore:
     # --- recovery ----------------------------------------------------------------------------------------
     @contextlib.contextmanager
     def abandoned(self, episode_id: str) -> Iterator[bool]:
-        """Yield True, holding its lock, if the recording of `episode_id` has no live writer."""
+        """Yield True, holding its lock, if the recording of `episode_id` has no live writer.
+
+        Writers hold the lock shared (the recording process, and a chunk writer process for the chunk it is
+        writing, which may finish after its parent died); recovery needs it exclusively."""
         directory = self.recording_dir(episode_id)
         lock_path = directory / "lock"
         try:
@@ -334,7 +349,7 @@ class EpisodeWriter:
     """Appends steps to one episode being recorded. Not thread-safe: one recorder per episode."""
 
     def __init__(self, store: EpisodeStore, episode_id: str, meta: dict, chunk_steps: int = 32,
-                 fsync_chunks: bool = False, background: bool = True):
+                 fsync_chunks: bool = False, background: bool = True, chunk_process: bool = False):
         if chunk_steps < 1:
             raise ValueError("chunk_steps must be >= 1")
         self.store = store
@@ -349,7 +364,7 @@ class EpisodeWriter:
         staging = self.directory.with_name(f"{STAGING_PREFIX}{episode_id}")
         staging.mkdir(parents=True)
         self._lock = open(staging / "lock", "a+")
-        fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(self._lock, fcntl.LOCK_SH | fcntl.LOCK_NB)  # shared with a chunk writer process, see abandoned()
         os.rename(staging, self.directory)
         self.meta = {"format_version": FORMAT_VERSION, "id": episode_id, "status": "recording",
                      "chunk_steps": chunk_steps, "modes": list(MODES), **meta}
@@ -367,7 +382,9 @@ class EpisodeWriter:
         # one chunk is in flight (a second full buffer waits for it), so a crash loses at most the buffered
         # steps and the chunk being written
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="chunk-writer") if background else None
+        self.chunk_process = background and chunk_process
         self._in_flight: Future | None = None
+        self._in_flight_buffers: dict[str, np.ndarray] | None = None
         self._spare: dict[str, np.ndarray] | None = None
 
     @property
@@ -435,6 +452,7 @@ class EpisodeWriter:
                 self.wait()
                 self.buffers = self._spare or {name: np.empty_like(b) for name, b in buffers.items()}
                 self._spare = None
+                self._in_flight_buffers = buffers
                 self._in_flight = self._pool.submit(self._write_chunk, buffers, start, stop, segments)
             self.n_flushed, self.n_buffered = stop, 0
         if wait:
@@ -445,21 +463,21 @@ class EpisodeWriter:
         if self._in_flight is not None:
             in_flight, self._in_flight = self._in_flight, None
             in_flight.result()
+            self._spare, self._in_flight_buffers = self._in_flight_buffers, None  # written (and sent): reusable
 
     def _write_chunk(self, buffers: dict[str, np.ndarray], start: int, stop: int, segments: list[dict]) -> None:
-        count = stop - start
+        if self.chunk_process:  # the child writes the chunk and the marker; this thread only waits for it
+            from vrdagger.data import chunk_process
 
-        async def write_all() -> None:  # one trip through zarr's event loop for all arrays, written concurrently
-            await asyncio.gather(*(array._async_array.setitem(slice(start, stop), buffers[name][:count])
-                                   for name, array in self.arrays.items()))
-
-        sync(write_all())
+            progress = {"committed_steps": stop, "schema": self.schema, "segments": segments, "time": time.time()}
+            chunk_process.shared().write(self.directory, buffers, start, stop, progress, self.fsync_chunks)
+            self.n_committed = stop
+            return
+        write_chunk_arrays(self.arrays, buffers, start, stop)
         if self.fsync_chunks:
             fsync_tree(self.directory)
         self.n_committed = stop
         self._write_progress(segments)
-        if self._pool is not None:
-            self._spare = buffers
 
     def set_segments(self, segments: list[dict]) -> None:
         """Segments as the recorder knows them; saved with the next commit marker and in the final meta."""

@@ -169,7 +169,8 @@ def memory_recorder_factory(sink: list[MemoryEpisode]) -> RecorderFactory:
 
 def store_recorder_factory(data_dir, database, background: bool = True) -> RecorderFactory:
     """Record into the episode store under `data_dir` and the database (`vrdagger.data`), on a background
-    thread per episode unless `background=False`."""
+    thread per episode unless `background=False`; the chunks themselves are written by a child process
+    (`vrdagger.data.chunk_process`), whose zarr work then takes no GIL from the control loop."""
     from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
     from vrdagger.data.store import EpisodeStore
 
@@ -179,11 +180,12 @@ def store_recorder_factory(data_dir, database, background: bool = True) -> Recor
     def make(meta: dict) -> Recorder:
         meta = {k: v for k, v in meta.items() if k in fields}
         try:
-            inner = EpisodeRecorder(store, database, EpisodeMeta(**meta))
+            inner = EpisodeRecorder(store, database, EpisodeMeta(**meta), chunk_process=background)
         except Exception:  # noqa: BLE001 - a foreign key (task, operator...) with no row yet: keep them in extra
             keys = ("task_id", "scene_id", "embodiment_id", "operator_id", "session_id")
             extra = {**meta.get("extra", {}), **{k: meta.get(k) for k in keys}}
-            inner = EpisodeRecorder(store, database, EpisodeMeta(**{**meta, **dict.fromkeys(keys), "extra": extra}))
+            inner = EpisodeRecorder(store, database, EpisodeMeta(**{**meta, **dict.fromkeys(keys), "extra": extra}),
+                                    chunk_process=background)
         return StoreRecorder(inner, database)
 
     if not background:
