@@ -29,6 +29,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from vrdagger.policy.configuration_diffusion import DiffusionConfig, PolicyShapes
+from vrdagger.policy.activations import Mish
 from vrdagger.policy.dropout import SwitchableDropout
 
 
@@ -86,7 +87,7 @@ class ResNetTrunk(nn.Module):
 def mlp(dims: list[int], dropout: float) -> nn.Sequential:
     layers: list[nn.Module] = []
     for d_in, d_out in zip(dims[:-1], dims[1:], strict=True):
-        layers += [nn.Linear(d_in, d_out), nn.Mish(), SwitchableDropout(dropout)]
+        layers += [nn.Linear(d_in, d_out), Mish(), SwitchableDropout(dropout)]
     return nn.Sequential(*layers)
 
 

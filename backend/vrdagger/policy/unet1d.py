@@ -22,6 +22,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from vrdagger.policy.activations import Mish, mish
 from vrdagger.policy.dropout import SwitchableDropout
 
 
@@ -59,7 +60,7 @@ class Conv1d(nn.Conv1d):
 
 class Conv1dBlock(nn.Sequential):
     def __init__(self, c_in: int, c_out: int, kernel: int, groups: int) -> None:
-        super().__init__(Conv1d(c_in, c_out, kernel, padding=kernel // 2), nn.GroupNorm(groups, c_out), nn.Mish())
+        super().__init__(Conv1d(c_in, c_out, kernel, padding=kernel // 2), nn.GroupNorm(groups, c_out), Mish())
 
 
 class ConditionalResidualBlock1D(nn.Module):
@@ -118,11 +119,11 @@ class ConditionalUnet1D(nn.Module):
     def film_cond(self, global_cond: torch.Tensor) -> torch.Tensor:
         """The observation part of every block's FiLM parameters, bias included: (B, sum 2 c_out)."""
         w = self.film.weight[:, self.step_embed_dim:]
-        return F.linear(F.mish(global_cond), w, self.film.bias)
+        return F.linear(mish(global_cond), w, self.film.bias)
 
     def film_step(self, k: torch.Tensor) -> torch.Tensor:
         """The timestep part: (len(k), sum 2 c_out)."""
-        return F.linear(F.mish(self.step_encoder(k)), self.film.weight[:, :self.step_embed_dim])
+        return F.linear(mish(self.step_encoder(k)), self.film.weight[:, :self.step_embed_dim])
 
     def forward_film(self, x: torch.Tensor, film: torch.Tensor) -> torch.Tensor:
         films = iter(film.split(self.film_sizes, dim=1))
