@@ -64,6 +64,14 @@ def test_fast_conv1d_equals_torch_conv1d(batch, length, c_in, c_out, k):
     x = torch.randn(batch, c_in, length)
     ref = torch.nn.functional.conv1d(x, conv.weight, conv.bias, padding=k // 2)
     assert torch.allclose(conv(x), ref, atol=1e-5)
+    with torch.inference_mode():  # the cached weight layout, and that a changed weight invalidates it
+        assert torch.allclose(conv(x), ref, atol=1e-5)
+        conv.weight.mul_(2.0)
+        conv.bias.mul_(2.0)
+        assert torch.allclose(conv(x), 2 * ref, atol=1e-5)
+    x.requires_grad_(True)
+    conv(x).sum().backward()  # training: gradients flow through the GEMM path
+    assert conv.weight.grad is not None and x.grad is not None
 
 
 def test_unet_prepared_condition_equals_plain_forward():

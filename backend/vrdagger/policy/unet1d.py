@@ -42,9 +42,24 @@ class Conv1d(nn.Conv1d):
     """nn.Conv1d (stride 1, 'same' padding) that runs small inputs as one matrix product (im2col + addmm).
 
     PyTorch's CPU convolution loops over the batch for small inputs, which makes a batch of 10 (MC dropout) nearly
-    10x a batch of 1; here every row of B x L goes through one GEMM, with the same weights and result."""
+    10x a batch of 1; here every row of B x L goes through one GEMM, with the same weights and result. The columns
+    are gathered time-major, (B, L, C) -> rows of k x C contiguous values, against the weight laid out (k x C, out):
+    a copy of contiguous runs, 25-30 % faster per convolution than unfolding the (B, C, L) layout. Without autograd
+    that weight layout is kept between calls (rebuilt when the weight changes)."""
 
     SMALL = 512  # B * L at or below which the GEMM path is faster on a CPU (measured)
+
+    def _weight_columns(self) -> torch.Tensor:
+        """The weight as (k * C_in, C_out), k-major: row j * C_in + c is tap j of input channel c."""
+        k, c_in = self.kernel_size[0], self.in_channels
+        if torch.is_grad_enabled() and self.weight.requires_grad:
+            return self.weight.permute(2, 1, 0).reshape(k * c_in, self.out_channels)
+        key = (self.weight.data_ptr(), self.weight._version)
+        cached = getattr(self, "_columns", None)
+        if cached is None or cached[0] != key:
+            cached = (key, self.weight.detach().permute(2, 1, 0).reshape(k * c_in, self.out_channels).contiguous())
+            self._columns = cached
+        return cached[1]
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         b, c, length = x.shape
@@ -52,9 +67,11 @@ class Conv1d(nn.Conv1d):
             return super().forward(x)
         k = self.kernel_size[0]
         pad = k // 2
-        cols = F.pad(x, (pad, pad)).unfold(2, k, 1) if pad else x.unsqueeze(-1)  # (B, C, L, k)
-        cols = cols.permute(0, 2, 1, 3).reshape(b * length, c * k)
-        out = torch.addmm(self.bias, cols, self.weight.reshape(self.out_channels, c * k).t())
+        rows = x.transpose(1, 2)  # (B, L, C)
+        if pad:
+            rows = F.pad(rows, (0, 0, pad, pad)).unfold(1, k, 1).transpose(2, 3)  # (B, L, k, C)
+        cols = rows.reshape(b * length, k * c)
+        out = torch.addmm(self.bias, cols, self._weight_columns())
         return out.view(b, length, self.out_channels).transpose(1, 2)
 
 
