@@ -113,6 +113,9 @@ def summarise(clients: list[dict], servers: list[dict]) -> dict:
                             "max": float(max(values(servers, "frame_ms_max"))),
                             "frames": int(sum(values(servers, "frames_applied")))},
         # the actor thread's CPU time for the same work: the cost without the time others held the 2 cores
+        # per quantile, the worst session's value: the curve the plot draws
+        "server_frame_ms_quantiles": {q: float(max(s["frame_ms_quantiles"][q] for s in servers))
+                                      for q in servers[0]["frame_ms_quantiles"]},
         "server_frame_cpu_ms": {"p50": float(np.median(values(servers, "frame_cpu_ms_p50"))),
                                 "p99": float(max(values(servers, "frame_cpu_ms_p99")))},
         "server_tick_ms": {"p50": float(np.median(values(servers, "tick_ms_p50"))),
@@ -135,6 +138,20 @@ def targets(entry: dict) -> dict:
     return {"server_frame_ms_p99<=5": entry["server_frame_ms"]["p99"] <= TARGETS["server_frame_ms_p99"],
             "rtt_ms_p50<=5": entry["rtt_ms_p50"] <= TARGETS["rtt_ms_p50"],
             "sim_over_wall>=0.98": entry["sim_over_wall_min"] >= TARGETS["sim_over_wall_min"]}
+
+
+def acceptance(result: dict) -> dict:
+    """The issue's lines: per-frame server time p99 and client round trip p50 of a session (1 session), and
+    sim time / wall time with 4 concurrent sessions on the 2 cores, on both paths. `targets_met` also applies
+    every target to every case, for the record (with 4 sessions on 2 cores the frame tail is the cores' queue)."""
+    out = {}
+    for path in ("embedded", "redis"):
+        one, four = result.get(path, {}).get("sessions_1"), result.get(path, {}).get("sessions_4")
+        out[path] = {"1 session: server_frame_ms_p99<=5": one and one["targets_met"]["server_frame_ms_p99<=5"],
+                     "1 session: rtt_ms_p50<=5": one and one["targets_met"]["rtt_ms_p50<=5"],
+                     "4 sessions: sim_over_wall>=0.98": four and four["targets_met"]["sim_over_wall>=0.98"]}
+    out["all_met"] = all(v is True for path in ("embedded", "redis") for v in out[path].values())
+    return out
 
 
 def measure(port: int, sessions: list[int], seconds: float, collect) -> dict:
@@ -217,6 +234,44 @@ def redis_path(seconds: float, sessions: list[int]) -> dict:
             return measure(port, sessions, seconds, collect)
 
 
+def nines(q: float) -> float:
+    """A quantile (%) on an axis that spreads the tail: 90 -> 1, 99 -> 2, 99.9 -> 3 (100, the max, -> ~3.3)."""
+    return -float(np.log10((100.05 - q) / 100))
+
+
+def plot(result: dict) -> None:
+    """docs/benchmarks/teleop_frame_time.png: server time per hand frame against its quantile, per case."""
+    try:
+        import matplotlib
+    except ImportError:  # the bench extra (make bench) installs it
+        print("matplotlib is not installed: no plot", file=sys.stderr)
+        return
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for path, style in (("embedded", "-"), ("redis", "--")):
+        for case, colour in (("sessions_1", "tab:blue"), ("sessions_4", "tab:orange")):
+            entry = result.get(path, {}).get(case)
+            if not entry or "server_frame_ms_quantiles" not in entry:
+                continue
+            quantiles = entry["server_frame_ms_quantiles"]
+            ax.plot([nines(float(q)) for q in quantiles], list(quantiles.values()), style, color=colour, marker=".",
+                    label=f"{path}, {entry['sessions']} session{'s' if entry['sessions'] > 1 else ''}")
+    ax.axhline(TARGETS["server_frame_ms_p99"], color="grey", lw=0.8)
+    ax.axvline(nines(99), color="grey", lw=0.8, ls=":")
+    ticks = [10, 50, 90, 99, 99.9, 100]
+    ax.set_xticks([nines(q) for q in ticks], ["10", "50", "90", "99", "99.9", "max"])
+    ax.set_yscale("log")
+    ax.set_xlabel("quantile of hand frames (%)")
+    ax.set_ylabel("decode -> retarget -> step -> encode (ms)")
+    ax.set_title(f"Server time per hand frame, {result['input_hz']:.0f} Hz input, {result['machine']['cpus']} cores")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(OUT.with_name("teleop_frame_time.png"), dpi=120)
+    plt.close(fig)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--path", choices=("embedded", "redis", "both"), default="both")
@@ -243,8 +298,10 @@ def main() -> None:
     result["machine"]["loadavg_at_end"] = os.getloadavg()
     result["targets_met"] = {path: {k: v["targets_met"] for k, v in result[path].items() if k.startswith("sessions_")}
                              for path in ("embedded", "redis") if path in result}
+    result["acceptance"] = acceptance(result)
     OUT.write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps(result["targets_met"], indent=1))
+    plot(result)
+    print(json.dumps(result["acceptance"], indent=1))
 
 
 if __name__ == "__main__":

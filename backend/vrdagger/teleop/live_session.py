@@ -53,6 +53,7 @@ BUTTON_COMMANDS = ((Button.RECORD, Command.RECORD), (Button.PAUSE, Command.PAUSE
 ENVELOPE = struct.Struct("<cI")  # kind, original byte length; then the (possibly truncated) payload
 KIND_BINARY, KIND_TEXT, KIND_HELLO, KIND_STOP = b"B", b"T", b"H", b"Q"
 MAX_PENDING_COMMANDS = 32
+FRAME_QUANTILES = (1, 5, 10, 25, 50, 75, 90, 95, 98, 99, 99.5, 99.9, 100)  # per-frame time distribution in stats()
 _NO_HAND = np.zeros((len(frames.HAND_JOINTS), 3))  # what the retargeter is given while tracking is lost (unread)
 
 
@@ -501,6 +502,7 @@ class LiveSessionActor:
                 "frame_ms_p50": pct(per_frame, 50), "frame_ms_p99": pct(per_frame, 99),
                 "frame_ms_max": float(per_frame.max()) if len(per_frame) else None, "frames_applied": len(per_frame),
                 "frame_cpu_ms_p50": pct(per_frame_cpu, 50), "frame_cpu_ms_p99": pct(per_frame_cpu, 99),
+                "frame_ms_quantiles": {str(q): pct(per_frame, q) for q in FRAME_QUANTILES},
                 "recorded_steps": self.recorded_steps, "recorded_while_red": self.recorded_while_red,
                 "record_failures": self.record_failures, "episodes_finished": self.episodes_finished}
 
