@@ -62,6 +62,36 @@ def long_episode(episode: dict, steps: int = EPISODE_STEPS) -> dict:
     return {k: v[idx] for k, v in episode.items()}
 
 
+def cpu_model() -> str:
+    with open("/proc/cpuinfo") as handle:
+        return next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")),
+                    platform.machine())
+
+
+def calibration(policy, obs1: dict) -> dict:
+    """What this machine's core can do, and what the work costs: single-thread SGEMM rate, the FLOPs of one
+    chunk (torch's FlopCounterMode: matrix products and convolutions), and the time scoring an 8 s episode would
+    take at that SGEMM rate (N = 10 passes of every step): a floor for this architecture on this core."""
+    from torch.utils.flop_counter import FlopCounterMode
+
+    torch.set_num_threads(1)
+    a, b = torch.randn(1024, 1024), torch.randn(1024, 1024)
+    for _ in range(3):
+        a @ b
+    start, reps = time.perf_counter(), 20
+    for _ in range(reps):
+        a @ b
+    gflops = 2 * 1024 ** 3 * reps / (time.perf_counter() - start) / 1e9
+    counter = FlopCounterMode(display=False)
+    with counter:
+        policy.predict_action_chunk(obs1, num_steps=10)
+    chunk_gflop = counter.get_total_flops() / 1e9
+    score_gflop = chunk_gflop * 10 * EPISODE_STEPS
+    return {"sgemm_1024_gflops_1_thread": gflops, "cpu": cpu_model(),
+            "chunk_10_ddim_gflop": chunk_gflop, "score_8s_episode_gflop": score_gflop,
+            "score_8s_episode_s_at_sgemm_rate": score_gflop / gflops}
+
+
 def speed(policy, episode: dict, train_episodes, config: DiffusionConfig, eval_episodes: int,
           eval_time_limit: float | None) -> dict:
     out: dict = {}
@@ -70,6 +100,7 @@ def speed(policy, episode: dict, train_episodes, config: DiffusionConfig, eval_e
     keys = policy.obs_keys()
     obs1 = {k: torch.from_numpy(np.repeat(episode[k][:1][None], config.n_obs_steps, axis=1)) for k in keys}
     noise = policy.initial_noise(1, torch.Generator().manual_seed(0))
+    out["calibration"] = calibration(policy, obs1)
     out["chunk_10_ddim_steps"] = timeit(lambda: policy.predict_action_chunk(obs1, noise=noise, num_steps=10), 60)
     scorer = MCDropoutScorer(policy, n_passes=10, num_steps=10)
     out["mc_dropout_n10_batched"] = timeit(lambda: scorer.score(obs1), 40)
@@ -172,7 +203,8 @@ def main() -> None:
     parser.add_argument("--checkpoint", type=Path, default=None)
     parser.add_argument("--rgb-eval-episodes", type=int, default=16)
     args = parser.parse_args()
-    report: dict = {"machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "torch": torch.__version__,
+    report: dict = {"machine": {"cpus": os.cpu_count(), "cpu": cpu_model(), "platform": platform.platform(),
+                                "torch": torch.__version__,
                                 "load_average_at_start": os.getloadavg()},
                     "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
     previous = json.loads(OUT.read_text()) if OUT.exists() else {}
@@ -188,6 +220,10 @@ def main() -> None:
     else:
         report["quality_state_valve"], policy, demos = quality(args, args.checkpoint)
         print(json.dumps(report["quality_state_valve"], indent=1))
+    if previous.get("speed_state_cpu_small"):  # kept for comparison: machines (and code) differ between runs
+        report["speed_state_cpu_small_previous_run"] = {"date": previous.get("date"),
+                                                        "machine": previous.get("machine"),
+                                                        **previous["speed_state_cpu_small"]}
     state_cfg = DiffusionConfig.preset("cpu-small")
     report["speed_state_cpu_small"] = speed(policy, demos[0], demos, state_cfg, 256, None)
     print(json.dumps(report["speed_state_cpu_small"], indent=1))
