@@ -46,6 +46,20 @@ TARGETS = {"time_ms_p50": 0.3, "time_ms_p99": 1.0}
 FINGERTIPS = ("thumb-tip", "index-finger-tip", "middle-finger-tip", "ring-finger-tip", "pinky-finger-tip")
 
 
+def core_speed() -> dict:
+    """What one core of this machine does with small Python and numpy work (the solver's kind of work)."""
+    import timeit
+
+    with open("/proc/cpuinfo") as handle:
+        model = next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")), "?")
+    a = np.random.default_rng(0).random((64, 64))
+    loop = min(timeit.repeat("sum(range(1000))", number=2000, repeat=5)) / 2000
+    matmul = min(timeit.repeat(lambda: a @ a, number=2000, repeat=5)) / 2000
+    small = min(timeit.repeat(lambda: np.add(a[0], a[1]), number=20000, repeat=5)) / 20000
+    return {"cpu": model, "python_sum_range_1000_us": loop * 1e6, "numpy_matmul_64_us": matmul * 1e6,
+            "numpy_small_ufunc_us": small * 1e6}
+
+
 def expert_streams(tasks: list[str], seeds: int, control_hz: float, hand_scale: float) -> dict[str, list[dict]]:
     """Per task, the keypoint streams the expert's episodes sent (segments, one per seed)."""
     from vrdagger.operators.experts import make_expert
@@ -268,6 +282,11 @@ def main() -> None:
             for e in result["streams"].values() if "fingertip_error_m_mean" in e.get("dex_retargeting_vector", {}))
     result["targets_met"] = met
     result["machine"]["loadavg_at_end"] = os.getloadavg()
+    result["machine"].update(core_speed())
+    if OUT.exists():  # kept for comparison: the same code runs 3x slower on some 2-core hosts than on others
+        previous = json.loads(OUT.read_text())
+        result["previous_run"] = {"machine": previous.get("machine"), "all_streams": previous.get("all_streams"),
+                                  "targets_met": previous.get("targets_met")}
     result["wall_s"] = time.perf_counter() - started
     OUT.write_text(json.dumps(result, indent=1) + "\n")
     plot(curves, dt)

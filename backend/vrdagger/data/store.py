@@ -18,10 +18,11 @@ file unreadable (SWMR narrows but does not close this, and cannot add datasets w
 
 Crash safety: steps are buffered in memory K at a time (K = `chunk_steps`, ~1 s at 30 Hz). A full buffer is
 written, by a background thread so the control loop never waits for the disk (or, `chunk_process=True`, by a
-child process: `vrdagger.data.chunk_process`), as one chunk of every array; then progress.json is replaced atomically (write temp, rename) with the new committed count. At most one chunk is in
-flight, so a crash loses at most the steps buffered and the chunk being written. Finalisation resizes the
-arrays to the exact length, writes meta.json, fsyncs every file and directory, and renames the directory out of
-.recording in one step; the caller then commits the database row. `salvage()` turns an abandoned recording
+child process: `vrdagger.data.chunk_process`), as one chunk of every array; then progress.json is replaced
+atomically (write temp, rename) with the new committed count. At most one chunk is in flight, so a crash loses
+at most the steps buffered and the chunk being written. Finalisation resizes the arrays to the exact length,
+writes meta.json, fsyncs every file and directory, and renames the directory out of .recording in one step; the
+caller then commits the database row. `salvage()` turns an abandoned recording
 into a readable interrupted episode of exactly its committed steps.
 """
 

@@ -28,8 +28,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from vrdagger.policy.configuration_diffusion import DiffusionConfig, PolicyShapes
 from vrdagger.policy.activations import Mish
+from vrdagger.policy.configuration_diffusion import DiffusionConfig, PolicyShapes
 from vrdagger.policy.dropout import SwitchableDropout
 
 

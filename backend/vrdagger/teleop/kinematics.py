@@ -90,6 +90,7 @@ class HandKinematics:
         self._sites_world = np.zeros((len(sites), 3))
         self._sites_local = np.zeros((len(sites), 3))
         self._jac_dof = np.zeros((len(sites), 3, model.nv))
+        self._jac_dof_rows = list(zip(self._jac_dof, (int(s) for s in self.site_ids), strict=True))  # views, once
         self._jac_q = np.zeros((len(sites), 3, self.n))
         self._jac_rot = np.zeros((len(sites), 3, self.n))
         self._qpos = np.zeros(model.nq)
@@ -124,8 +125,8 @@ class HandKinematics:
         m, d = self.model, self.data
         mujoco.mj_comPos(m, d)
         jac = self._jac_dof
-        for i, s in enumerate(self.site_ids):
-            mujoco.mj_jacSite(m, d, jac[i], None, s)
+        for rows, site in self._jac_dof_rows:
+            mujoco.mj_jacSite(m, d, rows, None, site)
         if self._identity_dofs:
             out = jac
         elif self._direct:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 _SMALL = 1e-6
 
@@ -57,23 +58,21 @@ def so3_exp(w: np.ndarray) -> np.ndarray:
     ])
 
 
+@njit(cache=True)
 def so3_log(r: np.ndarray) -> np.ndarray:
-    """Rotation vector w with exp([w]x) = r, |w| <= pi."""
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = r.tolist()
-    cos = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
+    """Rotation vector w with exp([w]x) = r, |w| <= pi (compiled: the retargeter calls it every iteration)."""
+    vee = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    cos = max(-1.0, min(1.0, 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)))
     th = math.acos(cos)
     if th < 1e-4:  # th/sin(th) ~= 1 + th^2/6
-        f = 0.5 * (1.0 + th * th / 6.0)
-        return np.array([f * (r21 - r12), f * (r02 - r20), f * (r10 - r01)])
+        return 0.5 * (1.0 + th * th / 6.0) * vee
     if math.pi - th >= 1e-4:
-        f = th / (2.0 * math.sin(th))
-        return np.array([f * (r21 - r12), f * (r02 - r20), f * (r10 - r01)])
-    vee = np.array([r21 - r12, r02 - r20, r10 - r01])
+        return th / (2.0 * math.sin(th)) * vee
     # near pi the antisymmetric part vanishes: the axis comes from the symmetric part
     b = 0.5 * (r + np.eye(3))
     i = int(np.argmax(np.diag(b)))
     axis = b[:, i] / math.sqrt(max(b[i, i], 1e-12))
-    if vee @ axis < 0:
+    if vee[0] * axis[0] + vee[1] * axis[1] + vee[2] * axis[2] < 0:
         axis = -axis
     return axis * th
 
@@ -98,11 +97,12 @@ def so3_left_jacobian_inverse(w: np.ndarray) -> np.ndarray:
     return np.eye(3) - 0.5 * k + coef * (k @ k)
 
 
+@njit(cache=True)
 def se3_log(r: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """xi = (rho, phi) in R^6 with se3_exp(xi) = (r, t): phi = log r, rho = J_l(phi)^-1 t (scalar arithmetic)."""
+    """xi = (rho, phi) in R^6 with se3_exp(xi) = (r, t): phi = log r, rho = J_l(phi)^-1 t (compiled)."""
     phi = so3_log(r)
-    x, y, z = phi.tolist()
-    tx, ty, tz = (float(v) for v in t)
+    x, y, z = phi[0], phi[1], phi[2]
+    tx, ty, tz = t[0], t[1], t[2]
     th2 = x * x + y * y + z * z
     if th2 < 1e-8:
         c = 1.0 / 12.0

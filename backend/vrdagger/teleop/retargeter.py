@@ -42,6 +42,7 @@ import numpy as np
 from vrdagger.sim.embodiment import WEBXR_JOINTS, EmbodimentSpec, load_embodiment
 from vrdagger.sim.rotation6d import mat_to_r6
 from vrdagger.teleop import lie
+from vrdagger.teleop import stacked_kernels as kernels
 from vrdagger.teleop.kinematics import HandKinematics
 from vrdagger.teleop.stacked import StackedProblem
 from vrdagger.teleop.terms import (
@@ -146,12 +147,15 @@ class Retargeter:
         self._qp_scratch = np.zeros(dim * (dim + 7))
         self._qp_index = np.zeros(dim, dtype=np.int32)
         self._damped = np.zeros((dim, dim))
-        self._diag = np.zeros(dim)
         # two solver points (current, candidate), indexed by the problem's residual slot
         self._q = [np.zeros(self.n), np.zeros(self.n)]
         self._t = [np.zeros(3), np.zeros(3)]
         self._quat = [np.array([1.0, 0, 0, 0]), np.array([1.0, 0, 0, 0])]
         self._rot9 = [np.eye(3).reshape(9), np.eye(3).reshape(9)]
+        # load the compiled kernels now (or compile them, the first time on a machine), not in a control step
+        self.reset()
+        self.q = self.default_q.copy()
+        self._lm(np.zeros((len(WEBXR_JOINTS), 3)), budget=1)
         self.reset()
 
     # ---- state -----------------------------------------------------------------------------------------------
@@ -221,7 +225,7 @@ class Retargeter:
 
     def _lm(self, human: np.ndarray, budget: int) -> float:
         """Bounded Levenberg-Marquardt from the warm start (self.q, self.rot, self.trans); updates them."""
-        n, dim, prob = self.n, self.n + 6, self.problem
+        n, prob = self.n, self.problem
         prob.set_frame(human, self.q, self.rot, self.trans)
         qs, ts, quats, rots = self._q, self._t, self._quat, self._rot9
         slot = 0
@@ -232,26 +236,18 @@ class Retargeter:
         mujoco.mju_quat2Mat(rots[0], quats[0])
         cost = prob.residual(qs[0], rots[0].reshape(3, 3), ts[0], 0)
         prob.jacobian(rots[0].reshape(3, 3), 0)
-        diag, damped = self._diag, self._damped
-        np.copyto(diag, np.diagonal(prob.hess))
+        damped = self._damped
         mu = self.config.damping
         box_lo, box_hi = self._box_lo, self._box_hi
         step, scratch, index = self._qp_step, self._qp_scratch, self._qp_index
         lower, upper = self.lower, self.upper
         for it in range(budget):
-            np.copyto(damped, prob.hess)
-            damped.flat[:: dim + 1] += mu * diag + 1e-9
             q = qs[slot]
-            np.subtract(lower, q, out=box_lo[:n])
-            np.subtract(upper, q, out=box_hi[:n])
-            step.fill(0.0)
+            kernels.damp(prob.hess, mu, q, lower, upper, damped, box_lo, box_hi, step)
             mujoco.mju_boxQP(step, scratch, index, damped, prob.grad, box_lo, box_hi)
             new = 1 - slot
             q_new = qs[new]
-            np.add(q, step[:n], out=q_new)
-            np.maximum(q_new, lower, out=q_new)
-            np.minimum(q_new, upper, out=q_new)
-            np.add(ts[slot], step[n:n + 3], out=ts[new])
+            kernels.take_step(q, ts[slot], step, lower, upper, q_new, ts[new])
             quats[new][:] = quats[slot]
             mujoco.mju_quatIntegrate(quats[new], step[n + 3:], 1.0)
             mujoco.mju_quat2Mat(rots[new], quats[new])
@@ -261,7 +257,6 @@ class Retargeter:
                 mu = max(mu / 3.0, 1e-7)
                 if it < budget - 1:
                     prob.jacobian(rots[slot].reshape(3, 3), slot)
-                    np.copyto(diag, np.diagonal(prob.hess))
             else:
                 mu *= 5.0
         self.q = qs[slot].copy()
