@@ -162,7 +162,7 @@ class VRDaggerEnv:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         reset_state(self.model, self.data, self.index, self.task, self.embodiment, int(seed), difficulty)
         self._reset_done = True
-        return self.observe(), self._info()
+        return self.observe(), self.info()
 
     def step(self, action: np.ndarray, wrist_mode: str | None = None
              ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
@@ -183,9 +183,10 @@ class VRDaggerEnv:
         update_latches(sv.userdata, success, self.task.subtask(sv), sv.time)
         terminated = self.terminate_on_success and self.success
         truncated = (not terminated) and self.step_count >= self.max_steps
-        return self.observe(), float(success[0]), bool(terminated), bool(truncated), self._info()
+        return self.observe(), float(success[0]), bool(terminated), bool(truncated), self.info()
 
-    def _info(self) -> dict[str, Any]:
+    def info(self) -> dict[str, Any]:
+        """The episode so far: success, subtask, their times, sim time, step, seed, difficulty (as step() returns)."""
         u = self.data.userdata
         return {
             "success": self.success,

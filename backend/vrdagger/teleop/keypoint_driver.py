@@ -124,7 +124,7 @@ class KeypointDriver:
             if math.isfinite(actor.alignment.error):
                 errors.append(actor.alignment.error)
             aligned += bool(actor.alignment.ok)
-        info = env._info()
+        info = env.info()
         return EpisodeOutcome(seed=seed, success=bool(env.success), subtask_success=bool(env.subtask_success),
                               completion_time=info["completion_time"], steps=steps,
                               alignment_error_mean=float(np.mean(errors)) if errors else float("nan"),

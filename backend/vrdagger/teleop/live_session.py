@@ -465,7 +465,7 @@ class LiveSessionActor:
             return
         env = self.env
         if status == "finalised":
-            info = env._info()
+            info = env.info()
             self._recorder.finish(success=bool(env.success), completion_time_s=info["completion_time"])
         else:
             self._recorder.interrupt()
