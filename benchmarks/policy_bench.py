@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from machine import cpu_model
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "backend"))
@@ -60,12 +61,6 @@ def long_episode(episode: dict, steps: int = EPISODE_STEPS) -> dict:
     n = len(episode["proprio"])
     idx = np.arange(steps) % n
     return {k: v[idx] for k, v in episode.items()}
-
-
-def cpu_model() -> str:
-    with open("/proc/cpuinfo") as handle:
-        return next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")),
-                    platform.machine())
 
 
 def calibration(policy, obs1: dict) -> dict:

@@ -37,6 +37,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 import numpy as np
+from machine import cpu_model
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "benchmarks" / "retarget.json"
@@ -50,13 +51,11 @@ def core_speed() -> dict:
     """What one core of this machine does with small Python and numpy work (the solver's kind of work)."""
     import timeit
 
-    with open("/proc/cpuinfo") as handle:
-        model = next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")), "?")
     a = np.random.default_rng(0).random((64, 64))
     loop = min(timeit.repeat("sum(range(1000))", number=2000, repeat=5)) / 2000
     matmul = min(timeit.repeat(lambda: a @ a, number=2000, repeat=5)) / 2000
     small = min(timeit.repeat(lambda: np.add(a[0], a[1]), number=20000, repeat=5)) / 20000
-    return {"cpu": model, "python_sum_range_1000_us": loop * 1e6, "numpy_matmul_64_us": matmul * 1e6,
+    return {"cpu": cpu_model(), "python_sum_range_1000_us": loop * 1e6, "numpy_matmul_64_us": matmul * 1e6,
             "numpy_small_ufunc_us": small * 1e6}
 
 

@@ -413,10 +413,13 @@ class EpisodeWriter:
             self.buffers[name] = np.empty((self.chunk_steps, *shape), dtype=spec["dtype"])
         self._write_progress()
 
+    def _progress(self, committed: int, segments: list[dict] | None = None) -> dict:
+        """The commit marker's content: progress.json says `committed` steps are on disk."""
+        return {"committed_steps": committed, "schema": self.schema,
+                "segments": self.segments if segments is None else segments, "time": time.time()}
+
     def _write_progress(self, segments: list[dict] | None = None) -> None:
-        write_json_atomic(self.directory / "progress.json",
-                          {"committed_steps": self.n_committed, "schema": self.schema,
-                           "segments": self.segments if segments is None else segments, "time": time.time()},
+        write_json_atomic(self.directory / "progress.json", self._progress(self.n_committed, segments),
                           fsync=self.fsync_chunks)
 
     # --- appending -----------------------------------------------------------------------------------------
@@ -470,8 +473,8 @@ class EpisodeWriter:
         if self.chunk_process:  # the child writes the chunk and the marker; this thread only waits for it
             from vrdagger.data import chunk_process
 
-            progress = {"committed_steps": stop, "schema": self.schema, "segments": segments, "time": time.time()}
-            chunk_process.shared().write(self.directory, buffers, start, stop, progress, self.fsync_chunks)
+            chunk_process.shared().write(self.directory, buffers, start, stop, self._progress(stop, segments),
+                                         self.fsync_chunks)
             self.n_committed = stop
             return
         write_chunk_arrays(self.arrays, buffers, start, stop)

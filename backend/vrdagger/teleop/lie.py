@@ -115,18 +115,28 @@ def se3_log(r: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.array([tx - 0.5 * cx + c * ccx, ty - 0.5 * cy + c * ccy, tz - 0.5 * cz + c * ccz, x, y, z])
 
 
+@njit(cache=True)
+def _hat_into(out: np.ndarray, r: int, c: int, x: float, y: float, z: float) -> None:
+    """out[r:r+3, c:c+3] = [(x, y, z)]x."""
+    out[r, c + 1], out[r, c + 2] = -z, y
+    out[r + 1, c], out[r + 1, c + 2] = z, -x
+    out[r + 2, c], out[r + 2, c + 1] = -y, x
+
+
+@njit(cache=True)
 def se3_adjoint_algebra(xi: np.ndarray) -> np.ndarray:
-    """ad(xi) = [[phi^, rho^], [0, phi^]] for xi = (rho, phi): [xi, eta] = ad(xi) eta."""
+    """ad(xi) = [[phi^, rho^], [0, phi^]] for xi = (rho, phi): [xi, eta] = ad(xi) eta (compiled)."""
     out = np.zeros((6, 6))
-    p, f = hat(xi[:3]), hat(xi[3:])
-    out[:3, :3] = f
-    out[3:, 3:] = f
-    out[:3, 3:] = p
+    _hat_into(out, 0, 0, xi[3], xi[4], xi[5])
+    _hat_into(out, 3, 3, xi[3], xi[4], xi[5])
+    _hat_into(out, 0, 3, xi[0], xi[1], xi[2])
     return out
 
 
+@njit(cache=True)
 def se3_right_jacobian_inverse_series(xi: np.ndarray) -> np.ndarray:
-    """J_r(xi)^-1 ~= I + ad/2 + ad^2/12 (the Bernoulli series to second order; error O(|xi|^4))."""
+    """J_r(xi)^-1 ~= I + ad/2 + ad^2/12 (the Bernoulli series to second order; error O(|xi|^4); compiled: the
+    retargeter's Jacobian kernel calls it every iteration)."""
     ad = se3_adjoint_algebra(xi)
     return np.eye(6) + 0.5 * ad + (ad @ ad) / 12.0
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from vrdagger.teleop.lie import se3_log
+from vrdagger.teleop.lie import se3_log, se3_right_jacobian_inverse_series
 
 
 def sparse_rows(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -70,8 +70,9 @@ def jacobian(site_jac, c_index, c_weight, rot, p, xi, pose_scale, n, jac, r, hes
     """The varying blocks of J (the constant ones were set once) at the point whose residual is r, then
     hess = J^T J and grad = J^T r.
 
-    Point rows: d/dq = R (C dS/dq)_i, d/dw = -R [P_i]x. Pose rows: S J_r(xi)^-1 (I + ad/2 + ad^2/12) with the
-    translation block rotated into the world frame (t <- t + dt)."""
+    Point rows: d/dq = R (C dS/dq)_i, d/dw = -R [P_i]x. Pose rows: S J_r(xi)^-1 (the series of
+    `lie.se3_right_jacobian_inverse_series`, as `PoseSmoothnessTerm`) with the translation block rotated into the
+    world frame (t <- t + dt)."""
     npt, nnz = c_index.shape
     cj = np.empty((3, n))
     for i in range(npt):
@@ -90,23 +91,7 @@ def jacobian(site_jac, c_index, c_weight, rot, p, xi, pose_scale, n, jac, r, hes
             jac[row, n + 3] = r2 * py - r1 * pz
             jac[row, n + 4] = r0 * pz - r2 * px
             jac[row, n + 5] = r1 * px - r0 * py
-    # J_r(xi)^-1 ~= I + ad/2 + ad^2/12, ad(xi) = [[phi^, rho^], [0, phi^]], xi = (rho, phi)
-    x, y, z, a_, b_, c_ = xi[0], xi[1], xi[2], xi[3], xi[4], xi[5]
-    ad = np.zeros((6, 6))
-    for off in (0, 3):
-        ad[off + 0, off + 1], ad[off + 0, off + 2] = -c_, b_
-        ad[off + 1, off + 0], ad[off + 1, off + 2] = c_, -a_
-        ad[off + 2, off + 0], ad[off + 2, off + 1] = -b_, a_
-    ad[0, 4], ad[0, 5] = -z, y
-    ad[1, 3], ad[1, 5] = z, -x
-    ad[2, 3], ad[2, 4] = -y, x
-    jinv = np.empty((6, 6))
-    for u in range(6):
-        for v in range(6):
-            s = 0.0
-            for w in range(6):
-                s += ad[u, w] * ad[w, v]
-            jinv[u, v] = s / 12.0 + 0.5 * ad[u, v] + (1.0 if u == v else 0.0)
+    jinv = se3_right_jacobian_inverse_series(xi)
     base = 3 * npt + n
     for u in range(6):
         row = base + u
