@@ -31,7 +31,8 @@ def test_presets_validate_and_round_trip():
 
 @pytest.mark.parametrize("field,value,needle", [
     ("obs_mode", "depth", "obs_mode"), ("horizon", 15, "multiple of 2"), ("unet_dropout", 1.0, "[0, 1)"),
-    ("n_action_steps", 16, "n_action_steps"), ("num_inference_steps", 0, "num_inference_steps")])
+    ("n_action_steps", 16, "n_action_steps"), ("num_inference_steps", 0, "num_inference_steps"),
+    ("mc_masks", "episode", "mc_masks")])
 def test_bad_config_is_refused_with_the_field(field, value, needle):
     with pytest.raises(ConfigError, match=None) as err:
         DiffusionConfig.preset("cpu-small", **{field: value})
@@ -56,14 +57,15 @@ def test_normalizer_maps_to_unit_range_and_inverts_and_keeps_constant_dims():
     assert torch.allclose(norm.unnormalize("x", n), x, atol=1e-5)
 
 
-@pytest.mark.parametrize("batch,length,c_in,c_out,k", [(1, 16, 8, 16, 5), (3, 4, 16, 16, 5), (2, 8, 8, 4, 1),
-                                                       (64, 16, 8, 8, 5)])
-def test_fast_conv1d_equals_torch_conv1d(batch, length, c_in, c_out, k):
+@pytest.mark.parametrize("batch,length,c_in,c_out,k,stride", [
+    (1, 16, 8, 16, 5, 1), (3, 4, 16, 16, 5, 1), (2, 8, 8, 4, 1, 1), (10, 16, 24, 40, 3, 1), (1, 16, 8, 8, 3, 2),
+    (10, 16, 24, 24, 3, 2), (64, 16, 8, 8, 5, 1)])  # 64 x 16 > unet1d.SMALL: PyTorch's own kernel
+def test_fast_conv1d_equals_torch_conv1d(batch, length, c_in, c_out, k, stride):
     torch.manual_seed(0)
-    conv = Conv1d(c_in, c_out, k, padding=k // 2)
+    conv = Conv1d(c_in, c_out, k, stride, padding=k // 2)
     x = torch.randn(batch, c_in, length)
-    ref = torch.nn.functional.conv1d(x, conv.weight, conv.bias, padding=k // 2)
-    assert torch.allclose(conv(x), ref, atol=1e-5)
+    ref = torch.nn.functional.conv1d(x, conv.weight, conv.bias, stride, padding=k // 2)
+    assert conv(x).is_contiguous() and torch.allclose(conv(x), ref, atol=1e-5)
     with torch.inference_mode():  # the cached weight layout, and that a changed weight invalidates it
         assert torch.allclose(conv(x), ref, atol=1e-5)
         conv.weight.mul_(2.0)
@@ -79,7 +81,11 @@ def test_unet_prepared_condition_equals_plain_forward():
     net = ConditionalUnet1D(5, 12, (16, 32), 5, 4, 16, 0.0).eval()
     x, cond = torch.randn(3, 16, 5), torch.randn(3, 12)
     k = torch.full((3,), 7)
-    assert torch.allclose(net.prepare(cond)(x, k), net(x, k, cond), atol=1e-5)
+    with torch.inference_mode():
+        assert torch.allclose(net.prepare(cond)(x, k), net(x, k, cond), atol=1e-5)
+        net.step_encoder[1].weight.mul_(1.5)  # the timestep part is cached across chunks until a weight changes
+        assert torch.allclose(net.prepare(cond)(x, k), net(x, k, cond), atol=1e-5)
+    assert torch.allclose(net.prepare(cond)(x, k), net(x, k, cond), atol=1e-5)  # with autograd: no cache
     assert net(x, k, cond).shape == (3, 16, 5)
 
 

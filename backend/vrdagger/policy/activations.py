@@ -1,9 +1,13 @@
 """Mish (Misra 2019), x * tanh(softplus(x)), with a faster inference path for large tensors.
 
-PyTorch's CPU mish kernel evaluates tanh and log1p per element (~13 ns each on our 2 GHz EPYC cores). The same
-function in closed form, x * n / (n + 2) with n = e^x (e^x + 2), runs as a few vectorised passes and is ~2.5x faster
-on a batch of MC-dropout passes; below ~3000 elements (a single pass) its extra kernel launches cost more than they
-save, and with autograd on (training) the native kernel and its fused backward stay.
+PyTorch's CPU mish kernel evaluates tanh and log1p per element, while its sigmoid kernel is vectorised and ~6x
+cheaper per element. With u = sigmoid(-x), tanh(softplus(x)) = (1 - u^2) / (1 + u^2), so
+
+    mish(x) = 2x / (1 + u^2) - x
+
+five vectorised passes, ~2.5x faster than the native kernel on a batch of MC-dropout passes (absolute error
+~1e-6, as float32 rounding of x allows). Below ~3000 elements (a single pass) the extra kernel launches cost more
+than they save, and with autograd on (training) the native kernel and its fused backward stay.
 """
 
 from __future__ import annotations
@@ -18,9 +22,9 @@ FAST_MIN_NUMEL = 3000
 def mish(x: torch.Tensor) -> torch.Tensor:
     if x.requires_grad or x.numel() < FAST_MIN_NUMEL or x.device.type != "cpu":
         return F.mish(x)
-    n = x.clamp(max=20.0).exp_()  # above 20, tanh(softplus(x)) is 1 in float32 and n would overflow
-    n.mul_(n + 2.0)
-    return n.div_(n + 2.0).mul_(x)
+    minus_x = x.neg()
+    denominator = torch.sigmoid(minus_x).square_().add_(1.0)
+    return torch.addcdiv(minus_x, x, denominator, value=2.0)
 
 
 class Mish(nn.Module):

@@ -11,11 +11,13 @@ The fields fall in three groups, and `DiffusionConfig.incompatibilities` only co
 
 Presets (`DiffusionConfig.preset(name)`):
 
-* ``cpu-small``: state mode, U-Net widths 96/192 (kernel 3), a 2-layer MLP encoder; trains in minutes on 2 CPU
-  cores and samples a chunk with 10 DDIM steps in ~20 ms on one core. The U-Net's narrowest representation
-  (widest width x horizon / 2^(levels-1)) must stay well above action_dim x horizon (21 x 16 for the XHand), or
-  the network cannot even pass the noise through: widths 32/64/128 (128 x 4 = 512 numbers) plateaued at an MSE of
-  0.35 on Valve, 96/192 (192 x 8) reaches 0.05;
+* ``cpu-small``: state mode, U-Net widths 64/128 (kernel 3), a 2-layer MLP encoder, 300 epochs; trains in ~8 min
+  on 2 CPU cores and samples a chunk with 10 DDIM steps in ~15-20 ms on one core. The U-Net's narrowest
+  representation (widest width x horizon / 2^(levels-1)) must stay well above action_dim x horizon (21 x 16 for
+  the XHand), or the network cannot even pass the noise through: widths 32/64/128 (128 x 4 = 512 numbers)
+  plateaued at an MSE of 0.35 on Valve. On Valve (50 demos, seed 0): 96/192 for 200 epochs reached a loss of 0.021
+  and 84 % success, 64/128 for 200 epochs 0.026 and 64 %, for 300 epochs 0.021 and 88 %, with 0.44x the FLOPs of
+  96/192 (what MC-dropout scoring pays ten times over);
 * ``paper``: rgb mode, a ResNet-18-size encoder per camera (widths 64/128/256/512, two basic blocks per stage,
   GroupNorm, spatial softmax), U-Net widths 256/512/1024, 1200 epochs; for a GPU;
 * ``tiny``: for tests, seconds on a CPU.
@@ -26,6 +28,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
+
+from vrdagger.policy.dropout import MASK_MODES
 
 OBS_MODES = ("state", "rgb", "rgb+state")
 MC_OVER = ("first", "chunk")
@@ -71,7 +75,7 @@ class DiffusionConfig:
     image_feature_dim: int = 64
     encoder_dropout: float = 0.1  # in the encoder's feature heads
     # ---- U-Net -----------------------------------------------------------------------------------------------
-    down_dims: tuple[int, ...] = (96, 192)
+    down_dims: tuple[int, ...] = (64, 128)
     kernel_size: int = 3
     n_groups: int = 8
     diffusion_step_embed_dim: int = 64
@@ -89,8 +93,9 @@ class DiffusionConfig:
     mc_passes: int = 10
     mc_over: str = "first"  # first | chunk: u_t over the first predicted action or the whole chunk
     mc_sampler_noise: bool = False  # True: a fresh initial noise per pass (variance then includes the sampler)
+    mc_masks: str = "pass"  # pass: one dropout mask per pass for its whole DDIM trajectory | step: fresh per step
     # ---- training (free to change) ---------------------------------------------------------------------------
-    epochs: int = 200
+    epochs: int = 300
     batch_size: int = 64
     lr: float = 1e-3
     weight_decay: float = 1e-6
@@ -118,6 +123,8 @@ class DiffusionConfig:
             bad("obs_mode", f"must be one of {OBS_MODES}")
         if self.mc_over not in MC_OVER:
             bad("mc_over", f"must be one of {MC_OVER}")
+        if self.mc_masks not in MASK_MODES:
+            bad("mc_masks", f"must be one of {MASK_MODES}")
         if self.n_obs_steps < 1:
             bad("n_obs_steps", "must be >= 1")
         factor = 2 ** (len(self.down_dims) - 1)

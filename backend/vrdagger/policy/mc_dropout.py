@@ -8,7 +8,9 @@ The N passes run as *one* batched call of N x B rows, pass-major (row i * B + b 
 * every pass starts from the *same* initial noise x_T (per item) and DDIM is deterministic (eta = 0), so the
   spread among passes comes from the dropout masks and not from the sampler. `sampler_noise=True` draws a fresh
   x_T per pass instead (the variance then adds the sampler's);
-* dropout masks are drawn afresh at each network evaluation (each DDIM step), as standard dropout layers do.
+* each pass keeps its dropout masks for its whole DDIM trajectory (`masks="pass"`, the default): pass i is one
+  thinned network, a sample of the approximate posterior, and its chunk is that network's prediction.
+  `masks="step"` draws fresh masks at every network evaluation instead, as dropout layers do in training.
 
 The variance is the population variance over the N passes, in the normalised action space used for training,
 averaged over the D action dimensions of either the first executed action (horizon index n_obs_steps - 1, the
@@ -24,21 +26,26 @@ import numpy as np
 import torch
 
 from vrdagger.policy.dataset import observation_windows
+from vrdagger.policy.dropout import MASK_MODES
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy, Obs
 
 
 class MCDropoutScorer:
     def __init__(self, policy: DiffusionPolicy, n_passes: int | None = None, over: str | None = None,
-                 sampler_noise: bool | None = None, num_steps: int | None = None, seed: int = 0) -> None:
+                 sampler_noise: bool | None = None, num_steps: int | None = None, seed: int = 0,
+                 masks: str | None = None) -> None:
         cfg = policy.config
         self.policy = policy
         self.n_passes = n_passes or cfg.mc_passes
         self.over = over or cfg.mc_over
+        self.masks = masks or cfg.mc_masks
         self.sampler_noise = cfg.mc_sampler_noise if sampler_noise is None else sampler_noise
         self.num_steps = num_steps
         self.seed = seed
         if self.over not in ("first", "chunk"):
             raise ValueError(f"over must be 'first' or 'chunk', got {self.over!r}")
+        if self.masks not in MASK_MODES:
+            raise ValueError(f"masks must be one of {MASK_MODES}, got {self.masks!r}")
         if self.n_passes < 2:
             raise ValueError("MC dropout needs at least 2 passes")
 
@@ -57,7 +64,7 @@ class MCDropoutScorer:
                 noise = policy.initial_noise(n * b, generator)
             else:
                 noise = policy.initial_noise(b, generator).repeat(n, 1, 1)
-            with policy.mc_dropout(True):
+            with policy.mc_dropout(True, masks=self.masks):
                 cond = policy.encoder.head(features)
                 chunks = policy.sample_normalized(cond, noise, self.num_steps, generator)
         finally:

@@ -67,9 +67,9 @@ class DiffusionPolicy(nn.Module):
         """Dropout on at inference (MC dropout) or off (deterministic, the default in eval mode)."""
         set_mc_dropout(self, active)
 
-    def mc_dropout(self, active: bool = True):
-        """Context manager: `with policy.mc_dropout(): ...`."""
-        return mc_dropout(self, active)
+    def mc_dropout(self, active: bool = True, masks: str = "step"):
+        """Context manager: `with policy.mc_dropout(): ...` (masks: see `vrdagger.policy.dropout.mc_dropout`)."""
+        return mc_dropout(self, active, masks)
 
     def prepare_obs(self, obs: Obs) -> Obs:
         """Move to the policy's device, cast, normalise the low-dim fields, check the history length."""

@@ -38,41 +38,83 @@ class SinusoidalPosEmb(nn.Module):
         return torch.cat([arg.sin(), arg.cos()], dim=-1)
 
 
+SMALL = 512  # B * L at or below which a convolution as one GEMM beats PyTorch's CPU kernels (measured)
+
+
+def gemm_path(x: torch.Tensor) -> bool:
+    return x.device.type == "cpu" and x.shape[0] * x.shape[2] <= SMALL
+
+
+def time_windows(x: torch.Tensor, k: int, stride: int = 1) -> torch.Tensor:
+    """im2col, time-major: (B, C, L) -> (B * L_out, k * C), row (b, t) = x[b, :, t*stride - k//2 + j] for j < k,
+    zero outside. Gathering from (B, L, C) copies contiguous runs of C values: 25-30 % faster per convolution than
+    unfolding the (B, C, L) layout."""
+    b, c, _ = x.shape
+    rows = x.transpose(1, 2)  # (B, L, C)
+    if k > 1:
+        rows = F.pad(rows, (0, 0, k // 2, k // 2)).unfold(1, k, stride).transpose(2, 3)  # (B, L_out, k, C)
+    elif stride > 1:
+        rows = rows[:, ::stride]
+    return rows.reshape(-1, k * c)
+
+
+def channel_major(out: torch.Tensor, b: int) -> torch.Tensor:
+    """GEMM output (B * L, C) -> (B, C, L), contiguous: GroupNorm on the strided view is ~2x slower than the copy
+    and the norm together."""
+    return out.view(b, -1, out.shape[1]).transpose(1, 2).contiguous()
+
+
+def cached_layout(module: nn.Module, build) -> torch.Tensor:
+    """build(weight) -> the weight in a GEMM layout; without autograd kept until the weight changes."""
+    if torch.is_grad_enabled() and module.weight.requires_grad:
+        return build(module.weight)
+    key = (module.weight.data_ptr(), module.weight._version)
+    cached = getattr(module, "_gemm_weight", None)
+    if cached is None or cached[0] != key:
+        cached = (key, build(module.weight.detach()).contiguous())
+        module._gemm_weight = cached
+    return cached[1]
+
+
 class Conv1d(nn.Conv1d):
-    """nn.Conv1d (stride 1, 'same' padding) that runs small inputs as one matrix product (im2col + addmm).
+    """nn.Conv1d ('same' padding, any stride) that runs small inputs as one matrix product (im2col + addmm).
 
     PyTorch's CPU convolution loops over the batch for small inputs, which makes a batch of 10 (MC dropout) nearly
-    10x a batch of 1; here every row of B x L goes through one GEMM, with the same weights and result. The columns
-    are gathered time-major, (B, L, C) -> rows of k x C contiguous values, against the weight laid out (k x C, out):
-    a copy of contiguous runs, 25-30 % faster per convolution than unfolding the (B, C, L) layout. Without autograd
-    that weight layout is kept between calls (rebuilt when the weight changes)."""
-
-    SMALL = 512  # B * L at or below which the GEMM path is faster on a CPU (measured)
-
-    def _weight_columns(self) -> torch.Tensor:
-        """The weight as (k * C_in, C_out), k-major: row j * C_in + c is tap j of input channel c."""
-        k, c_in = self.kernel_size[0], self.in_channels
-        if torch.is_grad_enabled() and self.weight.requires_grad:
-            return self.weight.permute(2, 1, 0).reshape(k * c_in, self.out_channels)
-        key = (self.weight.data_ptr(), self.weight._version)
-        cached = getattr(self, "_columns", None)
-        if cached is None or cached[0] != key:
-            cached = (key, self.weight.detach().permute(2, 1, 0).reshape(k * c_in, self.out_channels).contiguous())
-            self._columns = cached
-        return cached[1]
+    10x a batch of 1; here every row of B x L goes through one GEMM, with the same weights and result, against the
+    weight laid out (k x C_in, C_out), k-major (row j * C_in + c is tap j of input channel c)."""
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        b, c, length = x.shape
-        if x.device.type != "cpu" or b * length > self.SMALL:
+        if not gemm_path(x):
             return super().forward(x)
         k = self.kernel_size[0]
-        pad = k // 2
-        rows = x.transpose(1, 2)  # (B, L, C)
-        if pad:
-            rows = F.pad(rows, (0, 0, pad, pad)).unfold(1, k, 1).transpose(2, 3)  # (B, L, k, C)
-        cols = rows.reshape(b * length, k * c)
-        out = torch.addmm(self.bias, cols, self._weight_columns())
-        return out.view(b, length, self.out_channels).transpose(1, 2)
+        weight = cached_layout(self, lambda w: w.permute(2, 1, 0).reshape(k * self.in_channels, self.out_channels))
+        out = torch.addmm(self.bias, time_windows(x, k, self.stride[0]), weight)
+        return channel_major(out, x.shape[0])
+
+
+class Upsample1d(nn.ConvTranspose1d):
+    """nn.ConvTranspose1d(c, c, 4, stride 2, padding 1), the U-Net's upsampling, as one GEMM for small inputs.
+
+    Output 2j takes taps 1 and 3 from inputs j and j - 1, output 2j + 1 taps 2 and 0 from inputs j and j + 1: both
+    phases are one product of the 3-wide windows (x[j-1], x[j], x[j+1]) with the weight (3 C_in, 2 C_out) whose
+    blocks are [[W3, 0], [W1, W2], [0, W0]]; row j of the result holds outputs 2j and 2j + 1, already interleaved.
+    PyTorch's CPU kernel for this layer is ~3x slower at MC-dropout batch sizes."""
+
+    def __init__(self, channels: int) -> None:
+        super().__init__(channels, channels, 4, 2, 1)
+
+    @staticmethod
+    def _phases(w: torch.Tensor) -> torch.Tensor:
+        zero = torch.zeros_like(w[:, :, 0])
+        taps = [w[:, :, i] for i in range(4)]  # (C_in, C_out) each
+        return torch.cat([torch.cat([taps[3], zero], 1), torch.cat([taps[1], taps[2]], 1),
+                          torch.cat([zero, taps[0]], 1)], 0)
+
+    def forward(self, x: torch.Tensor, output_size=None) -> torch.Tensor:
+        if output_size is not None or not gemm_path(x):
+            return super().forward(x, output_size)
+        out = torch.addmm(self.bias.repeat(2), time_windows(x, 3), cached_layout(self, self._phases))
+        return channel_major(out.view(-1, self.out_channels), x.shape[0])
 
 
 class Conv1dBlock(nn.Sequential):
@@ -94,7 +136,7 @@ class ConditionalResidualBlock1D(nn.Module):
     def forward(self, x: torch.Tensor, film: torch.Tensor) -> torch.Tensor:
         h = self.block0(x)
         film = film.unsqueeze(-1)
-        h = self.dropout(film[:, :self.c_out] * h + film[:, self.c_out:])
+        h = self.dropout(torch.addcmul(film[:, self.c_out:], film[:, :self.c_out], h))
         return self.block1(h) + self.residual(x)
 
 
@@ -120,13 +162,13 @@ class ConditionalUnet1D(nn.Module):
         for i, (c_in, c_out) in enumerate(pairs):
             last = i == len(pairs) - 1
             self.down.append(nn.ModuleList([block(c_in, c_out), block(c_out, c_out),
-                                            nn.Conv1d(c_out, c_out, 3, 2, 1) if not last else nn.Identity()]))
+                                            Conv1d(c_out, c_out, 3, 2, 1) if not last else nn.Identity()]))
         mid = down_dims[-1]
         self.mid = nn.ModuleList([block(mid, mid), block(mid, mid)])
         self.up = nn.ModuleList()
         for c_in, c_out in reversed(pairs[1:]):  # the skip of the widest stage joins first; every stage upsamples
             self.up.append(nn.ModuleList([block(2 * c_out, c_in), block(c_in, c_in),
-                                          nn.ConvTranspose1d(c_in, c_in, 4, 2, 1)]))
+                                          Upsample1d(c_in)]))
         self.final = nn.Sequential(Conv1dBlock(down_dims[0], down_dims[0], kernel_size, n_groups),
                                    Conv1d(down_dims[0], action_dim, 1))
         self.blocks = [m for m in self.modules() if isinstance(m, ConditionalResidualBlock1D)]
@@ -164,12 +206,22 @@ class ConditionalUnet1D(nn.Module):
     def prepare(self, global_cond: torch.Tensor):
         """eps(x, k) for a fixed condition: the observation part of FiLM computed once (for DDIM)."""
         film_c = self.film_cond(global_cond)
-        cache: dict[int, torch.Tensor] = {}
 
         def eps(x: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
-            key = int(k[0])
-            if key not in cache:
-                cache[key] = self.film_step(k[:1])
-            return self.forward_film(x, film_c + cache[key])
+            return self.forward_film(x, film_c + self.film_step_cached(int(k[0])))
 
         return eps
+
+    def film_step_cached(self, k: int) -> torch.Tensor:
+        """film_step for one timestep, (1, sum 2 c_out): a function of the weights alone, so without autograd it is
+        kept across chunks (DDIM visits the same few timesteps every time) until a weight changes. Recomputing it
+        read the whole FiLM weight per step, ~6 % of a chunk."""
+        if torch.is_grad_enabled():
+            return self.film_step(torch.tensor([k], device=self.film.weight.device))
+        weights = (*self.step_encoder.parameters(), self.film.weight)
+        version = tuple((w.data_ptr(), w._version) for w in weights)
+        if getattr(self, "_film_steps_version", None) != version:
+            self._film_steps_version, self._film_steps = version, {}
+        if k not in self._film_steps:
+            self._film_steps[k] = self.film_step(torch.tensor([k], device=self.film.weight.device))
+        return self._film_steps[k]
