@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/policy_bench.py                  # everything (~15-25 min on 2 cores)
     .venv/bin/python benchmarks/policy_bench.py --skip-quality   # speed figures only (~2 min)
     .venv/bin/python benchmarks/policy_bench.py --checkpoint var/bench/policy/state/policy.pt   # reuse a run
+    .venv/bin/python benchmarks/policy_bench.py --plot-only      # redraw docs/benchmarks/policy.png
 
 Quality: 50 scripted-expert demonstrations (seeds from --seed), cpu-small state-mode training (seed --seed),
 100 Default episodes (seeds 1_000_000 + i); plus the MC-dropout check: mean u_t on the demonstration states vs the
@@ -31,7 +32,7 @@ from machine import cpu_model
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "backend"))
 
-from vrdagger.policy.checkpoint import load_policy
+from vrdagger.policy.checkpoint import load_checkpoint, load_policy
 from vrdagger.policy.configuration_diffusion import DiffusionConfig
 from vrdagger.policy.dataset import EpisodeDataset
 from vrdagger.policy.demos import collect_expert_demos
@@ -143,7 +144,79 @@ def speed(policy, episode: dict, train_episodes, config: DiffusionConfig, eval_e
     return out
 
 
-def quality(args, checkpoint: Path | None) -> tuple[dict, object, list]:
+def ood_traces(policy, episodes: list, seed: int, n: int = 20) -> tuple[list, list]:
+    """u_t traces on the first n demonstrations' states and on the same states with the valve mount moved beyond the
+    training range (+-4 cm in y/z): deterministic per seed."""
+    assert policy.shapes.object_dim == 11  # rotation, angle, velocity, goal, mount_pos (3), mount_quat (4)
+    scorer = MCDropoutScorer(policy, seed=seed)
+    in_traces, out_traces = [], []
+    for ep in episodes[:n]:
+        in_traces.append(scorer.score_episode(ep))
+        obj = ep["object"].copy()
+        obj[:, 5] += 0.15  # mount y + 15 cm
+        obj[:, 6] += 0.10  # mount z + 10 cm
+        out_traces.append(scorer.score_episode({**ep, "object": obj}))
+    return in_traces, out_traces
+
+
+def plot(report: dict, loss: list, in_traces: list, out_traces: list) -> None:
+    """docs/benchmarks/policy.png: the training loss, mean u_t per episode on demonstration vs moved-mount states,
+    success per difficulty, and the speed lines against their targets."""
+    try:
+        import matplotlib
+    except ImportError:  # the bench extra (make bench) installs it
+        print("matplotlib is not installed: no plot", file=sys.stderr)
+        return
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    quality, speed = report["quality_state_valve"], report["speed_state_cpu_small"]
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
+    ax = axes[0, 0]
+    ax.plot(range(1, len(loss) + 1), loss)
+    ax.set_yscale("log")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("denoising MSE")
+    ax.set_title(f"Training, Valve, 50 demos, seed {quality['seed']}")
+    ax = axes[0, 1]
+    ood = quality["uncertainty_ood"]
+    means = [[float(t.mean()) for t in in_traces], [float(t.mean()) for t in out_traces]]
+    ax.boxplot(means, showfliers=False)
+    for x, values in enumerate(means, start=1):
+        ax.scatter(np.full(len(values), x) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
+                   color=("tab:blue", "tab:red")[x - 1], zorder=3)
+    ax.set_xticks([1, 2], ["demonstration states", "mount moved 15 / 10 cm"])
+    ax.set_yscale("log")
+    ax.set_ylabel("mean u_t over an episode")
+    ax.set_title(f"MC-dropout u_t (N = 10): {ood['ratio']:.1f}x higher off-distribution")
+    ax = axes[1, 0]
+    evaluation = quality["evaluation"]
+    names = [d for d in ("default", "hard") if d in evaluation]
+    rates = [100 * evaluation[d]["success_rate"] for d in names]
+    ax.bar(names, rates, color=["tab:green", "tab:olive"][:len(names)])
+    ax.axhline(60, color="grey", lw=0.8, ls="--", label="target (Default)")
+    for x, r in enumerate(rates):
+        ax.text(x, r + 1, f"{r:.0f} %", ha="center")
+    ax.set_ylim(0, 105)
+    ax.set_ylabel("success over 100 episodes (%)")
+    ax.set_title("Policy success, state mode, cpu-small")
+    ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    lines = [("chunk, 10 DDIM\n(ms, <= 30)", speed["chunk_10_ddim_steps"]["median_ms"], 30),
+             ("MC N = 10 / single\n(<= 3x)", speed["mc_ratio_batched_vs_single"], 3),
+             ("score 8 s episode\n(s, <= 10)", speed["score_8s_episode_s"], 10)]
+    ax.bar([n for n, _, _ in lines], [v / t for _, v, t in lines], color="tab:blue")
+    for x, (_, v, t) in enumerate(lines):
+        ax.text(x, v / t + 0.02, f"{v:.3g}", ha="center")
+    ax.axhline(1.0, color="grey", lw=0.8, ls="--")
+    ax.set_ylabel("measured / target")
+    ax.set_title(f"Speed, one thread, {report['machine']['cpu']}")
+    fig.tight_layout()
+    fig.savefig(OUT.with_name("policy.png"), dpi=110)
+    plt.close(fig)
+
+
+def quality(args, checkpoint: Path | None) -> tuple[dict, object, list, tuple[list, list]]:
     torch.set_num_threads(2)
     t0 = time.perf_counter()
     demos = collect_expert_demos("valve", 50, seed=args.seed, num_envs=32, nthread=2)
@@ -151,7 +224,9 @@ def quality(args, checkpoint: Path | None) -> tuple[dict, object, list]:
     config = DiffusionConfig.preset("cpu-small", seed=args.seed, **({"epochs": args.epochs} if args.epochs else {}))
     run_dir = ROOT / "var" / "bench" / "policy" / f"state-s{args.seed}"
     if checkpoint is None:
-        result = train(config, demos.episodes, run_dir, progress_bar=True, meta={"task": "valve", "seed": args.seed})
+        # a fresh run: the figures are for a whole training, not the continuation of an earlier run's checkpoint
+        result = train(config, demos.episodes, run_dir, resume=False, progress_bar=True,
+                       meta={"task": "valve", "seed": args.seed})
         checkpoint, train_info = result.final_checkpoint, {
             "epochs": result.epochs, "steps": result.steps, "wall_s": result.wall_s,
             "samples_per_s": result.samples_per_s, "final_loss": result.loss_history[-1],
@@ -160,19 +235,8 @@ def quality(args, checkpoint: Path | None) -> tuple[dict, object, list]:
         train_info = {"checkpoint_reused": str(checkpoint)}
     policy = load_policy(checkpoint)
     ev = evaluate(policy, "valve", n_episodes=100, difficulties=("default", "hard"), num_envs=100, nthread=2)
-    # uncertainty on demonstration states vs the mount moved beyond the training range (+-4 cm in y/z)
-    scorer = MCDropoutScorer(policy, seed=args.seed)
-    layout = policy.shapes.object_dim
-    assert layout == 11  # rotation, angle, velocity, goal, mount_pos (3), mount_quat (4)
-    in_u, out_u = [], []
-    for ep in demos.episodes[:20]:
-        in_u.append(scorer.score_episode(ep).mean())
-        moved = dict(ep)
-        obj = ep["object"].copy()
-        obj[:, 5] += 0.15  # mount y + 15 cm
-        obj[:, 6] += 0.10  # mount z + 10 cm
-        moved["object"] = obj
-        out_u.append(scorer.score_episode(moved).mean())
+    in_traces, out_traces = ood_traces(policy, demos.episodes, args.seed)
+    in_u, out_u = [t.mean() for t in in_traces], [t.mean() for t in out_traces]
     summary = ev.summary()["difficulties"]
     return {
         "task": "valve", "obs_mode": "state", "preset": "cpu-small", "seed": args.seed,
@@ -186,7 +250,7 @@ def quality(args, checkpoint: Path | None) -> tuple[dict, object, list]:
         "uncertainty_ood": {"mean_u_demo_states": float(np.mean(in_u)),
                             "mean_u_mount_moved_15cm_y_10cm_z": float(np.mean(out_u)),
                             "ratio": float(np.mean(out_u) / np.mean(in_u)), "episodes": len(in_u)},
-    }, policy, demos.episodes
+    }, policy, demos.episodes, (in_traces, out_traces)
 
 
 def main() -> None:
@@ -197,7 +261,11 @@ def main() -> None:
     parser.add_argument("--skip-rgb", action="store_true")
     parser.add_argument("--checkpoint", type=Path, default=None)
     parser.add_argument("--rgb-eval-episodes", type=int, default=16)
+    parser.add_argument("--plot-only", action="store_true", help="redraw policy.png from policy.json")
     args = parser.parse_args()
+    if args.plot_only:
+        replot()
+        return
     report: dict = {"machine": {"cpus": os.cpu_count(), "cpu": cpu_model(), "platform": platform.platform(),
                                 "torch": torch.__version__,
                                 "load_average_at_start": os.getloadavg()},
@@ -213,7 +281,7 @@ def main() -> None:
             ds = EpisodeDataset(demos, DiffusionConfig.preset("cpu-small"))
             policy = build_policy(DiffusionConfig.preset("cpu-small"), ds)
     else:
-        report["quality_state_valve"], policy, demos = quality(args, args.checkpoint)
+        report["quality_state_valve"], policy, demos, traces = quality(args, args.checkpoint)
         print(json.dumps(report["quality_state_valve"], indent=1))
     if previous.get("speed_state_cpu_small"):  # kept for comparison: machines (and code) differ between runs
         report["speed_state_cpu_small_previous_run"] = {"date": previous.get("date"),
@@ -252,6 +320,25 @@ def main() -> None:
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(report, indent=1) + "\n")
     print(f"wrote {OUT}")
+    if not args.skip_quality:
+        plot(report, load_checkpoint(report["quality_state_valve"]["checkpoint"])["history"]["loss"], *traces)
+
+
+def replot() -> None:
+    """Redraw policy.png from policy.json and its checkpoint; the u_t traces are recomputed (deterministic per
+    seed) and must reproduce the recorded means."""
+    report = json.loads(OUT.read_text())
+    quality = report["quality_state_valve"]
+    checkpoint = load_checkpoint(quality["checkpoint"])
+    policy = load_policy(quality["checkpoint"])
+    torch.set_num_threads(2)
+    demos = collect_expert_demos("valve", 50, seed=quality["seed"], num_envs=32, nthread=2).episodes
+    in_traces, out_traces = ood_traces(policy, demos, quality["seed"])
+    recorded = quality["uncertainty_ood"]["mean_u_demo_states"]
+    if not np.isclose(np.mean([t.mean() for t in in_traces]), recorded, rtol=1e-6):
+        sys.exit(f"the checkpoint's u_t no longer reproduces policy.json's ({recorded}): rerun the benchmark")
+    plot(report, checkpoint["history"]["loss"], in_traces, out_traces)
+    print(f"wrote {OUT.with_name('policy.png')}")
 
 
 if __name__ == "__main__":
