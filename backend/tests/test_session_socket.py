@@ -93,3 +93,26 @@ def test_reconnect_continues_the_same_simulation(client):
         ws.receive_bytes()
         after, _ = _next_of(ws, frames.FrameType.POSES)
     assert after.time > before.time and after.seq > before.seq
+
+
+def test_a_session_that_cannot_start_gets_error_500_then_a_close_and_a_reconnect_retries(client, settings):
+    """The checkpoint the session was created with no longer loads when the socket opens."""
+    session = client.post("/api/sessions", json={"scene_id": "tabletop"}).json()
+    hub = client.app.state.live_hub
+    junk = settings.data_dir / "runs" / "replaced.pt"
+    junk.parent.mkdir(parents=True, exist_ok=True)
+    junk.write_bytes(b"overwritten by a half-finished copy")
+    hub.register(session["id"], {"task": "valve", "mode": "intervention", "checkpoint": str(junk)})
+    with client.websocket_connect(session["websocket"]) as ws:
+        header, (code, message) = frames.decode_server_frame(ws.receive_bytes())
+        assert header.type == frames.FrameType.ERROR and code == frames.ErrorCode.SERVER_FAILURE
+        assert "could not start" in message and "replaced.pt" in message
+        assert str(settings.data_dir) not in message  # server directories stay on the server
+        with pytest.raises(WebSocketDisconnect) as closed:
+            ws.receive_bytes()
+    assert closed.value.code == 1011
+    assert session["id"] not in hub.sessions
+    hub.register(session["id"], {})  # mended: the next connection starts the session
+    with client.websocket_connect(session["websocket"]) as ws:
+        header, _ = frames.decode_server_frame(ws.receive_bytes())
+        assert header.type == frames.FrameType.HELLO

@@ -14,6 +14,7 @@ import pytest
 import redis
 from celery.contrib.testing.worker import start_worker
 from fastapi.testclient import TestClient
+from starlette.websockets import WebSocketDisconnect
 
 from vrdagger.api.app import create_app
 from vrdagger.protocol import frames
@@ -164,3 +165,32 @@ def test_a_lost_actor_is_restarted_when_the_client_reconnects(deployed, deployme
         _receive(ws, {FrameType.POSES})
     restarted = client.app.state.live_hub.sessions[session["id"]].task_id
     assert first_task and restarted and restarted != first_task, "a new actor on the live queue"
+
+
+def test_a_worker_that_cannot_start_the_session_answers_with_error_500(deployed, deployment):
+    """The checkpoint no longer loads on the worker: the socket gets the reason (code 500) and a close, the task
+    ends, and once mended the next connection starts the session."""
+    client = deployed
+    session = client.post("/api/sessions", json={"task": "valve"}).json()
+    junk = deployment.data_dir / "runs" / "replaced.pt"
+    junk.parent.mkdir(parents=True, exist_ok=True)
+    junk.write_bytes(b"overwritten by a half-finished copy")
+    hub = client.app.state.live_hub
+    hub.register(session["id"], {"task": "valve", "mode": "intervention", "checkpoint": str(junk)})
+    with client.websocket_connect(session["websocket"]) as ws:
+        header, (code, message) = frames.decode_server_frame(ws.receive_bytes())
+        assert header.type == FrameType.ERROR and code == frames.ErrorCode.SERVER_FAILURE
+        assert "could not start" in message and "replaced.pt" in message
+        assert str(deployment.data_dir) not in message
+        with pytest.raises(WebSocketDisconnect) as closed:
+            ws.receive_bytes()
+    assert closed.value.code == 1011
+    deadline = time.monotonic() + 10
+    while _alive_keys(deployment.redis_url) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive_keys(deployment.redis_url), "the failed task released the session"
+    hub.register(session["id"], {"task": "valve"})
+    with client.websocket_connect(session["websocket"]) as ws:
+        header, _ = frames.decode_server_frame(ws.receive_bytes())
+        assert header.type == FrameType.HELLO
+        _receive(ws, {FrameType.POSES})

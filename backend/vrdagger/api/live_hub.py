@@ -21,8 +21,19 @@ from vrdagger.protocol.frames import FrameType
 from vrdagger.teleop.bus import ActorRunner, InProcessBus, RedisSocketSide, stop_message
 from vrdagger.teleop.live_session import KIND_BINARY, KIND_HELLO, KIND_TEXT, LiveConfig, LiveSessionActor, envelope
 from vrdagger.teleop.recording import RecorderFactory
+from vrdagger.teleop.start_failure import failure_frame, is_failure
 
 log = logging.getLogger(__name__)
+
+
+class SessionStartError(RuntimeError):
+    """The session's actor could not be built; `frame` is the ERROR frame (code 500) for its socket."""
+
+    def __init__(self, frame: bytes):
+        super().__init__("the live session could not start")
+        self.frame = frame
+
+
 CONFIG_KEY = "vrdagger:live:{}:config"
 _HELLO = bytes([FrameType.HELLO])  # the header's type byte (offset 3) of a HELLO frame
 
@@ -100,12 +111,16 @@ class LiveHub:
             reaper.cancel()
         live = self.sessions.get(session_id)
         if live is None:
-            config = config_for(scene_id, self._overrides(session_id))
-            live = self.sessions[session_id] = HubSession(session_id, config)
-            if self.redis_url:
-                live.redis = RedisSocketSide(self.redis_url, live.session_id)
-            else:
-                await asyncio.get_running_loop().run_in_executor(None, self._start_local, live)
+            try:
+                live = HubSession(session_id, config_for(scene_id, self._overrides(session_id)))
+                if self.redis_url:
+                    live.redis = RedisSocketSide(self.redis_url, live.session_id)
+                else:
+                    await asyncio.get_running_loop().run_in_executor(None, self._start_local, live)
+            except Exception as exc:  # whatever it was, the operator gets the reason; a reconnect tries again
+                log.exception("live session %s could not start", session_id)
+                raise SessionStartError(failure_frame(exc)) from exc
+            self.sessions[session_id] = live
         if live.redis is not None:
             await self._ensure_remote(live)  # also on a reconnect: a worker that died leaves no live actor
         outbox = Outbox()
@@ -142,6 +157,11 @@ class LiveHub:
         seen_hello = asyncio.Event()
 
         def deliver(frame: bytes, droppable: bool) -> None:
+            if is_failure(frame):  # a worker that could not build the actor: say so, then close the socket
+                outbox.push(frame)
+                outbox.close()
+                loop.create_task(self._forget(live))
+                return
             if not outbox.greeted:
                 if frame[3:4] != _HELLO:  # until this socket's HELLO, nothing else (POSES order needs it)
                     return
@@ -181,6 +201,12 @@ class LiveHub:
             del self.sessions[live.session_id]
             await self._stop(live)
             log.info("live session %s stopped after %.0f s without clients", live.session_id, self.grace_s)
+
+    async def _forget(self, live: HubSession) -> None:
+        """A session whose worker could not start it: the next connection reads its configuration afresh."""
+        if self.sessions.get(live.session_id) is live:
+            del self.sessions[live.session_id]
+            await live.redis.close()  # no STOP: the failed task has ended, a STOP would wait for its successor
 
     async def _stop(self, live: HubSession) -> None:
         if live.runner is not None:

@@ -19,6 +19,7 @@ class Outbox:
         self._max_control = max_control_frames
         self.dropped = 0
         self.greeted = False
+        self._closed = False
         self.unsubscribe: Callable[[], None] | None = None
 
     def push(self, frame: bytes, droppable: bool = False) -> None:
@@ -35,8 +36,15 @@ class Outbox:
             self.dropped += 1
         self._ready.set()
 
-    async def get(self) -> bytes:
+    def close(self) -> None:
+        """No frames after the queued ones: `get` returns None once they are sent (the socket then closes)."""
+        self._closed = True
+        self._ready.set()
+
+    async def get(self) -> bytes | None:
         while not self._frames:
+            if self._closed:
+                return None
             self._ready.clear()
             await self._ready.wait()
         frame, _ = self._frames.popleft()

@@ -107,6 +107,7 @@ class ErrorCode(enum.IntEnum):
     TOO_LARGE = 413
     UNKNOWN_TYPE = 415
     UNSUPPORTED_VERSION = 426
+    SERVER_FAILURE = 500  # the server could not start (or run) the session; the socket then closes
 
 
 class FrameError(ValueError):

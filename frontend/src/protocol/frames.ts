@@ -62,6 +62,8 @@ export const ErrorCode = {
   TOO_LARGE: 413,
   UNKNOWN_TYPE: 415,
   UNSUPPORTED_VERSION: 426,
+  /** The server could not start (or run) the session; the socket then closes. */
+  SERVER_FAILURE: 500,
 } as const;
 export type ErrorCodeValue = (typeof ErrorCode)[keyof typeof ErrorCode];
 

@@ -14,6 +14,7 @@ from celery import shared_task
 from vrdagger.settings import Settings, get_settings
 from vrdagger.teleop.bus import ActorRunner, RedisActorEndpoint
 from vrdagger.teleop.live_session import LiveConfig, LiveSessionActor
+from vrdagger.teleop.start_failure import answer_greeting, failure_frame
 
 log = logging.getLogger(__name__)
 
@@ -40,13 +41,18 @@ def run_session(self, session_id: str, config: dict, idle_timeout_s: float = 60.
         log.exception("live session %s: no episode store, the session will not record", session_id)
     actor = None
     try:
-        live_config = LiveConfig(**config)
-        policy = None
-        if live_config.checkpoint is not None:  # torch loads only for a policy-driven session
-            from vrdagger.policy.live_policy import LivePolicy
+        try:
+            live_config = LiveConfig(**config)
+            policy = None
+            if live_config.checkpoint is not None:  # torch loads only for a policy-driven session
+                from vrdagger.policy.live_policy import LivePolicy
 
-            policy = LivePolicy(live_config.checkpoint, seed=live_config.seed)
-        actor = LiveSessionActor(session_id, live_config, recorder_factory=recorder_factory, policy=policy)
+                policy = LivePolicy(live_config.checkpoint, seed=live_config.seed)
+            actor = LiveSessionActor(session_id, live_config, recorder_factory=recorder_factory, policy=policy)
+        except Exception as exc:
+            log.exception("live session %s could not start", session_id)
+            answer_greeting(endpoint, failure_frame(exc))  # the socket's ERROR 500, then the task fails
+            raise
         summary = ActorRunner(actor, endpoint, idle_timeout_s=idle_timeout_s, heartbeat=endpoint.heartbeat).run()
         return {**summary, "recording": recorder_factory is not None}
     finally:

@@ -8,11 +8,13 @@ import contextlib
 from fastapi import APIRouter, WebSocket
 from starlette.concurrency import run_in_threadpool
 
+from vrdagger.api.live_hub import SessionStartError
 from vrdagger.data.models import OperatorSession
 
 router = APIRouter()
 
 CLOSE_UNKNOWN_SESSION = 4404
+CLOSE_SERVER_FAILURE = 1011  # after an ERROR frame with code 500
 
 
 def _lookup_scene(database, session_id: str) -> str | None:
@@ -29,16 +31,25 @@ async def session_socket(websocket: WebSocket, session_id: str) -> None:
         await websocket.close(code=CLOSE_UNKNOWN_SESSION, reason=f"unknown session {session_id[:64]!r}")
         return
     hub = websocket.app.state.live_hub
-    live, outbox = await hub.attach(session_id, scene_id)
+    try:
+        live, outbox = await hub.attach(session_id, scene_id)
+    except SessionStartError as failure:
+        await websocket.send_bytes(failure.frame)
+        await websocket.close(code=CLOSE_SERVER_FAILURE, reason="the live session could not start")
+        return
 
     async def send_loop() -> None:
-        while True:
-            await websocket.send_bytes(await outbox.get())
+        while (frame := await outbox.get()) is not None:
+            await websocket.send_bytes(frame)
+        await websocket.close(code=CLOSE_SERVER_FAILURE, reason="the live session could not start")
 
     sender = asyncio.create_task(send_loop())
     try:
         while True:
-            message = await websocket.receive()
+            try:
+                message = await websocket.receive()
+            except RuntimeError:  # the send loop closed the socket (a server failure)
+                break
             if message["type"] == "websocket.disconnect":
                 break
             payload = message.get("bytes")
