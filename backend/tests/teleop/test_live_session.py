@@ -108,6 +108,30 @@ def test_input_faster_than_the_control_rate_is_coalesced(make_actor):
     assert state.ack == 8 and actor.coalesced == 8 and len(episodes[0].steps) == 1
 
 
+def test_teleop_holds_the_robot_until_the_hand_matches_it_then_drives_from_that_tick(make_actor):
+    """No jump to wherever the operator's hand happens to be when the episode starts (and again after RESET)."""
+    actor, episodes, clock = make_actor(task="valve")
+    make = _frozen_frame(actor)
+    start = actor.env.observe()["ee_pose"][:3].copy()
+    for k in range(10):  # 30 cm beside the robot hand: the robot holds (the physics runs), nothing is recorded
+        actor.on_message(make(k, (0, 0.3, 0)))
+        state = _state(actor.tick())
+        assert state.phase == Phase.ALIGNING and state.recorded == 0 and not state.flags & StateFlag.ALIGNED
+    assert np.linalg.norm(actor.env.observe()["ee_pose"][:3] - start) < 2e-3 and actor.env.time > 0
+    actor.on_message(make(10))  # on the robot hand: control and recording start on this very tick
+    state = _state(actor.tick())
+    assert state.phase == Phase.ACTIVE and state.recorded == 1
+    before = actor.env.observe()["ee_pose"][:3].copy()
+    actor.on_message(make(11, (0, 0.3, 0)))  # once driving, the hand is followed wherever it goes
+    state = _state(actor.tick())
+    moved = actor.env.observe()["ee_pose"][:3] - before
+    assert state.phase == Phase.ACTIVE and moved[1] > 0.1
+    actor.on_message(frames.encode_control(12, 1.0, Command.RESET, 5))
+    assert _state(actor.tick()).phase == Phase.ALIGNING  # a new episode: align again
+    free, _, _ = make_actor(task="valve", align_to_start=False)
+    assert _state(free.tick()).phase == Phase.ACTIVE
+
+
 def test_takeover_restores_the_state_waits_for_alignment_then_records_to_the_end(make_actor):
     source, _, _ = make_actor(task="valve")
     for _ in range(10):

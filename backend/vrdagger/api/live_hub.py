@@ -206,6 +206,10 @@ class LiveHub:
         """A session whose worker could not start it: the next connection reads its configuration afresh."""
         if self.sessions.get(live.session_id) is live:
             del self.sessions[live.session_id]
+            for outbox in live.outboxes:  # their frame readers end before the connection they read from
+                if outbox.unsubscribe is not None:
+                    outbox.unsubscribe()
+            await asyncio.sleep(0)
             await live.redis.close()  # no STOP: the failed task has ended, a STOP would wait for its successor
 
     async def _stop(self, live: HubSession) -> None:

@@ -411,15 +411,15 @@ class EpisodeWriter:
                 leaf, shape=(MAX_STEPS, *shape), chunks=(self.chunk_steps, *shape), dtype=spec["dtype"],
                 fill_value=_fill_value(spec["dtype"]), **kwargs)
             self.buffers[name] = np.empty((self.chunk_steps, *shape), dtype=spec["dtype"])
-        self._write_progress()
+        self._write_progress(self.n_committed)
 
     def _progress(self, committed: int, segments: list[dict] | None = None) -> dict:
         """The commit marker's content: progress.json says `committed` steps are on disk."""
         return {"committed_steps": committed, "schema": self.schema,
                 "segments": self.segments if segments is None else segments, "time": time.time()}
 
-    def _write_progress(self, segments: list[dict] | None = None) -> None:
-        write_json_atomic(self.directory / "progress.json", self._progress(self.n_committed, segments),
+    def _write_progress(self, committed: int, segments: list[dict] | None = None) -> None:
+        write_json_atomic(self.directory / "progress.json", self._progress(committed, segments),
                           fsync=self.fsync_chunks)
 
     # --- appending -----------------------------------------------------------------------------------------
@@ -480,8 +480,8 @@ class EpisodeWriter:
         write_chunk_arrays(self.arrays, buffers, start, stop)
         if self.fsync_chunks:
             fsync_tree(self.directory)
-        self.n_committed = stop
-        self._write_progress(segments)
+        self._write_progress(stop, segments)
+        self.n_committed = stop  # only once the marker says so: what is counted committed, recovery finds
 
     def set_segments(self, segments: list[dict]) -> None:
         """Segments as the recorder knows them; saved with the next commit marker and in the final meta."""

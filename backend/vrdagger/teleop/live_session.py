@@ -10,8 +10,10 @@ and, at the control rate, `tick`s:
 
 Modes (`vrdagger.protocol.frames.Mode`):
 
-* teleop: the operator drives; recording is armed (auto or RECORD) and gated by alignment (paused while the
-  mean keypoint error is above tau; no step is recorded while red).
+* teleop: each episode starts with the robot holding its initial pose until the operator's hand is aligned with
+  it (`align_to_start`, as takeover does; the robot would otherwise jump to wherever the hand is); then the
+  operator drives, and recording is armed (auto or RECORD) and gated by alignment (paused while the mean
+  keypoint error is above tau; no step is recorded while red).
 * intervention: a policy drives; the operator takes over with TAKE_OVER (button bit 3, or a held left-hand
   pinch) and hands back the same way. Segments are labelled "policy" / "human".
 * takeover: the simulator is restored to a recorded state and holds there (the robot hand is the "ghost") until
@@ -77,6 +79,7 @@ class LiveConfig:
     time_limit: float = 60.0
     tau: float = 0.15
     hysteresis: float = 0.0
+    align_to_start: bool = True  # teleop: hold the robot until the operator's hand matches it (no jump at start)
     side: str = "right"
     auto_record: bool = True
     record: bool = True
@@ -186,9 +189,8 @@ class LiveSessionActor:
             from vrdagger.sim.state import SimState
 
             self.env.set_state(SimState(np.asarray(c.takeover_state, dtype=np.float64), self.env.signature))
-            self.phase = Phase.ALIGNING
-        else:
-            self.phase = Phase.ACTIVE
+        aligning = self.mode == Mode.TAKEOVER or (self.mode == Mode.TELEOP and c.align_to_start and c.task)
+        self.phase = Phase.ALIGNING if aligning else Phase.ACTIVE
         self.armed = c.record and (c.auto_record or self.mode == Mode.TAKEOVER)
         self.done = False
         self.retargeter.reset()
@@ -344,6 +346,11 @@ class LiveSessionActor:
                 self.retargeter.reset()
         result = self.retargeter.solve(human if tracked else _NO_HAND, now, tracked)
         env = self.env
+        if self.phase == Phase.ALIGNING and tracked and not self.done:  # control starts on the tick the hand matches
+            held = env.data.site_xpos[self._site_ids]
+            limit = self.alignment.tau - self.alignment.hysteresis  # red -> green, as the monitor's own gate
+            if AlignmentMonitor.mean_error(human[self.retargeter.human_index], held) <= limit:
+                self.phase = Phase.ACTIVE
         state_before = env.get_state().vector if self._will_record() else None
         obs_before = env.observe() if state_before is not None else None
         operator_drives = self.operator_in_control and self.phase == Phase.ACTIVE and not self.done \
@@ -357,15 +364,13 @@ class LiveSessionActor:
             action = self.policy(obs) if self.policy is not None else env.hold_action()
             env.step(action, wrist_mode="delta")
             actor = "policy"
-        else:  # holding: takeover alignment, episode over, or no hand seen yet
+        else:  # holding: aligning, episode over, or no hand seen yet
             action = env.hold_action()
-            if not self.done and self.phase != Phase.ALIGNING:
-                env.step(action, wrist_mode="delta")
+            if not self.done and not (self.phase == Phase.ALIGNING and self.mode == Mode.TAKEOVER):
+                env.step(action, wrist_mode="delta")  # a takeover holds the restored state itself, clock stopped
             actor = None
         robot = env.data.site_xpos[self._site_ids]
         aligned = self.alignment.update(human[self.retargeter.human_index] if tracked else None, robot)
-        if self.phase == Phase.ALIGNING and aligned.ok:
-            self.phase = Phase.ACTIVE
         amplitude = self.haptics.update(env.data.sensordata[env.index.touch_adr])
         recording = False
         if actor is not None and state_before is not None:
