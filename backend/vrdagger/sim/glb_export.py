@@ -12,8 +12,7 @@ import mujoco
 import numpy as np
 import trimesh
 
-PLANE_THICKNESS = 0.002
-PLANE_DEFAULT_HALF = 5.0  # an infinite plane (size 0) is drawn this large
+from vrdagger.sim.geom_shapes import PLANE_THICKNESS, mesh_arrays, plane_half_extents
 
 
 def _pose_matrix(pos: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
@@ -31,8 +30,7 @@ def geom_mesh(model: mujoco.MjModel, geom_id: int) -> trimesh.Trimesh | None:
     size = model.geom_size[geom_id]
     types = mujoco.mjtGeom
     if kind == types.mjGEOM_PLANE:
-        half_x = size[0] or PLANE_DEFAULT_HALF
-        half_y = size[1] or PLANE_DEFAULT_HALF
+        half_x, half_y = plane_half_extents(size)
         mesh = trimesh.creation.box(extents=(2 * half_x, 2 * half_y, PLANE_THICKNESS))
         mesh.apply_translation((0, 0, -PLANE_THICKNESS / 2))
     elif kind == types.mjGEOM_BOX:
@@ -47,11 +45,7 @@ def geom_mesh(model: mujoco.MjModel, geom_id: int) -> trimesh.Trimesh | None:
         mesh = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
         mesh.apply_scale(size)
     elif kind == types.mjGEOM_MESH:
-        mesh_id = model.geom_dataid[geom_id]
-        start, count = model.mesh_vertadr[mesh_id], model.mesh_vertnum[mesh_id]
-        face_start, face_count = model.mesh_faceadr[mesh_id], model.mesh_facenum[mesh_id]
-        vertices = model.mesh_vert[start : start + count]
-        faces = model.mesh_face[face_start : face_start + face_count]
+        vertices, faces = mesh_arrays(model, geom_id)
         mesh = trimesh.Trimesh(vertices=vertices.copy(), faces=faces.copy(), process=False)
     else:  # heightfields, SDFs and the like: not drawn in the skeleton
         return None

@@ -19,6 +19,8 @@ import mujoco
 import numpy as np
 from pxr import Gf, Sdf, Usd, UsdGeom, UsdPhysics
 
+from vrdagger.sim.geom_shapes import PLANE_THICKNESS, mesh_arrays, plane_half_extents
+
 NAME_ATTR = "mujoco:name"
 
 
@@ -67,7 +69,7 @@ def _add_geom(stage: Usd.Stage, model: mujoco.MjModel, g: int, path: Sdf.Path) -
     if kind == t.mjGEOM_BOX or kind == t.mjGEOM_PLANE:
         prim = UsdGeom.Cube.Define(stage, path)
         prim.CreateSizeAttr(2.0)
-        half = size.copy() if kind == t.mjGEOM_BOX else np.array([size[0] or 5.0, size[1] or 5.0, 0.001])
+        half = size.copy() if kind == t.mjGEOM_BOX else np.array([*plane_half_extents(size), PLANE_THICKNESS / 2])
         scale = half
     elif kind == t.mjGEOM_SPHERE:
         prim = UsdGeom.Sphere.Define(stage, path)
@@ -90,13 +92,11 @@ def _add_geom(stage: Usd.Stage, model: mujoco.MjModel, g: int, path: Sdf.Path) -
         prim.CreateRadiusAttr(1.0)
         scale = size.copy()
     elif kind == t.mjGEOM_MESH:
-        m = model.geom_dataid[g]
-        va, vn = model.mesh_vertadr[m], model.mesh_vertnum[m]
-        fa, fn = model.mesh_faceadr[m], model.mesh_facenum[m]
+        vertices, faces = mesh_arrays(model, g)
         prim = UsdGeom.Mesh.Define(stage, path)
-        prim.CreatePointsAttr([Gf.Vec3f(*map(float, v)) for v in model.mesh_vert[va:va + vn]])
-        prim.CreateFaceVertexCountsAttr([3] * int(fn))
-        prim.CreateFaceVertexIndicesAttr([int(i) for i in model.mesh_face[fa:fa + fn].reshape(-1)])
+        prim.CreatePointsAttr([Gf.Vec3f(*map(float, v)) for v in vertices])
+        prim.CreateFaceVertexCountsAttr([3] * len(faces))
+        prim.CreateFaceVertexIndicesAttr([int(i) for i in faces.reshape(-1)])
         scale = None
     else:
         return
