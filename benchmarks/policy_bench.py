@@ -4,6 +4,7 @@
     .venv/bin/python benchmarks/policy_bench.py --skip-quality   # speed figures only (~2 min)
     .venv/bin/python benchmarks/policy_bench.py --checkpoint var/bench/policy/state/policy.pt   # reuse a run
     .venv/bin/python benchmarks/policy_bench.py --plot-only      # redraw docs/benchmarks/policy.png
+    .venv/bin/python benchmarks/policy_bench.py --seed-sweep 1,2 # quality for more seeds (~8 min each)
 
 Quality: 50 scripted-expert demonstrations (seeds from --seed), cpu-small state-mode training (seed --seed),
 100 Default episodes (seeds 1_000_000 + i); plus the MC-dropout check: mean u_t on the demonstration states vs the
@@ -262,9 +263,14 @@ def main() -> None:
     parser.add_argument("--checkpoint", type=Path, default=None)
     parser.add_argument("--rgb-eval-episodes", type=int, default=16)
     parser.add_argument("--plot-only", action="store_true", help="redraw policy.png from policy.json")
+    parser.add_argument("--seed-sweep", default=None, metavar="1,2",
+                        help="only the quality run (demos, training, evaluation) for more seeds, added to policy.json")
     args = parser.parse_args()
     if args.plot_only:
         replot()
+        return
+    if args.seed_sweep:
+        seed_sweep(args, [int(seed) for seed in args.seed_sweep.split(",")])
         return
     report: dict = {"machine": {"cpus": os.cpu_count(), "cpu": cpu_model(), "platform": platform.platform(),
                                 "torch": torch.__version__,
@@ -322,6 +328,31 @@ def main() -> None:
     print(f"wrote {OUT}")
     if not args.skip_quality:
         plot(report, load_checkpoint(report["quality_state_valve"]["checkpoint"])["history"]["loss"], *traces)
+
+
+def seed_sweep(args, seeds: list[int]) -> None:
+    """The quality figures for other seeds (demonstrations and training both follow the seed), beside seed 0's."""
+    report = json.loads(OUT.read_text())
+    runs = []
+    for seed in seeds:
+        result, *_ = quality(argparse.Namespace(**{**vars(args), "seed": seed}), None)
+        runs.append({"seed": seed, "default_success": result["evaluation"]["default"]["success_rate"],
+                     "hard_success": result["evaluation"]["hard"]["success_rate"],
+                     "final_loss": result["training"]["final_loss"], "train_wall_s": result["training"]["wall_s"],
+                     "ood_ratio": result["uncertainty_ood"]["ratio"]})
+        print(json.dumps(runs[-1]))
+    base = report["quality_state_valve"]
+    runs.insert(0, {"seed": base["seed"], "default_success": base["evaluation"]["default"]["success_rate"],
+                    "hard_success": base["evaluation"]["hard"]["success_rate"],
+                    "final_loss": base["training"]["final_loss"], "train_wall_s": base["training"]["wall_s"],
+                    "ood_ratio": base["uncertainty_ood"]["ratio"]})
+    default = [run["default_success"] for run in runs]
+    report["quality_seed_sweep"] = {
+        "preset": "cpu-small", "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "runs": runs,
+        "default_success_mean": float(np.mean(default)), "default_success_min": float(np.min(default)),
+        "all_default_ge_0_6": all(d >= 0.6 for d in default)}
+    OUT.write_text(json.dumps(report, indent=1) + "\n")
+    print(f"wrote {OUT}")
 
 
 def replot() -> None:
