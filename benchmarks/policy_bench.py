@@ -197,10 +197,15 @@ def plot(report: dict, loss: list, in_traces: list, out_traces: list) -> None:
     ax.bar(names, rates, color=["tab:green", "tab:olive"][:len(names)])
     ax.axhline(60, color="grey", lw=0.8, ls="--", label="target (Default)")
     for x, r in enumerate(rates):
-        ax.text(x, r + 1, f"{r:.0f} %", ha="center")
+        ax.text(x + 0.25, r + 1, f"{r:.0f} %", ha="center")
+    sweep = report.get("quality_seed_sweep", {}).get("runs", [])
+    if sweep:  # every seed of the sweep (seed 0 is the bar)
+        for x, key in enumerate(("default_success", "hard_success")):
+            ax.scatter([x] * len(sweep), [100 * run[key] for run in sweep], color="black", s=14, zorder=3,
+                       label=f"seeds {', '.join(str(run['seed']) for run in sweep)}" if x == 0 else None)
     ax.set_ylim(0, 105)
     ax.set_ylabel("success over 100 episodes (%)")
-    ax.set_title("Policy success, state mode, cpu-small")
+    ax.set_title(f"Policy success, state mode, cpu-small (bars: seed {quality['seed']})")
     ax.legend(fontsize=8)
     ax = axes[1, 1]
     lines = [("chunk, 10 DDIM\n(ms, <= 30)", speed["chunk_10_ddim_steps"]["median_ms"], 30),
