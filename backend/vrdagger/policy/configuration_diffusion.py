@@ -11,7 +11,7 @@ The fields fall in three groups, and `DiffusionConfig.incompatibilities` only co
 
 Presets (`DiffusionConfig.preset(name)`):
 
-* ``cpu-small``: state mode, U-Net widths 64/128 (kernel 3), a 2-layer MLP encoder, 300 epochs; trains in ~8 min
+* ``cpu-small``: state mode, U-Net widths 64/128 (kernel 3), a 2-layer MLP encoder, 300 epochs; trains in 6-7 min
   on 2 CPU cores and samples a chunk with 10 DDIM steps in ~15-20 ms on one core. The U-Net's narrowest
   representation (widest width x horizon / 2^(levels-1)) must stay well above action_dim x horizon (21 x 16 for
   the XHand), or the network cannot even pass the noise through: widths 32/64/128 (128 x 4 = 512 numbers)
