@@ -116,3 +116,20 @@ def test_a_session_that_cannot_start_gets_error_500_then_a_close_and_a_reconnect
     with client.websocket_connect(session["websocket"]) as ws:
         header, _ = frames.decode_server_frame(ws.receive_bytes())
         assert header.type == frames.FrameType.HELLO
+
+
+def test_sockets_that_open_together_share_one_actor():
+    """Two connections to a new session while its (slow) actor is being built: one actor, both sockets on it."""
+    import asyncio
+
+    from vrdagger.api.live_hub import LiveHub
+
+    async def both() -> tuple:
+        hub = LiveHub()
+        try:
+            (first, a), (second, b) = await asyncio.gather(hub.attach("s1", "tabletop"), hub.attach("s1", "tabletop"))
+            return first is second, len(hub.sessions), first.outboxes == {a, b}
+        finally:
+            await hub.close()
+
+    assert asyncio.run(both()) == (True, 1, True)

@@ -86,6 +86,7 @@ class LiveHub:
         self.recorder_factory = recorder_factory
         self.configs: dict[str, dict] = {}
         self._reapers: dict[str, asyncio.Task] = {}
+        self._start_locks: dict[str, asyncio.Lock] = {}
 
     def register(self, session_id: str, overrides: dict) -> None:
         """Remember a session's live configuration (POST /api/sessions); shared through Redis when deployed."""
@@ -109,18 +110,19 @@ class LiveHub:
         reaper = self._reapers.pop(session_id, None)
         if reaper is not None:
             reaper.cancel()
-        live = self.sessions.get(session_id)
-        if live is None:
-            try:
-                live = HubSession(session_id, config_for(scene_id, self._overrides(session_id)))
-                if self.redis_url:
-                    live.redis = RedisSocketSide(self.redis_url, live.session_id)
-                else:
-                    await asyncio.get_running_loop().run_in_executor(None, self._start_local, live)
-            except Exception as exc:  # whatever it was, the operator gets the reason; a reconnect tries again
-                log.exception("live session %s could not start", session_id)
-                raise SessionStartError(failure_frame(exc)) from exc
-            self.sessions[session_id] = live
+        async with self._start_locks.setdefault(session_id, asyncio.Lock()):  # one actor, however many sockets
+            live = self.sessions.get(session_id)
+            if live is None:
+                try:
+                    live = HubSession(session_id, config_for(scene_id, self._overrides(session_id)))
+                    if self.redis_url:
+                        live.redis = RedisSocketSide(self.redis_url, live.session_id)
+                    else:
+                        await asyncio.get_running_loop().run_in_executor(None, self._start_local, live)
+                except Exception as exc:  # whatever it was, the operator gets the reason; a reconnect tries again
+                    log.exception("live session %s could not start", session_id)
+                    raise SessionStartError(failure_frame(exc)) from exc
+                self.sessions[session_id] = live
         if live.redis is not None:
             await self._ensure_remote(live)  # also on a reconnect: a worker that died leaves no live actor
         outbox = Outbox()
