@@ -35,6 +35,10 @@ class AlignmentMonitor:
     def mean_error(human: np.ndarray, robot: np.ndarray) -> float:
         return float(np.linalg.norm(human - robot, axis=1).mean())
 
+    def matches(self, human: np.ndarray, robot: np.ndarray) -> bool:
+        """Whether these keypoints would turn the state green from red (tau - hysteresis); the state is unchanged."""
+        return self.mean_error(human, robot) <= self.tau - self.hysteresis
+
     def update(self, human: np.ndarray | None, robot: np.ndarray) -> AlignmentState:
         """human (K, 3) calibrated keypoints or None when tracking is lost; robot (K, 3) in the same order."""
         was = self.ok

@@ -347,9 +347,7 @@ class LiveSessionActor:
         result = self.retargeter.solve(human if tracked else _NO_HAND, now, tracked)
         env = self.env
         if self.phase == Phase.ALIGNING and tracked and not self.done:  # control starts on the tick the hand matches
-            held = env.data.site_xpos[self._site_ids]
-            limit = self.alignment.tau - self.alignment.hysteresis  # red -> green, as the monitor's own gate
-            if AlignmentMonitor.mean_error(human[self.retargeter.human_index], held) <= limit:
+            if self.alignment.matches(human[self.retargeter.human_index], env.data.site_xpos[self._site_ids]):
                 self.phase = Phase.ACTIVE
         state_before = env.get_state().vector if self._will_record() else None
         obs_before = env.observe() if state_before is not None else None

@@ -15,6 +15,7 @@ import time
 from vrdagger.protocol import frames
 from vrdagger.teleop.live_session import KIND_HELLO, KIND_STOP
 
+_ERROR = bytes([frames.FrameType.ERROR])  # the header's type byte (offset 3)
 _DIRECTORIES = re.compile(r"(?:/[^/\s:'\"]+)+/")  # absolute directories: server paths are not the operator's
 
 
@@ -26,8 +27,10 @@ def failure_frame(exc: BaseException) -> bytes:
 
 def is_failure(frame: bytes) -> bool:
     """An ERROR frame with code 500 (the socket closes after it)."""
-    return (len(frame) >= 18 and frame[3] == frames.FrameType.ERROR
-            and int.from_bytes(frame[16:18], "little") == frames.ErrorCode.SERVER_FAILURE)
+    if frame[3:4] != _ERROR:
+        return False
+    _, (code, _) = frames.decode_server_frame(frame)
+    return code == frames.ErrorCode.SERVER_FAILURE
 
 
 def answer_greeting(endpoint, frame: bytes, timeout_s: float = 10.0) -> bool:

@@ -23,6 +23,10 @@ def _lookup_scene(database, session_id: str) -> str | None:
         return None if row is None else row.scene_id
 
 
+async def _close_failed(websocket: WebSocket) -> None:
+    await websocket.close(code=CLOSE_SERVER_FAILURE, reason="the live session could not start")
+
+
 @router.websocket("/ws/sessions/{session_id}")
 async def session_socket(websocket: WebSocket, session_id: str) -> None:
     await websocket.accept()
@@ -35,13 +39,13 @@ async def session_socket(websocket: WebSocket, session_id: str) -> None:
         live, outbox = await hub.attach(session_id, scene_id)
     except SessionStartError as failure:
         await websocket.send_bytes(failure.frame)
-        await websocket.close(code=CLOSE_SERVER_FAILURE, reason="the live session could not start")
+        await _close_failed(websocket)
         return
 
     async def send_loop() -> None:
         while (frame := await outbox.get()) is not None:
             await websocket.send_bytes(frame)
-        await websocket.close(code=CLOSE_SERVER_FAILURE, reason="the live session could not start")
+        await _close_failed(websocket)  # the outbox closes only after a worker's ERROR 500
 
     sender = asyncio.create_task(send_loop())
     try:
