@@ -337,20 +337,18 @@ def main() -> None:
 
 def seed_sweep(args, seeds: list[int]) -> None:
     """The quality figures for other seeds (demonstrations and training both follow the seed), beside seed 0's."""
+    def summary(result: dict) -> dict:
+        return {"seed": result["seed"], "default_success": result["evaluation"]["default"]["success_rate"],
+                "hard_success": result["evaluation"]["hard"]["success_rate"],
+                "final_loss": result["training"]["final_loss"], "train_wall_s": result["training"]["wall_s"],
+                "ood_ratio": result["uncertainty_ood"]["ratio"]}
+
     report = json.loads(OUT.read_text())
-    runs = []
+    runs = [summary(report["quality_state_valve"])]
     for seed in seeds:
         result, *_ = quality(argparse.Namespace(**{**vars(args), "seed": seed}), None)
-        runs.append({"seed": seed, "default_success": result["evaluation"]["default"]["success_rate"],
-                     "hard_success": result["evaluation"]["hard"]["success_rate"],
-                     "final_loss": result["training"]["final_loss"], "train_wall_s": result["training"]["wall_s"],
-                     "ood_ratio": result["uncertainty_ood"]["ratio"]})
+        runs.append(summary(result))
         print(json.dumps(runs[-1]))
-    base = report["quality_state_valve"]
-    runs.insert(0, {"seed": base["seed"], "default_success": base["evaluation"]["default"]["success_rate"],
-                    "hard_success": base["evaluation"]["hard"]["success_rate"],
-                    "final_loss": base["training"]["final_loss"], "train_wall_s": base["training"]["wall_s"],
-                    "ood_ratio": base["uncertainty_ood"]["ratio"]})
     default = [run["default_success"] for run in runs]
     report["quality_seed_sweep"] = {
         "preset": "cpu-small", "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "runs": runs,
