@@ -24,7 +24,7 @@ COPY docs/protocol-vectors.json docs/protocol-vectors.json
 RUN pip install ./backend ./worker
 # compile the retargeter's numba kernels into the image (numba caches them beside the installed module), so the
 # first live session does not spend seconds compiling in its first control step
-RUN python -c "from vrdagger.teleop.retargeter import Retargeter; Retargeter('xhand_right'); Retargeter('parallel_gripper')"
+RUN python -c "from vrdagger.retarget.retargeter import Retargeter; Retargeter('xhand_right'); Retargeter('parallel_gripper')"
 COPY --from=page /src/frontend/dist /app/frontend/dist
 VOLUME ["/data"]
 EXPOSE 8000

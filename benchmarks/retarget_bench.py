@@ -6,10 +6,10 @@ information for both:
 * streams: the scripted experts (`vrdagger.operators.experts`) solving valve, drawer and pan, streamed as the 25
   WebXR joints of the parametric human hand (`vrdagger.operators.human_hand`, human proportions, scaled by
   `--hand-scale`) - the keypoints a live session received while the expert succeeded through it
-  (`vrdagger.teleop.keypoint_driver`) -; and `recorded_style`, the same streams as a headset delivers them
-  (`vrdagger.teleop.synthetic_hand.corrupt`: position and orientation jitter, bursts of lost tracking, rare wild
+  (`vrdagger.live.keypoint_driver`) -; and `recorded_style`, the same streams as a headset delivers them
+  (`vrdagger.retarget.synthetic_hand.corrupt`: position and orientation jitter, bursts of lost tracking, rare wild
   joints). Nothing is generated from the robot hand's own kinematics.
-* calibration: one hand-size scale from an open hand (`vrdagger.teleop.calibration`), applied for both.
+* calibration: one hand-size scale from an open hand (`vrdagger.retarget.calibration`), applied for both.
 * tracking losses (flag clear, or joints that are not a plausible hand): both hold their last pose.
 * wrist: ours solves it jointly from keypoint positions; dex-retargeting solves the fingers in the wrist frame
   that the tracker's wrist joint gives (its pose, held while lost), the robot's wrist site on the human wrist.
@@ -61,11 +61,11 @@ def core_speed() -> dict:
 
 def expert_streams(tasks: list[str], seeds: int, control_hz: float, hand_scale: float) -> dict[str, list[dict]]:
     """Per task, the keypoint streams the expert's episodes sent (segments, one per seed)."""
+    from vrdagger.live.actor import LiveConfig
+    from vrdagger.live.keypoint_driver import KeypointDriver
     from vrdagger.operators.experts import make_expert
     from vrdagger.operators.experts.postures import posture
     from vrdagger.operators.human_hand import HumanHandModel, keypoints_for_command
-    from vrdagger.teleop.keypoint_driver import KeypointDriver
-    from vrdagger.teleop.live_session import LiveConfig
 
     hand = HumanHandModel(scale=hand_scale)
     out = {}
@@ -96,7 +96,7 @@ def open_hand(hand_scale: float) -> np.ndarray:
 
 
 def usable(joints: np.ndarray, tracked: bool) -> bool:
-    from vrdagger.teleop.hand_input import plausibility
+    from vrdagger.retarget.hand_input import plausibility
 
     return bool(tracked) and not plausibility(joints[:, :3], None, 0.35, 3.0)
 
@@ -127,8 +127,8 @@ def run_ours(rt, segments: list[dict], cal, dt: float) -> dict:
 
 def run_dex(rt, segments: list[dict], cal, urdf: Path) -> dict:
     from dex_retargeting.retargeting_config import RetargetingConfig
-    from vrdagger.sim.rotation6d import quat_to_mat
-    from vrdagger.teleop.synthetic_hand import WEBXR_FROM_HAND
+    from vrdagger.geometry.rotations import quat_to_mat
+    from vrdagger.retarget.synthetic_hand import WEBXR_FROM_HAND
 
     site = {k: rt.spec.keypoints[k] for k in rt.keypoint_names}
     names = rt.keypoint_names
@@ -218,9 +218,9 @@ def main() -> None:
     cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
     if cpus:
         os.sched_setaffinity(0, {cpus[-1]})  # one core
-    from vrdagger.teleop.calibration import calibrate
-    from vrdagger.teleop.retargeter import Retargeter
-    from vrdagger.teleop.synthetic_hand import corrupt
+    from vrdagger.retarget.calibration import calibrate
+    from vrdagger.retarget.retargeter import Retargeter
+    from vrdagger.retarget.synthetic_hand import corrupt
 
     load_start = os.getloadavg()
     started = time.perf_counter()
@@ -234,7 +234,7 @@ def main() -> None:
     streams["recorded_style"] = noisy
     urdf = None
     if not args.skip_dex:
-        from vrdagger.teleop.urdf_export import export_urdf
+        from vrdagger.sim.urdf_export import export_urdf
 
         urdf = Path(tempfile.mkdtemp()) / f"{EMBODIMENT}.urdf"
         export_urdf(rt.spec, urdf)

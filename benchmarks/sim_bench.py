@@ -60,7 +60,7 @@ def expert_via_retargeter(task: str, difficulty: str, seeds: list[int]) -> dict 
     retargeter (paper Eq. 1) -> absolute-mode action. None when the retargeter is not installed."""
     try:
         from vrdagger.operators.experts.base import expert_keypoints
-        from vrdagger.teleop.retargeter import Retargeter
+        from vrdagger.retarget.retargeter import Retargeter
     except ImportError:
         return None
     env = VRDaggerEnv(task)

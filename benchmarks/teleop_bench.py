@@ -93,7 +93,7 @@ def run_clients(port: int, ids: list[str], seconds: float) -> list[dict]:
 
 
 def client_main(port: int, ids: list[str], seconds: float) -> None:
-    from vrdagger.teleop.client import stream
+    from vrdagger.live.client import stream
 
     async def all_clients():
         return await asyncio.gather(*[stream(f"ws://127.0.0.1:{port}/ws/sessions/{i}", "expert", seconds, INPUT_HZ)
@@ -211,8 +211,8 @@ def live_worker(env: dict, concurrency: int):
 
 def redis_path(seconds: float, sessions: list[int]) -> dict:
     from celery import Celery
+    from vrdagger.live.bus import stop_remote
     from vrdagger.settings import Settings
-    from vrdagger.teleop.bus import stop_remote
     from vrdagger.testing.services import redis_server
 
     with redis_server() as url, tempfile.TemporaryDirectory() as tmp:

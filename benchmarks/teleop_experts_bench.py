@@ -1,6 +1,6 @@
 """Scripted experts through human keypoints and the retargeter: do they still solve the tasks?
 
-Each episode runs a live session actor (`vrdagger.teleop.keypoint_driver.KeypointDriver`) the way a headset
+Each episode runs a live session actor (`vrdagger.live.keypoint_driver.KeypointDriver`) the way a headset
 drives it: the task's scripted expert (`vrdagger.operators.experts`) decides from the simulated state, its
 command becomes the 25 WebXR joints of the parametric human hand (`vrdagger.operators.human_hand`, human
 proportions, scaled by `--hand-scale` and calibrated once from an open hand), those go as HAND_FRAME bytes
@@ -37,11 +37,11 @@ EMBODIMENT = "xhand_right"
 
 def through_keypoints(task: str, difficulty: str, seeds: list[int], control_hz: float, time_limit: float,
                       hand_scale: float) -> list[dict]:
+    from vrdagger.live.actor import LiveConfig
+    from vrdagger.live.keypoint_driver import KeypointDriver
     from vrdagger.operators.experts import make_expert
     from vrdagger.operators.experts.postures import posture
     from vrdagger.operators.human_hand import HumanHandModel, keypoints_for_command
-    from vrdagger.teleop.keypoint_driver import KeypointDriver
-    from vrdagger.teleop.live_session import LiveConfig
 
     hand = HumanHandModel(scale=hand_scale)
     driver = KeypointDriver(

@@ -14,7 +14,7 @@ from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
 from vrdagger.data.retarget_job import derived_episodes, resolve_retargeter, retarget_dataset
 from vrdagger.data.store import EpisodeStore, StepRecord
 from vrdagger.operators.human_hand import keypoints_for_command
-from vrdagger.teleop.retargeter import Retargeter
+from vrdagger.retarget.retargeter import Retargeter
 
 FRAMES = 90
 
@@ -45,13 +45,13 @@ def recorded_demo(tmp_path):
 
 
 def test_default_retargeter_path_resolves_to_the_teleop_retargeter():
-    retarget = resolve_retargeter("vrdagger.teleop.retarget:retargeter_for", "parallel_gripper")
+    retarget = resolve_retargeter("vrdagger.retarget.offline:retargeter_for", "parallel_gripper")
     assert callable(retarget)
 
 
 def test_xhand_demo_retargeted_to_the_gripper(recorded_demo):
     store, database, widths = recorded_demo
-    retarget = resolve_retargeter("vrdagger.teleop.retarget:retargeter_for", "parallel_gripper")
+    retarget = resolve_retargeter("vrdagger.retarget.offline:retargeter_for", "parallel_gripper")
     dataset_id = retarget_dataset(store, database, source=ExportFilter(), embodiment_id="parallel_gripper",
                                   retarget=retarget, name="gripper from xhand demos")
     (derived,) = derived_episodes(database, dataset_id)

@@ -6,16 +6,16 @@ import numpy as np
 import pytest
 import torch
 
+from vrdagger.geometry.rotations import r6_to_mat
+from vrdagger.live.actor import LiveConfig, LiveSessionActor
+from vrdagger.live.recording import memory_recorder_factory
 from vrdagger.policy.configuration_diffusion import DiffusionConfig
 from vrdagger.policy.demos import collect_expert_demos
 from vrdagger.policy.live_policy import LivePolicy
 from vrdagger.policy.sim_adapter import policy_fields
 from vrdagger.policy.training import train
 from vrdagger.protocol import frames
-from vrdagger.sim.rotation6d import r6_to_mat
-from vrdagger.teleop.live_session import LiveConfig, LiveSessionActor
-from vrdagger.teleop.recording import memory_recorder_factory
-from vrdagger.teleop.synthetic_hand import StreamSample, hand_frame, human_keypoints
+from vrdagger.retarget.synthetic_hand import StreamSample, hand_frame, human_keypoints
 
 
 @pytest.fixture(scope="module")

@@ -131,10 +131,10 @@ def _mount_subcommands() -> None:
     """The commands each package owns: `hand` (sim), `dataset` (data), `client` (teleop),
     `train`, `evaluate`, `score` (policy)."""
     from vrdagger.data.cli import dataset_app
+    from vrdagger.live.cli import client
     from vrdagger.policy.cli import evaluate, score, train
+    from vrdagger.retarget.standard_motion import standard_motion_summary
     from vrdagger.sim.cli import RETARGET_REPORTERS, hand_app
-    from vrdagger.teleop.cli import client
-    from vrdagger.teleop.standard_motion import standard_motion_summary
 
     RETARGET_REPORTERS.append(standard_motion_summary)  # sim may not import teleop; the CLI joins them
     app.add_typer(hand_app, name="hand")

@@ -18,10 +18,10 @@ import numpy as np
 
 
 def expert_stream(task: str, seed: int, difficulty: str, control_hz: float, extra_s: float) -> dict:
+    from vrdagger.geometry.rotations import r6_to_mat
     from vrdagger.operators.experts import make_expert
     from vrdagger.operators.human_hand import keypoints_for_command
     from vrdagger.sim.env import VRDaggerEnv
-    from vrdagger.sim.rotation6d import r6_to_mat
 
     env = VRDaggerEnv(task, control_hz=control_hz)
     obs, _ = env.reset(seed=seed, difficulty=difficulty)

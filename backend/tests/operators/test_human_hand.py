@@ -1,9 +1,9 @@
 import numpy as np
 
+from vrdagger.geometry.rotations import axis_angle_to_mat, quat_to_mat
 from vrdagger.operators.human_hand import HumanHandModel, from_xhand, hand_joints_local, keypoints_for_command
 from vrdagger.protocol.frames import HAND_JOINTS
 from vrdagger.sim.embodiment import WEBXR_JOINTS
-from vrdagger.sim.rotation6d import axis_angle_to_mat, quat_to_mat
 
 TIP = {name: i for i, name in enumerate(WEBXR_JOINTS)}
 

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from vrdagger.geometry.rotations import axis_angle_to_mat, r6_to_mat
 from vrdagger.sim.action import ActionError
 from vrdagger.sim.env import VRDaggerEnv
-from vrdagger.sim.rotation6d import axis_angle_to_mat, r6_to_mat
 from vrdagger.sim.state import SimState, StateError
 
 TASKS = ("valve", "drawer", "pan")

@@ -33,7 +33,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         sync_catalog(app.state.database)  # tasks, scenes, embodiments: episodes reference them
         app.state.episode_store = EpisodeStore(settings.data_dir)
         app.state.recovery = recover_interrupted(app.state.episode_store, app.state.database)  # after a crash
-        from vrdagger.teleop.recording import store_recorder_factory
+        from vrdagger.live.recording import store_recorder_factory
 
         app.state.live_hub = LiveHub(redis_url=settings.redis_url,
                                      recorder_factory=store_recorder_factory(settings.data_dir, app.state.database))

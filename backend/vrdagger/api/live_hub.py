@@ -2,7 +2,7 @@
 
 * embedded (no REDIS_URL): the actor runs in a thread of this process (`ActorRunner` on an `InProcessBus`).
 * Redis: the actor runs on a Celery worker (`live` queue, task `vrdagger.live.run_session`); frames travel
-  through Redis (`vrdagger.teleop.bus`). Any backend replica can serve the session's socket.
+  through Redis (`vrdagger.live.bus`). Any backend replica can serve the session's socket.
 
 The session keeps running for a grace period after its last socket closes, so a client that reconnects
 continues the same simulation (the headset's Wi-Fi drops; the episode must not).
@@ -17,11 +17,11 @@ import logging
 from dataclasses import dataclass, field
 
 from vrdagger.api.outbox import Outbox
+from vrdagger.live.actor import KIND_BINARY, KIND_HELLO, KIND_TEXT, LiveConfig, LiveSessionActor, envelope
+from vrdagger.live.bus import ActorRunner, InProcessBus, RedisSocketSide, stop_message
+from vrdagger.live.recording import RecorderFactory
+from vrdagger.live.start_failure import failure_frame, is_failure
 from vrdagger.protocol.frames import FrameType
-from vrdagger.teleop.bus import ActorRunner, InProcessBus, RedisSocketSide, stop_message
-from vrdagger.teleop.live_session import KIND_BINARY, KIND_HELLO, KIND_TEXT, LiveConfig, LiveSessionActor, envelope
-from vrdagger.teleop.recording import RecorderFactory
-from vrdagger.teleop.start_failure import failure_frame, is_failure
 
 log = logging.getLogger(__name__)
 

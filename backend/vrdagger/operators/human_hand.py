@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vrdagger.geometry.rotations import axis_angle_to_mat, mat_to_quat, quat_to_mat
 from vrdagger.sim.embodiment import WEBXR_JOINTS
-from vrdagger.sim.rotation6d import axis_angle_to_mat, mat_to_quat, quat_to_mat
 
 FINGERS = ("index", "middle", "ring", "pinky")
 # The robot's distal link is rigid from its PIP: the human PIP takes 0.9 of its flexion and the DIP 0.2, so the

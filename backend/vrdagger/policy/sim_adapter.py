@@ -18,7 +18,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from vrdagger.sim.rotation6d import IDENTITY_R6, mat_to_r6, r6_degenerate, r6_to_mat
+from vrdagger.geometry.rotations import IDENTITY_R6, mat_to_r6, r6_degenerate, r6_to_mat
 
 PROPRIO_KEYS = ("hand_qpos", "ee_pose")
 

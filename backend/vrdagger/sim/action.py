@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from vrdagger.sim.rotation6d import (
+from vrdagger.geometry.rotations import (
     mat_to_quat,
     mat_to_r6,
     mat_to_rotvec,

@@ -22,7 +22,7 @@ import numpy as np
 import trimesh
 from pxr import Usd, UsdGeom, UsdPhysics
 
-from vrdagger.sim.rotation6d import mat_to_quat
+from vrdagger.geometry.rotations import mat_to_quat
 from vrdagger.sim.usd_export import NAME_ATTR
 
 GPRIMS = (UsdGeom.Cube, UsdGeom.Sphere, UsdGeom.Capsule, UsdGeom.Cylinder, UsdGeom.Mesh)

@@ -10,8 +10,8 @@ from vrdagger.data.retarget_job import derived_episodes, resolve_retargeter, ret
 from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import get_settings
 
-# the live retargeter, run offline over each episode (`vrdagger.teleop.retarget`)
-DEFAULT_RETARGETER = "vrdagger.teleop.retarget:retargeter_for"
+# the live retargeter, run offline over each episode (`vrdagger.retarget.offline`)
+DEFAULT_RETARGETER = "vrdagger.retarget.offline:retargeter_for"
 
 
 @shared_task(name="vrdagger.datasets.retarget", bind=True)

@@ -1,6 +1,6 @@
-"""The `live` queue: one long-running task per live session, hosting `vrdagger.teleop.LiveSessionActor`.
+"""The `live` queue: one long-running task per live session, hosting `vrdagger.live.actor.LiveSessionActor`.
 
-The backend's websocket and this task talk through Redis (`vrdagger.teleop.bus`); the task ends when the
+The backend's websocket and this task talk through Redis (`vrdagger.live.bus`); the task ends when the
 backend sends a stop message or when no message arrived for `idle_timeout_s` (the session was abandoned).
 Settings (Redis URL, data directory, database) are those the Celery app was made with (`make_celery`).
 """
@@ -11,10 +11,10 @@ import logging
 
 from celery import shared_task
 
+from vrdagger.live.actor import LiveConfig, LiveSessionActor
+from vrdagger.live.bus import ActorRunner, RedisActorEndpoint
+from vrdagger.live.start_failure import answer_greeting, failure_frame
 from vrdagger.settings import Settings, get_settings
-from vrdagger.teleop.bus import ActorRunner, RedisActorEndpoint
-from vrdagger.teleop.live_session import LiveConfig, LiveSessionActor
-from vrdagger.teleop.start_failure import answer_greeting, failure_frame
 
 log = logging.getLogger(__name__)
 
@@ -33,7 +33,7 @@ def run_session(self, session_id: str, config: dict, idle_timeout_s: float = 60.
     recorder_factory = None
     try:
         from vrdagger.data.database import Database
-        from vrdagger.teleop.recording import store_recorder_factory
+        from vrdagger.live.recording import store_recorder_factory
 
         database = Database(settings.resolved_database_url)
         recorder_factory = store_recorder_factory(settings.data_dir, database)

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vrdagger.geometry.rotations import mat_to_rotvec, r6_to_mat, rotvec_to_mat
 from vrdagger.sim.action import ActionLayout
-from vrdagger.sim.rotation6d import mat_to_rotvec, r6_to_mat, rotvec_to_mat
 from vrdagger.sim.tasks.base import Task
 
 

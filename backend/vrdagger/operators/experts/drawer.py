@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from vrdagger.geometry.rotations import quat_to_mat
 from vrdagger.operators.experts.base import Expert, frame_from_axes, pose_error
 from vrdagger.operators.experts.postures import posture
-from vrdagger.sim.rotation6d import quat_to_mat
 from vrdagger.sim.tasks.drawer import DRAWER_HEIGHTS, HANDLE_STANDOFF, OPEN_GOAL
 
 PRE_HOOK = {"xhand_right": [0.0, -0.3, 0.0, 0.0, 0.2, 1.2, 0.2, 1.2, 0.2, 1.2, 0.2, 1.2]}

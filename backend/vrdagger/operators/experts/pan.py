@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from vrdagger.geometry.rotations import axis_angle_to_mat, quat_to_mat
 from vrdagger.operators.experts.base import Expert, frame_from_axes, pose_error
 from vrdagger.operators.experts.postures import posture
-from vrdagger.sim.rotation6d import axis_angle_to_mat, quat_to_mat
 from vrdagger.sim.tasks.pan import HANDLE_LOCAL, PAN_REST_Z
 
 CARRY = 0.15

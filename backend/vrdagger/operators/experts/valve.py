@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from vrdagger.geometry.rotations import quat_to_mat
 from vrdagger.operators.experts.base import Expert, frame_from_axes, pose_error, wrap
 from vrdagger.operators.experts.postures import posture
-from vrdagger.sim.rotation6d import quat_to_mat
 from vrdagger.sim.tasks.valve import N_SPOKES, WHEEL_OFFSET
 
 HAND_LENGTH = {"xhand_right": 0.19, "parallel_gripper": 0.12}

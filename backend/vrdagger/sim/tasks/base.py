@@ -128,7 +128,7 @@ class Task(ABC):
     # ---- helpers -------------------------------------------------------------------------------------------
     def sample_hand_start(self, rng: np.random.Generator, difficulty: str) -> tuple[np.ndarray, np.ndarray]:
         """Nominal start pose perturbed by a uniform offset and a rotation of uniform axis and angle."""
-        from vrdagger.sim.rotation6d import axis_angle_to_mat, mat_to_quat, quat_to_mat
+        from vrdagger.geometry.rotations import axis_angle_to_mat, mat_to_quat, quat_to_mat
 
         pos, quat = self.hand_start_pose()
         pos = pos + rng.uniform(-1, 1, 3) * self.start_pos_noise[difficulty]
