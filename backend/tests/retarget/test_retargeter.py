@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from vrdagger.geometry import lie
+from vrdagger.geometry.rotations import gram_schmidt
 from vrdagger.retarget.calibration import calibrate
 from vrdagger.retarget.retargeter import Retargeter
 from vrdagger.retarget.synthetic_hand import human_keypoints, recorded_style, scripted_motion
@@ -35,8 +36,8 @@ def test_kinematics_match_mujoco_sites_and_jacobians(rt):
 
 
 def _perturb(q, rot, trans, dx, n):
-    return q + dx[:n], lie.gram_schmidt(np.concatenate([(rot @ lie.so3_exp(dx[n + 3:]))[:, 0],
-                                                        (rot @ lie.so3_exp(dx[n + 3:]))[:, 1]])), trans + dx[n:n + 3]
+    return q + dx[:n], gram_schmidt(np.concatenate([(rot @ lie.so3_exp(dx[n + 3:]))[:, 0],
+                                                    (rot @ lie.so3_exp(dx[n + 3:]))[:, 1]])), trans + dx[n:n + 3]
 
 
 def test_every_term_jacobian_matches_finite_differences(rt):
@@ -61,26 +62,6 @@ def test_every_term_jacobian_matches_finite_differences(rt):
             dx[i] = 1e-6
             fd[:, i] = (term.compute_residual(ev_at(dx)) - term.compute_residual(ev_at(-dx))) / 2e-6
         assert np.allclose(analytic, fd, atol=2e-5 * max(1.0, np.abs(fd).max())), type(term).__name__
-
-
-def test_lie_closed_forms_against_finite_differences():
-    rng = np.random.default_rng(2)
-    for _ in range(5):
-        xi = rng.normal(size=6) * 0.4
-        r, t = lie.se3_exp(xi)
-        assert np.allclose(lie.se3_log(r, t), xi, atol=1e-9)
-        exact = lie.se3_right_jacobian_inverse(xi)
-        fd = np.zeros((6, 6))
-        for i in range(6):
-            d = np.zeros(6)
-            d[i] = 1e-6
-            rp, tp = lie.se3_exp(d)
-            rm, tm = lie.se3_exp(-d)
-            fd[:, i] = (lie.se3_log(r @ rp, r @ tp + t) - lie.se3_log(r @ rm, r @ tm + t)) / 2e-6
-        assert np.allclose(exact, fd, atol=1e-6)
-        small = xi * 0.1  # the solver's series form, for one frame's increment
-        assert np.allclose(lie.se3_right_jacobian_inverse_series(small), lie.se3_right_jacobian_inverse(small),
-                           atol=1e-4)
 
 
 def test_recovers_a_known_pose_from_the_first_frame(rt):

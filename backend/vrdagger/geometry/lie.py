@@ -1,17 +1,23 @@
-"""Small Lie-group helpers for SO(3) and SE(3), written for 3-vectors and 3x3 matrices (no batching).
+"""SO(3) and SE(3): the exponential and logarithm maps, their Jacobians, and the compiled kernels behind them.
 
 Conventions (Barfoot, "State Estimation for Robotics", and mink's `lie/`):
 
 * ``hat(w)`` is the skew matrix [w]x with [w]x v = w x v.
-* ``so3_exp(w) = I + sin(th)/th [w]x + (1 - cos th)/th^2 [w]x^2`` (Rodrigues), th = |w|; ``so3_log`` its inverse.
+* ``so3_exp(w) = I + sin(th)/th [w]x + (1 - cos th)/th^2 [w]x^2`` (Rodrigues), th = |w|; ``so3_log`` its inverse
+  with |w| <= pi.
 * The left Jacobian of SO(3) ``J_l(w) = I + (1 - cos th)/th^2 [w]x + (th - sin th)/th^3 [w]x^2`` and
   ``J_r(w) = J_l(-w)``.
 * A tangent vector of SE(3) is ``xi = (rho, phi)`` (translation part first). ``se3_exp(xi) = (exp(phi),
   J_l(phi) rho)`` and ``se3_log`` inverts it: ``phi = log R``, ``rho = J_l(phi)^-1 t``.
 * The right Jacobian of SE(3) maps a right perturbation ``T exp(delta)`` to a change of ``log``:
   ``log(T exp(delta)) ~= log(T) + J_r(xi)^-1 delta``. ``se3_right_jacobian_inverse`` returns ``J_r(xi)^-1``
-  in closed form (block upper-triangular with the Q matrix of Barfoot eq. 7.86).
+  in closed form (block upper-triangular with the Q matrix of Barfoot eq. 7.86); the solver uses its series
+  ``se3_right_jacobian_inverse_series`` and a test checks one against the other.
 
+The exp/log maps are numba kernels on one 3-vector / 3x3 matrix (the retargeter calls them every iteration);
+`so3_exp_many` / `so3_log_many` run them over rows and back the batched numpy API of
+`vrdagger.geometry.rotations` (`rotvec_to_mat`, `mat_to_rotvec`), so each map has one implementation.
+`se3_exp` and the closed-form Jacobians are plain numpy: only tests call them, as references.
 Small angles use Taylor series so every function is smooth through zero.
 """
 
@@ -22,28 +28,21 @@ import math
 import numpy as np
 from numba import njit
 
-_SMALL = 1e-6
+# hat(v).reshape(9) = v @ HAT_MAP: builds the skew matrices of many vectors with one matmul
+HAT_MAP = np.zeros((3, 9))
+for _row, _col, _k, _sign in ((0, 1, 2, -1), (0, 2, 1, 1), (1, 0, 2, 1), (1, 2, 0, -1), (2, 0, 1, -1), (2, 1, 0, 1)):
+    HAT_MAP[_k, 3 * _row + _col] = _sign
 
 
 def hat(w: np.ndarray) -> np.ndarray:
-    """[w]x, the 3x3 skew-symmetric matrix of w."""
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    """(..., 3) -> (..., 3, 3): [w]x, the skew-symmetric matrix of each w."""
+    w = np.asarray(w, dtype=np.float64)
+    return (w @ HAT_MAP).reshape(w.shape[:-1] + (3, 3))
 
 
-def hat_batch(w: np.ndarray) -> np.ndarray:
-    """(..., 3) -> (..., 3, 3) skew matrices."""
-    out = np.zeros(w.shape[:-1] + (3, 3))
-    out[..., 0, 1] = -w[..., 2]
-    out[..., 0, 2] = w[..., 1]
-    out[..., 1, 0] = w[..., 2]
-    out[..., 1, 2] = -w[..., 0]
-    out[..., 2, 0] = -w[..., 1]
-    out[..., 2, 1] = w[..., 0]
-    return out
-
-
+@njit(cache=True)
 def so3_exp(w: np.ndarray) -> np.ndarray:
-    """Rotation matrix exp([w]x) (Rodrigues), in scalar arithmetic (this runs in the solver's inner loop)."""
+    """Rotation matrix exp([w]x) of one rotation vector (Rodrigues, scalar arithmetic; compiled)."""
     x, y, z = float(w[0]), float(w[1]), float(w[2])
     th2 = x * x + y * y + z * z
     if th2 < 1e-12:
@@ -51,11 +50,11 @@ def so3_exp(w: np.ndarray) -> np.ndarray:
     else:
         th = math.sqrt(th2)
         a, b = math.sin(th) / th, (1.0 - math.cos(th)) / th2
-    return np.array([
-        [1.0 - b * (y * y + z * z), b * x * y - a * z, b * x * z + a * y],
-        [b * x * y + a * z, 1.0 - b * (x * x + z * z), b * y * z - a * x],
-        [b * x * z - a * y, b * y * z + a * x, 1.0 - b * (x * x + y * y)],
-    ])
+    out = np.empty((3, 3))
+    out[0, 0], out[0, 1], out[0, 2] = 1.0 - b * (y * y + z * z), b * x * y - a * z, b * x * z + a * y
+    out[1, 0], out[1, 1], out[1, 2] = b * x * y + a * z, 1.0 - b * (x * x + z * z), b * y * z - a * x
+    out[2, 0], out[2, 1], out[2, 2] = b * x * z - a * y, b * y * z + a * x, 1.0 - b * (x * x + y * y)
+    return out
 
 
 @njit(cache=True)
@@ -68,33 +67,54 @@ def so3_log(r: np.ndarray) -> np.ndarray:
         return 0.5 * (1.0 + th * th / 6.0) * vee
     if math.pi - th >= 1e-4:
         return th / (2.0 * math.sin(th)) * vee
-    # near pi the antisymmetric part vanishes: the axis comes from the symmetric part
-    b = 0.5 * (r + np.eye(3))
+    # near pi the antisymmetric part vanishes: the axis a comes from the symmetric part, (R + R^T)/2 + I ~ 2 a a^T
+    b = 0.5 * (r + r.T) + np.eye(3)
     i = int(np.argmax(np.diag(b)))
-    axis = b[:, i] / math.sqrt(max(b[i, i], 1e-12))
+    axis = b[:, i] / math.sqrt(b[0, i] * b[0, i] + b[1, i] * b[1, i] + b[2, i] * b[2, i])
     if vee[0] * axis[0] + vee[1] * axis[1] + vee[2] * axis[2] < 0:
         axis = -axis
     return axis * th
 
 
+@njit(cache=True)
+def so3_exp_many(w: np.ndarray) -> np.ndarray:
+    """(N, 3) rotation vectors -> (N, 3, 3) matrices, `so3_exp` row by row."""
+    out = np.empty((w.shape[0], 3, 3))
+    for k in range(w.shape[0]):
+        out[k] = so3_exp(w[k])
+    return out
+
+
+@njit(cache=True)
+def so3_log_many(r: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) rotations -> (N, 3) rotation vectors, `so3_log` one by one."""
+    out = np.empty((r.shape[0], 3))
+    for k in range(r.shape[0]):
+        out[k] = so3_log(r[k])
+    return out
+
+
 def so3_left_jacobian(w: np.ndarray) -> np.ndarray:
     th2 = float(w @ w)
     k = hat(w)
-    if th2 < _SMALL**2:
+    if th2 < 1e-12:
         return np.eye(3) + 0.5 * k + (k @ k) / 6.0
     th = math.sqrt(th2)
     return np.eye(3) + ((1.0 - math.cos(th)) / th2) * k + ((th - math.sin(th)) / (th2 * th)) * (k @ k)
 
 
-def so3_left_jacobian_inverse(w: np.ndarray) -> np.ndarray:
-    """J_l(w)^-1 = I - 1/2 [w]x + (1/th^2 - (1 + cos th) / (2 th sin th)) [w]x^2."""
-    th2 = float(w @ w)
-    k = hat(w)
+@njit(cache=True)
+def _left_jacobian_inverse_coefficient(th2: float) -> float:
+    """c in J_l(w)^-1 = I - 1/2 [w]x + c [w]x^2: c = 1/th^2 - (1 + cos th) / (2 th sin th), -> 1/12 at 0."""
     if th2 < 1e-8:
-        return np.eye(3) - 0.5 * k + (k @ k) / 12.0
+        return 1.0 / 12.0
     th = math.sqrt(th2)
-    coef = 1.0 / th2 - (1.0 + math.cos(th)) / (2.0 * th * math.sin(th))
-    return np.eye(3) - 0.5 * k + coef * (k @ k)
+    return 1.0 / th2 - (1.0 + math.cos(th)) / (2.0 * th * math.sin(th))
+
+
+def so3_left_jacobian_inverse(w: np.ndarray) -> np.ndarray:
+    k = hat(w)
+    return np.eye(3) - 0.5 * k + _left_jacobian_inverse_coefficient(float(w @ w)) * (k @ k)
 
 
 @njit(cache=True)
@@ -103,13 +123,8 @@ def se3_log(r: np.ndarray, t: np.ndarray) -> np.ndarray:
     phi = so3_log(r)
     x, y, z = phi[0], phi[1], phi[2]
     tx, ty, tz = t[0], t[1], t[2]
-    th2 = x * x + y * y + z * z
-    if th2 < 1e-8:
-        c = 1.0 / 12.0
-    else:
-        th = math.sqrt(th2)
-        c = 1.0 / th2 - (1.0 + math.cos(th)) / (2.0 * th * math.sin(th))
-    # J_l^-1 t = t - 1/2 phi x t + c phi x (phi x t)
+    c = _left_jacobian_inverse_coefficient(x * x + y * y + z * z)
+    # J_l^-1 t = t - 1/2 phi x t + c phi x (phi x t), without building the matrix
     cx, cy, cz = y * tz - z * ty, z * tx - x * tz, x * ty - y * tx
     ccx, ccy, ccz = y * cz - z * cy, z * cx - x * cz, x * cy - y * cx
     return np.array([tx - 0.5 * cx + c * ccx, ty - 0.5 * cy + c * ccy, tz - 0.5 * cz + c * ccz, x, y, z])
@@ -117,7 +132,7 @@ def se3_log(r: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def _hat_into(out: np.ndarray, r: int, c: int, x: float, y: float, z: float) -> None:
-    """out[r:r+3, c:c+3] = [(x, y, z)]x."""
+    """out[r:r+3, c:c+3] = [(x, y, z)]x (`hat` for compiled code: writes the block in place)."""
     out[r, c + 1], out[r, c + 2] = -z, y
     out[r + 1, c], out[r + 1, c + 2] = z, -x
     out[r + 2, c], out[r + 2, c + 1] = -y, x
@@ -142,14 +157,9 @@ def se3_right_jacobian_inverse_series(xi: np.ndarray) -> np.ndarray:
 
 
 def se3_exp(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(rotation, translation) of exp(xi), xi = (rho, phi)."""
     rho, phi = xi[:3], xi[3:]
     return so3_exp(phi), so3_left_jacobian(phi) @ rho
-
-
-def se3_relative(r_prev: np.ndarray, t_prev: np.ndarray, r: np.ndarray, t: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """T_prev^-1 T as (rotation, translation)."""
-    return r_prev.T @ r, r_prev.T @ (t - t_prev)
 
 
 def _q_matrix(rho: np.ndarray, phi: np.ndarray) -> np.ndarray:
@@ -170,51 +180,12 @@ def _q_matrix(rho: np.ndarray, phi: np.ndarray) -> np.ndarray:
             + c3 * (fpf @ f + f @ fpf))
 
 
-def se3_left_jacobian(xi: np.ndarray) -> np.ndarray:
-    rho, phi = xi[:3], xi[3:]
-    jl = so3_left_jacobian(phi)
-    out = np.zeros((6, 6))
-    out[:3, :3] = jl
-    out[3:, 3:] = jl
-    out[:3, 3:] = _q_matrix(rho, phi)
-    return out
-
-
-def se3_left_jacobian_inverse(xi: np.ndarray) -> np.ndarray:
-    rho, phi = xi[:3], xi[3:]
+def se3_right_jacobian_inverse(xi: np.ndarray) -> np.ndarray:
+    """J_r(xi)^-1 = J_l(-xi)^-1 = [[J^-1, -J^-1 Q J^-1], [0, J^-1]] with J = J_l(-phi), Q = Q(-rho, -phi)."""
+    rho, phi = -xi[:3], -xi[3:]
     jinv = so3_left_jacobian_inverse(phi)
     out = np.zeros((6, 6))
     out[:3, :3] = jinv
     out[3:, 3:] = jinv
     out[:3, 3:] = -jinv @ _q_matrix(rho, phi) @ jinv
     return out
-
-
-def se3_right_jacobian_inverse(xi: np.ndarray) -> np.ndarray:
-    """J_r(xi)^-1 = J_l(-xi)^-1."""
-    return se3_left_jacobian_inverse(-xi)
-
-
-def gram_schmidt(r6: np.ndarray) -> np.ndarray:
-    """The 6D rotation chart (Zhou et al.): first two columns -> rotation matrix (columns b1, b2, b1 x b2)."""
-    a, b, c, d, e, f = (float(v) for v in r6)
-    n1 = math.sqrt(a * a + b * b + c * c)
-    a, b, c = a / n1, b / n1, c / n1
-    dot = a * d + b * e + c * f
-    d, e, f = d - dot * a, e - dot * b, f - dot * c
-    n2 = math.sqrt(d * d + e * e + f * f)
-    d, e, f = d / n2, e / n2, f / n2
-    return np.array([[a, d, b * f - c * e], [b, e, c * d - a * f], [c, f, a * e - b * d]])
-
-
-def kabsch(source: np.ndarray, target: np.ndarray, weights: np.ndarray | None = None
-           ) -> tuple[np.ndarray, np.ndarray]:
-    """Rigid (R, t) minimising sum_k w_k |R source_k + t - target_k|^2 (points (K, 3))."""
-    w = np.ones(len(source)) if weights is None else np.asarray(weights, float)
-    w = w / w.sum()
-    cs, ct = w @ source, w @ target
-    h = ((source - cs) * w[:, None]).T @ (target - ct)
-    u, _, vt = np.linalg.svd(h)
-    d = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0
-    r = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    return r, ct - r @ cs

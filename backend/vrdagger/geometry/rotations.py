@@ -1,20 +1,29 @@
-"""Rotations: the continuous 6D representation (Zhou et al., CVPR 2019) and quaternion helpers.
+"""Rotations in the representations the project stores and exchanges, batched over leading dimensions.
 
-A rotation matrix R = [r1 r2 r3] is represented by its first two columns, r6 = (r1, r2) in R^6. The inverse map
-is Gram-Schmidt:
+* The continuous 6D representation (Zhou et al., CVPR 2019): a rotation matrix R = [r1 r2 r3] is represented by
+  its first two columns, r6 = (r1, r2) in R^6. The inverse map is Gram-Schmidt:
 
-    b1 = a1 / |a1|,   b2 = (a2 - (b1 . a2) b1) / |a2 - (b1 . a2) b1|,   b3 = b1 x b2,
+      b1 = a1 / |a1|,   b2 = (a2 - (b1 . a2) b1) / |a2 - (b1 . a2) b1|,   b3 = b1 x b2,
 
-which is continuous everywhere except where a1 = 0 or a2 is parallel to a1 (`r6_to_mat` rejects those).
-Quaternions are (w, x, y, z), MuJoCo's order. Every function broadcasts over leading dimensions.
+  which is continuous everywhere except where a1 = 0 or a2 is parallel to a1. `r6_to_mat` is the batched,
+  checked map (it rejects those); `gram_schmidt` is the same map for one 6-vector in scalar arithmetic, unchecked:
+  the fast path for code that runs it every step on vectors already known to be valid.
+* Quaternions are (w, x, y, z), MuJoCo's order.
+* Rotation vectors (axis * angle): `rotvec_to_mat` / `mat_to_rotvec` are the SO(3) exponential and logarithm,
+  run over rows by the compiled kernels of `vrdagger.geometry.lie` (one implementation of each map).
+
+Every function except `gram_schmidt` broadcasts over leading dimensions.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from vrdagger.geometry.lie import so3_exp_many, so3_log_many
+
 IDENTITY_R6 = np.array([1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
-_EPS = 1e-9
 
 
 def mat_to_r6(mat: np.ndarray) -> np.ndarray:
@@ -43,6 +52,19 @@ def r6_to_mat(r6: np.ndarray) -> np.ndarray:
     b2 = a2p / np.linalg.norm(a2p, axis=-1, keepdims=True)
     b3 = np.cross(b1, b2)
     return np.stack([b1, b2, b3], axis=-1)
+
+
+def gram_schmidt(r6: np.ndarray) -> np.ndarray:
+    """One 6-vector -> 3x3 rotation (columns b1, b2, b1 x b2), unchecked: `r6_to_mat` for a single valid input
+    in scalar arithmetic, ~10x faster than the batched map on one vector (it runs every recorded step)."""
+    a, b, c, d, e, f = (float(v) for v in r6)
+    n1 = math.sqrt(a * a + b * b + c * c)
+    a, b, c = a / n1, b / n1, c / n1
+    dot = a * d + b * e + c * f
+    d, e, f = d - dot * a, e - dot * b, f - dot * c
+    n2 = math.sqrt(d * d + e * e + f * f)
+    d, e, f = d / n2, e / n2, f / n2
+    return np.array([[a, d, b * f - c * e], [b, e, c * d - a * f], [c, f, a * e - b * d]])
 
 
 def quat_to_mat(quat: np.ndarray) -> np.ndarray:
@@ -89,52 +111,27 @@ def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], -1)
 
 
-def quat_to_r6(quat: np.ndarray) -> np.ndarray:
-    return mat_to_r6(quat_to_mat(quat))
-
-
-def r6_to_quat(r6: np.ndarray) -> np.ndarray:
-    return mat_to_quat(r6_to_mat(r6))
-
-
 def axis_angle_to_mat(axis: np.ndarray, angle: np.ndarray | float) -> np.ndarray:
-    """Rodrigues: R = I + sin(a) K + (1 - cos(a)) K^2 with K the cross-product matrix of the unit axis."""
+    """Rotation by `angle` (radians) about `axis` (..., 3), which need not be unit length."""
     axis = np.asarray(axis, dtype=np.float64)
-    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
-    angle = np.asarray(angle, dtype=np.float64)[..., None, None]
-    x, y, z = axis[..., 0], axis[..., 1], axis[..., 2]
-    zero = np.zeros_like(x)
-    k = np.stack([np.stack([zero, -z, y], -1), np.stack([z, zero, -x], -1), np.stack([-y, x, zero], -1)], -2)
-    eye = np.broadcast_to(np.eye(3), k.shape)
-    return eye + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
-
-
-def mat_to_rotvec(mat: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) -> (..., 3) rotation vector (axis * angle), the SO(3) logarithm."""
-    m = np.asarray(mat, dtype=np.float64)
-    cos = np.clip((np.trace(m, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0)
-    angle = np.arccos(cos)
-    w = np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]], -1)
-    sin = np.sin(angle)
-    small = sin < 1e-6
-    scale = np.where(small, 0.5, angle / (2 * np.where(small, 1.0, sin)))
-    vec = w * scale[..., None]
-    # near pi the antisymmetric part vanishes: take the axis from the symmetric part
-    near_pi = small & (cos < 0)
-    if np.any(near_pi):
-        flat_m, flat_v, flat_a = m.reshape(-1, 3, 3), vec.reshape(-1, 3), angle.reshape(-1)
-        for i in np.flatnonzero(near_pi.reshape(-1)):
-            b = (flat_m[i] + np.eye(3)) / 2
-            col = int(np.argmax(np.diag(b)))
-            ax = b[:, col] / np.sqrt(max(b[col, col], 1e-12))
-            flat_v[i] = ax * flat_a[i]
-        vec = flat_v.reshape(vec.shape)
-    return vec
+    norm = np.linalg.norm(axis, axis=-1, keepdims=True)
+    if np.any(norm < 1e-12):
+        raise ValueError("rotation axis is zero: an axis-angle rotation needs a non-zero axis")
+    unit = axis / norm
+    return rotvec_to_mat(unit * np.asarray(angle, dtype=np.float64)[..., None])
 
 
 def rotvec_to_mat(vec: np.ndarray) -> np.ndarray:
+    """(..., 3) rotation vector (axis * angle) -> (..., 3, 3), the SO(3) exponential."""
     vec = np.asarray(vec, dtype=np.float64)
-    angle = np.linalg.norm(vec, axis=-1)
-    safe = np.where(angle < 1e-12, 1.0, angle)
-    axis = np.where((angle < 1e-12)[..., None], np.array([1.0, 0, 0]), vec / safe[..., None])
-    return axis_angle_to_mat(axis, angle)
+    if vec.ndim == 0 or vec.shape[-1] != 3:
+        raise ValueError(f"rotation vectors must have shape (..., 3), got {vec.shape}")
+    return so3_exp_many(np.ascontiguousarray(vec.reshape(-1, 3))).reshape(vec.shape[:-1] + (3, 3))
+
+
+def mat_to_rotvec(mat: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) -> (..., 3) rotation vector with angle in [0, pi], the SO(3) logarithm."""
+    mat = np.asarray(mat, dtype=np.float64)
+    if mat.shape[-2:] != (3, 3):
+        raise ValueError(f"rotation matrices must have shape (..., 3, 3), got {mat.shape}")
+    return so3_log_many(np.ascontiguousarray(mat.reshape(-1, 3, 3))).reshape(mat.shape[:-2] + (3,))

@@ -36,7 +36,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from vrdagger.data.store import StepRecord
-from vrdagger.geometry.lie import gram_schmidt  # scalar Gram-Schmidt: `_record` runs it every recorded step
+from vrdagger.geometry.rotations import gram_schmidt  # scalar Gram-Schmidt: `_record` runs it every recorded step
 from vrdagger.live.recording import Recorder, RecorderFactory
 from vrdagger.protocol import frames
 from vrdagger.protocol.frames import Button, Command, Mode, Phase, StateFlag

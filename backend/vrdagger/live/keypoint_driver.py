@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from vrdagger.geometry.lie import gram_schmidt
+from vrdagger.geometry.rotations import gram_schmidt
 from vrdagger.live.actor import LiveConfig, LiveSessionActor
 from vrdagger.protocol import frames
 from vrdagger.retarget.calibration import calibrate

@@ -39,8 +39,8 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from vrdagger.geometry import lie
-from vrdagger.geometry.rotations import mat_to_r6
+from vrdagger.geometry.rigid_fit import kabsch
+from vrdagger.geometry.rotations import gram_schmidt, mat_to_r6
 from vrdagger.retarget import stacked_kernels as kernels
 from vrdagger.retarget.kinematics import HandKinematics
 from vrdagger.retarget.stacked import StackedProblem
@@ -169,7 +169,7 @@ class Retargeter:
     def set_state(self, q: np.ndarray, rot: np.ndarray, trans: np.ndarray) -> None:
         """Warm-start from a known robot state (a restored takeover state)."""
         self.q = np.clip(np.asarray(q, float), self.lower, self.upper)
-        self.rot = lie.gram_schmidt(mat_to_r6(rot))
+        self.rot = gram_schmidt(mat_to_r6(rot))
         self.trans = np.asarray(trans, float).copy()
         self._last_tracked = None
 
@@ -186,7 +186,7 @@ class Retargeter:
         q = self.default_q.copy()
         robot = self.kin.evaluate(q, jacobian=False).sites
         if len(robot) >= 3:
-            rot, trans = lie.kabsch(robot, human[self.human_index])
+            rot, trans = kabsch(robot, human[self.human_index])
         else:
             rot, trans = np.eye(3), human[self.human_index[0]] - robot[0]
         return q, rot, trans

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vrdagger.retarget.terms.base import Evaluation, FrameTarget, Term, hat_many
+from vrdagger.geometry.lie import hat
+from vrdagger.retarget.terms.base import Evaluation, FrameTarget, Term
 
 
 class AnchorTerm(Term):
@@ -41,5 +42,5 @@ class AnchorTerm(Term):
         out = np.empty((m, 3, n + 6))
         out[:, :, :n] = ev.rot @ (s * ev.jac[self.rs])
         out[:, :, n:n + 3] = s * np.eye(3)
-        out[:, :, n + 3:] = -ev.rot @ hat_many(s * ev.sites[self.rs])
+        out[:, :, n + 3:] = -ev.rot @ hat(s * ev.sites[self.rs])
         return out.reshape(self.dim, n + 6)

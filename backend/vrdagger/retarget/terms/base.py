@@ -11,16 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# hat(v).reshape(9) = v @ HAT_MAP: builds skew matrices of many vectors with one matmul
-HAT_MAP = np.zeros((3, 9))
-for _row, _col, _k, _sign in ((0, 1, 2, -1), (0, 2, 1, 1), (1, 0, 2, 1), (1, 2, 0, -1), (2, 0, 1, -1), (2, 1, 0, 1)):
-    HAT_MAP[_k, 3 * _row + _col] = _sign
-
-
-def hat_many(v: np.ndarray) -> np.ndarray:
-    """(k, 3) -> (k, 3, 3) skew matrices [v_k]x."""
-    return (v @ HAT_MAP).reshape(-1, 3, 3)
-
 
 @dataclass
 class Evaluation:

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vrdagger.retarget.terms.base import Evaluation, FrameTarget, Term, hat_many
+from vrdagger.geometry.lie import hat
+from vrdagger.retarget.terms.base import Evaluation, FrameTarget, Term
 
 
 class KeypointVectorTerm(Term):
@@ -54,5 +55,5 @@ class KeypointVectorTerm(Term):
         dj = (self.weighted_incidence @ ev.jac.reshape(len(ev.sites), -1)).reshape(k, 3, n)
         out[:, :, :n] = ev.rot @ dj
         out[:, :, n:n + 3] = 0.0
-        out[:, :, n + 3:] = -ev.rot @ hat_many(self.weighted_incidence @ ev.sites)
+        out[:, :, n + 3:] = -ev.rot @ hat(self.weighted_incidence @ ev.sites)
         return out.reshape(self.dim, n + 6)
