@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from vrdagger.geometry.lie import so3_exp_many, so3_log_many
 
@@ -35,10 +36,22 @@ def mat_to_r6(mat: np.ndarray) -> np.ndarray:
 def r6_degenerate(r6: np.ndarray) -> np.ndarray:
     """(..., 6) -> (...,) bool: True where Gram-Schmidt is undefined (a zero or parallel pair of columns)."""
     r6 = np.asarray(r6, dtype=np.float64)
-    a1, a2 = r6[..., 0:3], r6[..., 3:6]
-    n1 = np.linalg.norm(a1, axis=-1)
-    cross = np.linalg.norm(np.cross(a1, a2), axis=-1)
-    return (n1 < 1e-6) | (cross < 1e-6 * np.maximum(n1 * np.linalg.norm(a2, axis=-1), 1e-12))
+    if r6.ndim == 0 or r6.shape[-1] != 6:
+        raise ValueError(f"6D rotations must have shape (..., 6), got {r6.shape}")
+    return _degenerate_rows(np.ascontiguousarray(r6.reshape(-1, 6))).reshape(r6.shape[:-1])
+
+
+@njit(cache=True)
+def _degenerate_rows(r6: np.ndarray) -> np.ndarray:
+    """|a1| < 1e-6 or |a1 x a2| < 1e-6 |a1| |a2|, row by row (compiled: one action's check costs ~1 us)."""
+    out = np.empty(r6.shape[0], np.bool_)
+    for k in range(r6.shape[0]):
+        a, b, c, d, e, f = r6[k, 0], r6[k, 1], r6[k, 2], r6[k, 3], r6[k, 4], r6[k, 5]
+        n1 = math.sqrt(a * a + b * b + c * c)
+        n2 = math.sqrt(d * d + e * e + f * f)
+        cx, cy, cz = b * f - c * e, c * d - a * f, a * e - b * d
+        out[k] = n1 < 1e-6 or math.sqrt(cx * cx + cy * cy + cz * cz) < 1e-6 * max(n1 * n2, 1e-12)
+    return out
 
 
 def r6_to_mat(r6: np.ndarray) -> np.ndarray:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vrdagger.geometry.rotations import axis_angle_to_mat, mat_to_quat, quat_to_mat
+from vrdagger.geometry.rotations import axis_angle_to_mat, mat_to_quat, quat_to_mat, r6_to_mat
 from vrdagger.sim.embodiment import WEBXR_JOINTS
 
 FINGERS = ("index", "middle", "ring", "pinky")
@@ -78,10 +78,11 @@ def from_gripper(q: np.ndarray) -> HandAngles:
 
 
 def _webxr_rot(bone_dir: np.ndarray, dorsal: np.ndarray) -> np.ndarray:
-    z = -bone_dir / np.linalg.norm(bone_dir)
-    y = dorsal - (dorsal @ z) * z
-    y = y / np.linalg.norm(y)
-    return np.stack([np.cross(y, z), y, z], axis=-1)
+    """A WebXR joint frame: z = -bone direction, y = dorsal orthonormalised against z, x = y x z.
+
+    Gram-Schmidt of (-bone, dorsal) gives the columns (z, y, z x y = -x), reordered here."""
+    gs = r6_to_mat(np.concatenate([-np.asarray(bone_dir, dtype=np.float64), dorsal]))
+    return np.stack([-gs[:, 2], gs[:, 1], gs[:, 0]], axis=-1)
 
 
 def _ry(t: float) -> np.ndarray:

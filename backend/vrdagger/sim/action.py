@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 from vrdagger.geometry.rotations import (
+    gram_schmidt,
     mat_to_quat,
     mat_to_r6,
     mat_to_rotvec,
@@ -79,13 +80,7 @@ class ActionLayout:
         if not np.all(np.isfinite(arr)):
             bad = np.argwhere(~np.isfinite(arr.reshape(-1, self.dim)))[0]
             raise ActionError(f"action contains NaN or inf (first at index {int(bad[-1])})")
-        if batch is None:
-            a1, a2 = arr[self.n_joints + 3:self.n_joints + 6], arr[self.n_joints + 6:self.n_joints + 9]
-            c = np.array([a1[1] * a2[2] - a1[2] * a2[1], a1[2] * a2[0] - a1[0] * a2[2], a1[0] * a2[1] - a1[1] * a2[0]])
-            n1, n2 = float(np.sqrt(a1 @ a1)), float(np.sqrt(a2 @ a2))
-            if n1 < 1e-6 or float(np.sqrt(c @ c)) < 1e-6 * max(n1 * n2, 1e-12):
-                raise ActionError("action's 6D wrist rotation is degenerate (zero or parallel columns)")
-        elif np.any(r6_degenerate(arr[..., self.wrist_rot6d])):
+        if np.any(r6_degenerate(arr[..., self.wrist_rot6d])):
             raise ActionError("action's 6D wrist rotation is degenerate (zero or parallel columns)")
         return arr
 
@@ -114,16 +109,9 @@ def wrist_targets(action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, 
 
 
 def _gram_schmidt_quat(r6: np.ndarray) -> np.ndarray:
-    """One 6D rotation -> quaternion, with MuJoCo's scalar routines (fast for a single action)."""
-    a1, a2 = r6[0:3], r6[3:6]
-    b1 = a1 / np.sqrt(a1 @ a1)
-    a2p = a2 - (b1 @ a2) * b1
-    b2 = a2p / np.sqrt(a2p @ a2p)
-    b3 = np.array([b1[1] * b2[2] - b1[2] * b2[1], b1[2] * b2[0] - b1[0] * b2[2], b1[0] * b2[1] - b1[1] * b2[0]])
-    mat = np.empty(9)
-    mat[0::3], mat[1::3], mat[2::3] = b1, b2, b3  # row-major: columns b1, b2, b3
+    """One 6D rotation -> quaternion, with scalar routines (fast for a single action)."""
     quat = np.empty(4)
-    mujoco.mju_mat2Quat(quat, mat)
+    mujoco.mju_mat2Quat(quat, gram_schmidt(r6).reshape(9))
     return quat
 
 

@@ -51,11 +51,11 @@ class ExpertStyle:
 
 
 def frame_from_axes(distal: np.ndarray, dorsal: np.ndarray) -> np.ndarray:
-    """Rotation whose columns are the hand axes x = distal, y = z x x, z = dorsal (orthonormalised)."""
-    x = distal / np.linalg.norm(distal)
-    z = dorsal - (dorsal @ x) * x
-    z = z / np.linalg.norm(z)
-    return np.stack([x, np.cross(z, x), z], axis=-1)
+    """Rotation whose columns are the hand axes x = distal, y = z x x, z = dorsal (orthonormalised).
+
+    Gram-Schmidt of (distal, dorsal) gives the columns (x, z, x cross z = -y), reordered here."""
+    gs = r6_to_mat(np.concatenate([distal, dorsal]))
+    return np.stack([gs[:, 0], -gs[:, 2], gs[:, 1]], axis=-1)
 
 
 class Expert:
