@@ -85,13 +85,6 @@ def decode_mp4(path: Path) -> np.ndarray:
     return np.stack(frames) if frames else np.zeros((0, 0, 0, 3), np.uint8)
 
 
-def mp4_info(path: Path) -> dict:
-    with av.open(str(path)) as container:
-        stream = container.streams.video[0]
-        return {"codec": stream.codec_context.name, "width": stream.width, "height": stream.height,
-                "fps": float(stream.average_rate), "frames": stream.frames, "pix_fmt": stream.pix_fmt}
-
-
 def episode_media(store: EpisodeStore, episode_id: str, camera: str, start: int | None = None,
                   stop: int | None = None) -> Path:
     """The MP4 of one camera of an episode, steps [start, stop) (cached under DATA_DIR/media/<id>/)."""
