@@ -1,0 +1,91 @@
+"""Rounds and their budgets in the database: open a round, read its budgets and usage, close it when spent.
+
+Usage is counted from the rows themselves (episodes and collection times of the round), never incremented, so
+a retried task that recounts gets the same numbers and the Budget rows' `used` is a cache of that count.
+A round goes open -> training (a budget is spent: collection stops, the policy retrains) -> closed (trained).
+"""
+
+from __future__ import annotations
+
+from sqlalchemy import func, select
+from sqlalchemy.orm import Session
+
+from vrdagger.active.budgets import RoundBudgets
+from vrdagger.active.exceptions import NotInQueue, RoundAlreadyOpen
+from vrdagger.active.rounds import CORRECTION_KINDS, SAMPLE_KINDS, RoundUsage, spent_budgets
+from vrdagger.data.models import Budget, CollectionTime, Episode, Round, utc_now
+
+
+def open_round(session: Session, task_id: str, budgets: RoundBudgets, checkpoint_id: str | None = None) -> Round:
+    """The task's open round, or a new one numbered after the last (rounds count from 1).
+
+    Asking again while it is open returns the same round (a retry); asking with other budgets or another
+    checkpoint is refused (RoundAlreadyOpen), since the open round's collection would not follow them.
+    """
+    current = session.scalar(select(Round).where(Round.task_id == task_id, Round.status == "open"))
+    if current is not None:
+        if budgets_of(session, current) != budgets or current.checkpoint_id != checkpoint_id:
+            raise RoundAlreadyOpen(f"task {task_id!r} already has open round {current.index} ({current.id}) "
+                                   f"with other budgets or checkpoint; close it first")
+        return current
+    last = session.scalar(select(func.max(Round.index)).where(Round.task_id == task_id)) or 0
+    row = Round(task_id=task_id, index=last + 1, status="open", target_samples=budgets.retrain_after_samples,
+                max_reviews=budgets.reviews_per_batch, checkpoint_id=checkpoint_id)
+    session.add(row)
+    session.flush()
+    for resource, limit in budgets.limits().items():
+        session.add(Budget(task_id=task_id, round_id=row.id, resource=resource, limit=limit, used=0.0))
+    session.flush()
+    return row
+
+
+def get_round(session: Session, round_id: str) -> Round:
+    row = session.get(Round, round_id)
+    if row is None:
+        raise NotInQueue(f"no round {round_id!r}")
+    return row
+
+
+def budgets_of(session: Session, round_row: Round) -> RoundBudgets:
+    rows = session.scalars(select(Budget).where(Budget.round_id == round_row.id))
+    return RoundBudgets.from_limits({row.resource: row.limit for row in rows}, round_row.max_reviews)
+
+
+def usage_of(session: Session, round_id: str) -> RoundUsage:
+    """Corrections started, samples kept and operator seconds charged in the round, counted from its rows."""
+    in_round = Episode.round_id == round_id
+    corrections = session.scalar(select(func.count(Episode.id)).where(in_round, Episode.kind.in_(CORRECTION_KINDS)))
+    samples = session.scalar(select(func.count(Episode.id)).where(
+        in_round, Episode.kind.in_(SAMPLE_KINDS), Episode.status == "finalised", Episode.discarded.is_(False)))
+    seconds = session.scalar(select(func.coalesce(func.sum(
+        CollectionTime.review_s + CollectionTime.alignment_s + CollectionTime.correction_s), 0.0)).where(
+        CollectionTime.round_id == round_id))
+    return RoundUsage(corrections=int(corrections), samples=int(samples), operator_s=float(seconds))
+
+
+def refresh_round(session: Session, round_id: str) -> tuple[RoundUsage, tuple[str, ...]]:
+    """Recount the round's usage into its Budget rows; an open round whose budget is spent goes to training.
+
+    Returns the usage and the names of the spent budgets.
+    """
+    row = get_round(session, round_id)
+    usage = usage_of(session, round_id)
+    used = usage.used()
+    for budget in session.scalars(select(Budget).where(Budget.round_id == round_id)):
+        budget.used = used[budget.resource] if budget.resource in used else budget.used
+    spent = spent_budgets(budgets_of(session, row), usage)
+    if spent and row.status == "open":
+        row.status = "training"
+    session.flush()
+    return usage, spent
+
+
+def mark_trained(session: Session, round_id: str) -> Round:
+    """The policy retrained on the round's data: the round is closed (the next one may open)."""
+    row = get_round(session, round_id)
+    if row.status == "open":
+        raise ValueError(f"round {row.index} ({round_id}) is still collecting; a budget must be spent first")
+    if row.status == "training":
+        row.status, row.finished_at = "closed", utc_now()
+        session.flush()
+    return row
