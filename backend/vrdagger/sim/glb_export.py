@@ -47,7 +47,7 @@ def geom_mesh(model: mujoco.MjModel, geom_id: int) -> trimesh.Trimesh | None:
     elif kind == types.mjGEOM_MESH:
         vertices, faces = mesh_arrays(model, geom_id)
         mesh = trimesh.Trimesh(vertices=vertices.copy(), faces=faces.copy(), process=False)
-    else:  # heightfields, SDFs and the like: not drawn in the skeleton
+    else:  # heightfields, SDFs and the like: not drawn
         return None
     return mesh
 

@@ -1,7 +1,7 @@
 """Registry of scenes the server can compile, stream and export, by id.
 
 A scene builder returns a compiled MjModel; an optional motion gives the scene something to do when no
-operator or policy drives it (the skeleton's demo stream).
+operator or policy drives it (the demo tabletop's stream).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from functools import lru_cache
 
 import mujoco
 
-from vrdagger.sim.placeholder import TabletopMotion, build_tabletop
+from vrdagger.sim.demo_tabletop import DemoTabletopMotion, build_demo_tabletop
 
 
 @dataclass(frozen=True)
@@ -26,7 +26,8 @@ class SceneEntry:
 
 
 SCENES: dict[str, SceneEntry] = {
-    "tabletop": SceneEntry("tabletop", "Placeholder tabletop (walking skeleton)", build_tabletop, TabletopMotion),
+    "tabletop": SceneEntry("tabletop", "Demo tabletop: a hand circles over a table and a cube (no task)",
+                           build_demo_tabletop, DemoTabletopMotion),
 }
 
 # ---- TASK_SCENES: the simulation package registers its task scenes here ----------------------------------

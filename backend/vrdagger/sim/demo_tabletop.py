@@ -1,7 +1,8 @@
-"""The walking skeleton's scene: a table, a hand-like body on a mocap-welded wrist, and a free cube.
+"""The demo tabletop (scene id `tabletop`): a table, a four-finger hand on a mocap-welded wrist, and a free cube.
 
-The real embodiments and tasks live in their own modules; this one exists so the data plane can be tested
-end to end with something that moves.
+It poses no task and needs no embodiment spec: it is the scene the browser opens by default and the one the data
+plane (sessions, streaming, GLB export) is tested end to end with, because it moves on its own
+(`DemoTabletopMotion`). The real embodiments and tasks live in `vrdagger.sim.embodiment` and `vrdagger.sim.tasks`.
 """
 
 from __future__ import annotations
@@ -9,7 +10,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-TABLETOP_XML = """
+DEMO_TABLETOP_XML = """
 <mujoco model="tabletop">
   <option timestep="0.002" gravity="0 0 -9.81"/>
   <visual><global offwidth="256" offheight="256"/></visual>
@@ -66,13 +67,13 @@ TABLETOP_XML = """
 """
 
 
-def build_tabletop() -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(TABLETOP_XML)
+def build_demo_tabletop() -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(DEMO_TABLETOP_XML)
 
 
-class TabletopMotion:
-    """A scripted wrist and finger motion so that the skeleton's stream visibly moves: the hand circles above
-    the table and opens and closes, period 4 s."""
+class DemoTabletopMotion:
+    """A scripted wrist and finger motion so that the demo's stream visibly moves: the hand circles above the
+    table and opens and closes, period 4 s."""
 
     period = 4.0
 
