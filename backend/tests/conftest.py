@@ -14,6 +14,26 @@ from vrdagger.data.models import Base
 from vrdagger.settings import Settings
 from vrdagger.testing.services import postgres_server, redis_server
 
+# ---- test tiers: `make test-fast` runs `-m "not services and not slow"` -----------------------------------
+# A test is marked `services` here, from what it asks for, so no test file has to remember to: the fixtures that
+# start a real server, and the PostgreSQL half of every fixture parametrized over databases (it reaches the
+# server through request.getfixturevalue, which leaves no trace in the test's fixture names).
+SERVICE_FIXTURES = frozenset({"redis_url", "postgres_url", "migrated_postgres"})
+
+
+def _needs_services(item: pytest.Item) -> bool:
+    if SERVICE_FIXTURES & set(getattr(item, "fixturenames", ())):
+        return True
+    callspec = getattr(item, "callspec", None)
+    params = callspec.params.values() if callspec is not None else ()
+    return any(isinstance(value, str) and value == "postgresql" for value in params)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        if _needs_services(item):
+            item.add_marker(pytest.mark.services)
+
 
 @pytest.fixture
 def settings(tmp_path: Path) -> Settings:

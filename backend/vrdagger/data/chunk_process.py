@@ -28,7 +28,7 @@ from typing import IO, Any
 import numpy as np
 import zarr
 
-from vrdagger.data.store import StoreError, fsync_tree, write_chunk_arrays, write_json_atomic
+from vrdagger.data.store import StoreError, fsync_tree, member_array, write_chunk_arrays, write_json_atomic
 
 LENGTH = struct.Struct("<Q")
 OPEN_EPISODES = 8  # arrays the child keeps open, most recently written episodes first
@@ -65,6 +65,7 @@ class ChunkWriterProcess:
               fsync: bool) -> None:
         with self._lock:
             child = self._started()
+            assert child.stdin is not None and child.stdout is not None  # Popen(stdin=PIPE, stdout=PIPE) sets both
             try:
                 _send(child.stdin, (str(directory), buffers, start, stop, progress, fsync))
                 error = _receive(child.stdout)
@@ -76,7 +77,7 @@ class ChunkWriterProcess:
 
     def close(self) -> None:
         with self._lock:
-            if self._child is not None and self._child.poll() is None:
+            if self._child is not None and self._child.poll() is None and self._child.stdin is not None:
                 self._child.stdin.close()
                 self._child.wait(30)
 
@@ -101,7 +102,7 @@ def _arrays(directory: str, names: Iterable[str]) -> dict[str, zarr.Array]:
     arrays = _open.get(directory)
     if arrays is None:
         group = zarr.open_group(directory, mode="r+", zarr_format=3)
-        arrays = {name: group[name] for name in names}
+        arrays = {name: member_array(group, name) for name in names}
         _open[directory] = arrays
         while len(_open) > OPEN_EPISODES:
             _open.popitem(last=False)

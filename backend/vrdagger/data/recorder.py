@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
+from sqlalchemy.orm import Session
 
 from vrdagger.data.database import Database
 from vrdagger.data.models import (
@@ -140,24 +141,24 @@ class EpisodeRecorder:
             return None  # nothing yet, or a sample from after this step (it cannot have informed it)
         return held
 
-    def _fill_streams(self, step: StepRecord) -> None:
-        """Give every step the same fields: each declared camera and the keypoints, with the time each value
-        was sampled at (NaN when the stream has produced nothing yet)."""
+    def _fill_streams(self, step: StepRecord, t: float) -> None:
+        """Give every step (at time t) the same fields: each declared camera and the keypoints, with the time
+        each value was sampled at (NaN when the stream has produced nothing yet)."""
         unknown = set(step.cameras) - set(self.meta.cameras)
         if unknown:
             raise StoreError(f"camera(s) {sorted(unknown)} not declared in EpisodeMeta.cameras")
         for name, (height, width) in self.meta.cameras.items():
             key = f"camera/{name}"
             if name in step.cameras:
-                step.stream_times.setdefault(key, step.t)
-            elif (held := self._held_at(key, step.t)) is not None:
+                step.stream_times.setdefault(key, t)
+            elif (held := self._held_at(key, t)) is not None:
                 step.cameras[name], step.stream_times[key] = held
             else:
                 step.cameras[name] = np.zeros((height, width, 3), np.uint8)
                 step.stream_times[key] = float("nan")
         if step.keypoints is not None:
-            step.stream_times.setdefault("keypoints", step.t)
-        elif (held := self._held_at("keypoints", step.t)) is not None:
+            step.stream_times.setdefault("keypoints", t)
+        elif (held := self._held_at("keypoints", t)) is not None:
             step.keypoints, step.stream_times["keypoints"] = held
         else:
             step.stream_times["keypoints"] = float("nan")
@@ -170,7 +171,7 @@ class EpisodeRecorder:
             step.t = self.now()
         if step.wall_time is None:
             step.wall_time = self._wall0 + step.t
-        self._fill_streams(step)
+        self._fill_streams(step, step.t)
         if not self._segments:
             self.add_segment("human" if step.mode == "human" else "policy")
         self._last_step_t = step.t
@@ -228,7 +229,7 @@ class EpisodeRecorder:
         self.finished = True
         duration = self._last_step_t
         with self.database.session() as db:
-            row = db.get(Episode, self.id)
+            row = self._row(db)
             row.status = status
             row.n_steps = final["n_steps"]
             row.duration_s = float(duration or 0.0)
@@ -246,7 +247,13 @@ class EpisodeRecorder:
                 db.add(CollectionTime(episode_id=self.id, operator_id=self.meta.operator_id,
                                       round_id=self.meta.round_id, **collection_time))
         with self.database.session() as db:
-            return db.get(Episode, self.id)
+            return self._row(db)
+
+    def _row(self, db: Session) -> Episode:
+        row = db.get(Episode, self.id)
+        if row is None:
+            raise StoreError(f"episode {self.id} has no database row (deleted while recording?)")
+        return row
 
     def interrupt(self) -> Episode:
         return self.finish(status="interrupted")

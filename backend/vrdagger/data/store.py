@@ -271,19 +271,22 @@ class EpisodeStore:
         to its final place. Returns the final metadata. The caller must hold `abandoned()`."""
         directory = self.recording_dir(episode_id)
         meta_path = directory / "meta.json"
-        meta = read_json(meta_path) if meta_path.exists() else {"id": episode_id}
+        meta: dict[str, Any] = read_json(meta_path) if meta_path.exists() else {"id": episode_id}
         progress_path = directory / "progress.json"
-        progress = read_json(progress_path) if progress_path.exists() else {"committed_steps": 0}
+        progress: dict[str, Any] = read_json(progress_path) if progress_path.exists() else {"committed_steps": 0}
         committed = int(progress.get("committed_steps", 0))
-        schema = progress.get("schema")
-        if schema is None:
+        if progress.get("schema") is None:
             committed = 0
-        group = zarr.open_group(directory, mode="a") if schema else None
-        chunk_steps = int(meta.get("chunk_steps", 32))
-        for name in (schema or {}):
-            _truncate(directory, group[name], name, committed, chunk_steps)
-        duration = float(group["t"][committed - 1]) if committed and "t" in (schema or {}) else 0.0
-        final = {**meta, "status": "interrupted", "n_steps": committed, "schema": schema or {},
+        schema: dict[str, dict] = progress.get("schema") or {}
+        duration = 0.0
+        if schema:
+            group = zarr.open_group(directory, mode="a")
+            chunk_steps = int(meta.get("chunk_steps", 32))
+            for name in schema:
+                _truncate(directory, member_array(group, name), name, committed, chunk_steps)
+            if committed and "t" in schema:
+                duration = float(np.asarray(member_array(group, "t")[committed - 1]))
+        final = {**meta, "status": "interrupted", "n_steps": committed, "schema": schema,
                  "duration_s": duration, "interrupted_at": time.time()}
         final.setdefault("segments", [])
         final["segments"] = _clamp_segments(progress.get("segments", final["segments"]), committed)
@@ -300,6 +303,14 @@ class EpisodeStore:
         for directory in (self.final_dir(episode_id), self.recording_dir(episode_id),
                           self.media_root / check_episode_id(episode_id)):
             shutil.rmtree(directory, ignore_errors=True)
+
+
+def member_array(group: zarr.Group, name: str) -> zarr.Array:
+    """The array `name` of an episode's group; a group found in its place means the store is damaged."""
+    member = group[name]
+    if not isinstance(member, zarr.Array):
+        raise StoreError(f"{group.store_path}: {name!r} is a group, not an array")
+    return member
 
 
 def _truncate(directory: Path, array: zarr.Array, name: str, n_steps: int, chunk_steps: int) -> None:
@@ -427,9 +438,10 @@ class EpisodeWriter:
         """Append one step given as field name -> value (numpy). Returns the step index."""
         if self.closed:
             raise StoreError("episode is closed")
-        if self.schema is None:
-            self._create_arrays(self._schema_from(row))
         schema = self.schema
+        if schema is None:
+            schema = self._schema_from(row)
+            self._create_arrays(schema)
         if row.keys() != schema.keys():
             missing, extra = schema.keys() - row.keys(), row.keys() - schema.keys()
             raise StoreError(f"step fields differ from the episode's first step: missing {sorted(missing)}, "
@@ -570,10 +582,10 @@ class EpisodeReader:
         return name in self.schema
 
     def read(self, name: str, start: int = 0, stop: int | None = None) -> np.ndarray:
-        if name not in self.schema:
+        if self._group is None or name not in self.schema:  # no group: the episode has no steps, so no fields
             raise KeyError(f"episode {self.id} has no field {name!r} (has {sorted(self.schema)})")
         stop = self.n_steps if stop is None else min(stop, self.n_steps)
-        return np.asarray(self._group[name][start:stop])
+        return np.asarray(member_array(self._group, name)[start:stop])
 
     def camera(self, name: str, start: int = 0, stop: int | None = None) -> np.ndarray:
         check_name(name, "camera name")

@@ -75,17 +75,20 @@ def postgres_server() -> Iterator[str]:
     and starts a private cluster on a free port as the `postgres` system user.
     """
     import psycopg
+    from psycopg import sql
 
     name = f"vrdagger_test_{uuid.uuid4().hex[:10]}"
+    create = sql.SQL("CREATE DATABASE {}").format(sql.Identifier(name))
+    drop = sql.SQL("DROP DATABASE IF EXISTS {} WITH (FORCE)").format(sql.Identifier(name))
     if port_open(5432):
         admin = "postgresql://postgres@127.0.0.1:5432/postgres"
         with psycopg.connect(admin, autocommit=True) as connection:
-            connection.execute(f'CREATE DATABASE "{name}"')
+            connection.execute(create)
         try:
             yield f"postgresql+psycopg://postgres@127.0.0.1:5432/{name}"
         finally:
             with psycopg.connect(admin, autocommit=True) as connection:
-                connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+                connection.execute(drop)
         return
 
     initdb, postgres = _pg_bin("initdb"), _pg_bin("postgres")
@@ -106,7 +109,7 @@ def postgres_server() -> Iterator[str]:
         admin = f"postgresql://postgres@127.0.0.1:{port}/postgres"
         _wait_for(lambda: _can_connect(admin), 30, "postgres accepting connections")
         with psycopg.connect(admin, autocommit=True) as connection:
-            connection.execute(f'CREATE DATABASE "{name}"')
+            connection.execute(create)
         yield f"postgresql+psycopg://postgres@127.0.0.1:{port}/{name}"
     finally:
         process.terminate()

@@ -120,8 +120,8 @@ def gather(store: EpisodeStore, database: Database, spec: ExportFilter) -> Selec
 
 def _layout(reader: EpisodeReader) -> dict[str, Any]:
     schema = reader.schema
-    width = {name: int(np.prod(schema[name]["shape"])) if name in schema else 0
-             for name in ("proprio", "joint_targets", "ee_delta", "sim_state")}
+    width: dict[str, Any] = {name: int(np.prod(schema[name]["shape"])) if name in schema else 0
+                             for name in ("proprio", "joint_targets", "ee_delta", "sim_state")}
     width["cameras"] = {name.removeprefix("camera/"): tuple(spec["shape"])
                         for name, spec in schema.items() if name.startswith("camera/")}
     return width
