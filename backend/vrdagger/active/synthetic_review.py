@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vrdagger.active.methods.base import FailedRollout, Method
-from vrdagger.active.snippets import Window, window_steps_for
+from vrdagger.active.snippets import Window
 from vrdagger.operators.supervisor import SimulatedSupervisor
 from vrdagger.operators.time_model import OperatorTime, TimeModel
 
@@ -36,14 +36,14 @@ def review_synthetically(method: Method, rollout: FailedRollout, progress: np.nd
                          f"{rollout.n_steps} steps")
     options = method.review_options(rollout)
     if method.scrubs:
-        scrub = supervisor.choose_step(progress, window_steps_for(rollout.control_hz), rollout.control_hz)
+        scrub = supervisor.choose_step(progress, rollout.control_hz)
         time = time_model.rollout_review(rollout.duration_s, took_over=scrub.step is not None)
         if scrub.step is None:
             return ReviewOutcome("rejected", None, None, time, scrub.reason)
         window = options[0]
         return ReviewOutcome("picked", window, method.takeover_step(rollout, window, scrub.step), time,
                              scrub.reason)
-    pick = supervisor.choose_snippet(progress, [window.span for window in options])
+    pick = supervisor.choose_snippet(progress, [window.span for window in options], rollout.control_hz)
     time = time_model.snippet_review([window.n_steps / rollout.control_hz for window in options])
     if pick.index is None:
         return ReviewOutcome("rejected", None, None, time, pick.reason)
