@@ -1,6 +1,7 @@
 import type { SessionCreate } from '../api/client';
-import { DEFAULT_SCENE_ID } from './sceneId';
 
+/** The scene a bare page address opens: the demo tabletop (a hand circling over a table; no task). */
+const DEFAULT_SCENE_ID = 'tabletop';
 const DIFFICULTIES = ['default', 'hard'];
 const MODES = ['teleop', 'intervention', 'takeover'];
 

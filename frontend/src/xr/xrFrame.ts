@@ -1,4 +1,4 @@
-import { Euler, Matrix4, Quaternion, Vector3 } from 'three';
+import { Euler, Quaternion, Vector3 } from 'three';
 import { XR_ORIGIN_POSITION, XR_ORIGIN_ROTATION } from '../scene/operatorStation';
 
 /**
@@ -15,8 +15,6 @@ const zUp = new Quaternion().setFromAxisAngle(new Vector3(1, 0, 0), Math.PI / 2)
 const rotation = zUp.clone().multiply(originRotation);
 const translation = new Vector3(...XR_ORIGIN_POSITION).applyQuaternion(zUp);
 const inverseRotation = rotation.clone().invert();
-
-export const MUJOCO_FROM_XR = new Matrix4().compose(translation, rotation, new Vector3(1, 1, 1));
 
 const v = new Vector3();
 const q = new Quaternion();
