@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+from typing import Annotated
 
-from fastapi import Request
+from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 
 from vrdagger.data.store import EpisodeStore
@@ -26,3 +27,9 @@ def get_db(request: Request) -> Iterator[Session]:
     once (opening the websocket of the session it just created) would not see the row yet."""
     with request.app.state.database.session() as session:
         yield session
+
+
+# what routes declare: the session committed before the response (see get_db), the store, the settings
+DbSession = Annotated[Session, Depends(get_db, scope="function")]
+Store = Annotated[EpisodeStore, Depends(get_store)]
+AppSettings = Annotated[Settings, Depends(get_settings_dep)]

@@ -20,6 +20,7 @@ from vrdagger.data.models import (
     Episode,
     Round,
     Segment,
+    Snippet,
 )
 from vrdagger.data.paths import EPISODE_ID, NAME, check_episode_id
 from vrdagger.data.store import EpisodeReader
@@ -133,6 +134,15 @@ def get_episode(db: Session, episode_id: str) -> Episode:
     if row is None:
         raise NotFound(f"unknown episode {episode_id!r}")
     return row
+
+
+def episode_snippets(db: Session, episode_id: str) -> list[Snippet]:
+    """The review snippets cut from the episode, best ranked first."""
+    return list(db.scalars(select(Snippet).where(Snippet.episode_id == episode_id).order_by(Snippet.rank)))
+
+
+def collection_time(db: Session, episode_id: str) -> CollectionTime | None:
+    return db.scalar(select(CollectionTime).where(CollectionTime.episode_id == episode_id))
 
 
 def _segment(db: Session, episode_id: str, index: int) -> Segment:

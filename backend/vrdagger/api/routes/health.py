@@ -4,23 +4,14 @@ from __future__ import annotations
 
 from importlib import metadata
 
-from fastapi import APIRouter, Depends
-from pydantic import BaseModel
+from fastapi import APIRouter
 from sqlalchemy import text
-from sqlalchemy.orm import Session
 
 import vrdagger
-from vrdagger.api.deps import get_db, get_settings_dep
-from vrdagger.settings import Settings
+from vrdagger.api.deps import AppSettings, DbSession
+from vrdagger.api.schemas.health import Health
 
 router = APIRouter(tags=["health"])
-
-
-class Health(BaseModel):
-    status: str
-    versions: dict[str, str]
-    database: str
-    broker: str
 
 
 def _version(package: str) -> str:
@@ -31,7 +22,7 @@ def _version(package: str) -> str:
 
 
 @router.get("/api/health", response_model=Health)
-def health(settings: Settings = Depends(get_settings_dep), db: Session = Depends(get_db, scope="function")) -> Health:
+def health(settings: AppSettings, db: DbSession) -> Health:
     db.execute(text("SELECT 1"))
     return Health(
         status="ok",

@@ -5,17 +5,12 @@ from __future__ import annotations
 from functools import lru_cache
 
 from fastapi import APIRouter, HTTPException, Response
-from pydantic import BaseModel
 
+from vrdagger.api.schemas.scenes import SceneInfo
 from vrdagger.sim.glb_export import model_to_glb
 from vrdagger.sim.scenes import UnknownScene, all_scenes, compiled_model, get_scene
 
 router = APIRouter(tags=["scenes"])
-
-
-class SceneInfo(BaseModel):
-    id: str
-    name: str
 
 
 @router.get("/api/scenes", response_model=list[SceneInfo])

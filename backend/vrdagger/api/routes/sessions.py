@@ -2,65 +2,20 @@
 
 from __future__ import annotations
 
-from datetime import datetime
-from typing import Literal
+from fastapi import APIRouter, HTTPException, Request
 
-from fastapi import APIRouter, Depends, HTTPException, Request
-from pydantic import BaseModel, Field, model_validator
-from sqlalchemy.orm import Session
-
-from vrdagger.api.deps import get_db, get_store
+from vrdagger.api.deps import DbSession, get_store
+from vrdagger.api.schemas.sessions import SessionCreate, SessionOut
 from vrdagger.data.models import OperatorSession
-from vrdagger.data.paths import EPISODE_ID, BadIdentifier, inside
+from vrdagger.data.paths import BadIdentifier, inside
 from vrdagger.data.store import EpisodeNotFound
 from vrdagger.sim.scenes import UnknownScene, get_scene
 
 router = APIRouter(tags=["sessions"])
 
 
-class SessionCreate(BaseModel):
-    """Either a plain scene (`scene_id`) or a teleoperation task (`task`, with embodiment/difficulty/mode)."""
-
-    scene_id: str | None = Field(default=None, min_length=1, max_length=64)
-    task: str | None = Field(default=None, min_length=1, max_length=64)
-    embodiment: str = Field(default="xhand_right", min_length=1, max_length=64)
-    difficulty: Literal["default", "hard"] = "default"
-    mode: Literal["teleop", "intervention", "takeover"] = "teleop"
-    seed: int = Field(default=0, ge=0)
-    control_hz: float = Field(default=50.0, ge=30.0, le=250.0)
-    tau: float = Field(default=0.15, gt=0.0, le=1.0)
-    time_limit: float = Field(default=60.0, gt=0.0, le=600.0, description="episode time limit (simulated s)")
-    # takeover: restore the simulator to this recorded step of this episode, hold there until aligned
-    episode_id: str | None = Field(default=None, pattern=EPISODE_ID.pattern)
-    step: int | None = Field(default=None, ge=0)
-    # intervention: the policy that drives, a checkpoint file under DATA_DIR (e.g. "runs/valve/policy.pt")
-    checkpoint: str | None = Field(default=None, min_length=1, max_length=255)
-
-    @model_validator(mode="after")
-    def _scene_or_task(self):
-        if self.scene_id is None and self.task is None:
-            raise ValueError("give scene_id or task")
-        if self.mode == "takeover" and (self.episode_id is None or self.step is None):
-            raise ValueError("takeover mode needs episode_id and step (the recorded state to restore)")
-        return self
-
-
-class SessionOut(BaseModel):
-    id: str
-    scene_id: str
-    status: str
-    created_at: datetime
-    websocket: str
-
-
-def _out(row: OperatorSession) -> SessionOut:
-    return SessionOut(id=row.id, scene_id=row.scene_id, status=row.status, created_at=row.created_at,
-                      websocket=f"/ws/sessions/{row.id}")
-
-
 @router.post("/api/sessions", response_model=SessionOut, status_code=201)
-def create_session(body: SessionCreate, request: Request,
-                   db: Session = Depends(get_db, scope="function")) -> SessionOut:
+def create_session(body: SessionCreate, request: Request, db: DbSession) -> SessionOut:
     overrides: dict = {}
     if body.task is not None:
         from vrdagger.sim.embodiment import EmbodimentError, load_embodiment
@@ -72,9 +27,7 @@ def create_session(body: SessionCreate, request: Request,
             load_embodiment(body.embodiment)
         except EmbodimentError as error:
             raise HTTPException(status_code=404, detail=str(error)) from None
-        overrides = {"task": body.task, "embodiment": body.embodiment, "difficulty": body.difficulty,
-                     "mode": body.mode, "seed": body.seed, "control_hz": body.control_hz, "tau": body.tau,
-                     "time_limit": body.time_limit}
+        overrides = body.live_overrides()
         if body.mode == "takeover":
             overrides.update(_takeover_state(request, body.episode_id, body.step))
         if body.checkpoint is not None:
@@ -91,7 +44,7 @@ def create_session(body: SessionCreate, request: Request,
     db.flush()
     if overrides:
         request.app.state.live_hub.register(row.id, overrides)
-    return _out(row)
+    return SessionOut.from_row(row)
 
 
 def _takeover_state(request: Request, episode_id: str, step: int) -> dict:
@@ -109,11 +62,11 @@ def _takeover_state(request: Request, episode_id: str, step: int) -> dict:
 
 
 @router.get("/api/sessions/{session_id}", response_model=SessionOut)
-def get_session(session_id: str, db: Session = Depends(get_db, scope="function")) -> SessionOut:
+def get_session(session_id: str, db: DbSession) -> SessionOut:
     row = db.get(OperatorSession, session_id)
     if row is None:
         raise HTTPException(status_code=404, detail=f"unknown session {session_id!r}")
-    return _out(row)
+    return SessionOut.from_row(row)
 
 
 def _policy_checkpoint(request: Request, body: SessionCreate) -> dict:

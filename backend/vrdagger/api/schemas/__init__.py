@@ -1,0 +1,1 @@
+"""Request and response bodies of the REST routes, one module per router (the OpenAPI names come from here)."""

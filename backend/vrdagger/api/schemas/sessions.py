@@ -1,0 +1,56 @@
+"""Operator sessions: what POST /api/sessions takes and what the session routes return."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Literal
+
+from pydantic import BaseModel, Field, model_validator
+
+from vrdagger.data.models import OperatorSession
+from vrdagger.data.paths import EPISODE_ID
+
+
+class SessionCreate(BaseModel):
+    """Either a plain scene (`scene_id`) or a teleoperation task (`task`, with embodiment/difficulty/mode)."""
+
+    scene_id: str | None = Field(default=None, min_length=1, max_length=64)
+    task: str | None = Field(default=None, min_length=1, max_length=64)
+    embodiment: str = Field(default="xhand_right", min_length=1, max_length=64)
+    difficulty: Literal["default", "hard"] = "default"
+    mode: Literal["teleop", "intervention", "takeover"] = "teleop"
+    seed: int = Field(default=0, ge=0)
+    control_hz: float = Field(default=50.0, ge=30.0, le=250.0)
+    tau: float = Field(default=0.15, gt=0.0, le=1.0)
+    time_limit: float = Field(default=60.0, gt=0.0, le=600.0, description="episode time limit (simulated s)")
+    # takeover: restore the simulator to this recorded step of this episode, hold there until aligned
+    episode_id: str | None = Field(default=None, pattern=EPISODE_ID.pattern)
+    step: int | None = Field(default=None, ge=0)
+    # intervention: the policy that drives, a checkpoint file under DATA_DIR (e.g. "runs/valve/policy.pt")
+    checkpoint: str | None = Field(default=None, min_length=1, max_length=255)
+
+    @model_validator(mode="after")
+    def _scene_or_task(self):
+        if self.scene_id is None and self.task is None:
+            raise ValueError("give scene_id or task")
+        if self.mode == "takeover" and (self.episode_id is None or self.step is None):
+            raise ValueError("takeover mode needs episode_id and step (the recorded state to restore)")
+        return self
+
+    def live_overrides(self) -> dict:
+        """What the live session of a task needs to know (the hub hands it to the actor)."""
+        return {"task": self.task, "embodiment": self.embodiment, "difficulty": self.difficulty, "mode": self.mode,
+                "seed": self.seed, "control_hz": self.control_hz, "tau": self.tau, "time_limit": self.time_limit}
+
+
+class SessionOut(BaseModel):
+    id: str
+    scene_id: str
+    status: str
+    created_at: datetime
+    websocket: str
+
+    @classmethod
+    def from_row(cls, row: OperatorSession) -> SessionOut:
+        return cls(id=row.id, scene_id=row.scene_id, status=row.status, created_at=row.created_at,
+                   websocket=f"/ws/sessions/{row.id}")
