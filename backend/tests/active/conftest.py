@@ -1,0 +1,35 @@
+"""Fixtures for the active loop's database tests: a migrated SQLite file and a PostgreSQL database, a task,
+and rows made through the real models."""
+
+from __future__ import annotations
+
+import pytest
+
+from vrdagger.data.database import Database
+from vrdagger.data.models import Episode, Task
+
+
+@pytest.fixture
+def database(database_url: str):
+    db = Database(database_url)
+    with db.session() as session:
+        session.add(Task(id="valve", name="Valve"))
+    yield db
+    db.dispose()
+
+
+@pytest.fixture
+def add_episode(database: Database):
+    """Add a finalised episode of the valve task; fields override the defaults. Returns its id."""
+
+    def add(kind: str = "rollout", **fields) -> str:
+        defaults = {"status": "finalised", "task_id": "valve", "n_steps": 160, "control_hz": 20.0}
+        if kind == "rollout":
+            defaults["success"] = False
+        with database.session() as session:
+            row = Episode(kind=kind, **(defaults | fields))
+            session.add(row)
+            session.flush()
+            return row.id
+
+    return add
