@@ -1,11 +1,14 @@
-# vrdagger: `make up` sets up and runs the app; `make test` sets up and runs every test suite.
-# Both are idempotent: each step is redone only when its inputs changed.
+# vrdagger: `make up` sets up and runs the app; `make test` sets up, lints and runs every test suite;
+# `make test-fast` runs the unit tests only (no browser, no servers) in a few minutes.
+# All are idempotent: each step is redone only when its inputs changed.
 
 SHELL := /bin/bash
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMPS := .stamps
+LINT_CHECKS := lint-ruff lint-format lint-imports lint-types-backend lint-types-worker lint-e2e-types
+PYTHON_SOURCES := backend worker benchmarks e2e/tools
 export MUJOCO_GL ?= egl
 export PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD := 1
 
@@ -16,15 +19,24 @@ APT_TEST := chromium redis-server postgresql
 
 FRONTEND_SOURCES := $(shell find frontend/src frontend/index.html frontend/vite.config.ts frontend/tsconfig*.json -type f 2>/dev/null) docs/protocol-vectors.json
 
-.PHONY: up test setup setup-test bench lint clean
+.PHONY: up test test-fast setup setup-test bench lint $(LINT_CHECKS) clean
 
 up: setup
 	$(BIN)/vrdagger up
 
+# Lint first: a layering breach or a type error fails before minutes of suites. backend/ and worker/ run as two
+# pytest sessions so each reads its own pyproject (markers, options).
 test: setup setup-test
-	$(BIN)/python -m pytest backend/tests worker/tests -q
+	$(MAKE) --no-print-directory lint
+	$(BIN)/python -m pytest backend/tests -q
+	$(BIN)/python -m pytest worker/tests -q
 	cd frontend && npm test
 	cd e2e && npx playwright test
+
+# Unit tests only: no browser, and none of the tests that start PostgreSQL, Redis or Celery workers (marked
+# `services` by backend/tests/conftest.py) or take long (`slow`); worker/tests is all real workers, so none of it.
+test-fast: $(STAMPS)/venv
+	$(BIN)/python -m pytest backend/tests -q -m "not services and not slow" --durations=10
 
 setup: $(STAMPS)/apt-runtime $(STAMPS)/venv frontend/dist/index.html
 
@@ -33,8 +45,29 @@ setup-test: $(STAMPS)/apt-test $(STAMPS)/e2e-npm
 bench: setup $(STAMPS)/venv-bench
 	@for script in benchmarks/*.py; do echo "== $$script"; $(BIN)/python $$script || exit 1; done
 
-lint: $(STAMPS)/venv
-	$(BIN)/ruff check backend worker benchmarks
+# Every check runs (make -k), so one run lists every failure.
+lint: $(STAMPS)/venv $(STAMPS)/e2e-npm
+	@$(MAKE) --no-print-directory -k $(LINT_CHECKS)
+
+lint-ruff:
+	$(BIN)/ruff check $(PYTHON_SOURCES)
+
+lint-format:
+	$(BIN)/ruff format --check $(PYTHON_SOURCES)
+
+# The import contracts in backend/pyproject.toml ([tool.importlinter]; docs/architecture.md draws them)
+lint-imports:
+	cd backend && ../$(BIN)/lint-imports --no-cache --no-logo
+
+# pyright's checker (basedpyright: it bundles its own node), configured by [tool.pyright] in each pyproject
+lint-types-backend:
+	cd backend && ../$(BIN)/basedpyright
+
+lint-types-worker:
+	cd worker && ../$(BIN)/basedpyright
+
+lint-e2e-types:
+	cd e2e && npx --no-install tsc --noEmit -p .
 
 $(STAMPS):
 	mkdir -p $(STAMPS)
