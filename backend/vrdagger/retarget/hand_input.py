@@ -14,7 +14,6 @@ import numpy as np
 
 from vrdagger.protocol.frames import HAND_JOINTS, HandFrame
 
-N_JOINTS = len(HAND_JOINTS)
 WRIST = 0
 THUMB_TIP, INDEX_TIP = HAND_JOINTS.index("thumb-tip"), HAND_JOINTS.index("index-finger-tip")
 

@@ -101,6 +101,3 @@ class StackedProblem:
         data still hold it); then J^T J and J^T r into `hess` / `grad`."""
         kernels.jacobian(self.kin.jacobians(), self._c_index, self._c_weight, rot, self._p[slot], self._xi[slot],
                          self.pose_scale, self.n, self.jac, self._r[slot], self.hess, self.grad)
-
-    def residual_vector(self, slot: int) -> np.ndarray:
-        return self._r[slot]

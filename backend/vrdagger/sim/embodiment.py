@@ -67,10 +67,6 @@ class EmbodimentSpec:
         return tuple(j.name for j in self.joints)
 
     @property
-    def actuator_names(self) -> tuple[str, ...]:
-        return tuple(j.actuator for j in self.joints)
-
-    @property
     def lower(self) -> np.ndarray:
         return np.array([j.range[0] for j in self.joints])
 

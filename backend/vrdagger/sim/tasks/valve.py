@@ -17,8 +17,6 @@ PARTIAL_ANGLE = np.pi / 6
 NOMINAL_MOUNT = np.array([0.60, 0.0, 1.0])
 MOUNT_QUAT = np.array([0.5, 0.5, -0.5, -0.5])  # local x = -y world, y = +z, z = -x (towards the operator)
 WHEEL_OFFSET = 0.09  # wheel plane along the mount's +z
-WHEEL_RADIUS = 0.12
-SPOKE_RADIUS = 0.011
 N_SPOKES = 3
 
 
