@@ -9,7 +9,7 @@ import typer
 from vrdagger.sim.embodiment import EmbodimentSpec, available_embodiments
 from vrdagger.sim.hand_check import check_embodiment
 
-# `sim` does not import `teleop` (DESIGN: dependencies point one way). The main CLI, which may import both,
+# `sim` does not import `retarget` (DESIGN: dependencies point one way). The main CLI, which may import both,
 # registers here a function that retargets the standard motion for a spec and returns a one-line summary,
 # e.g. "mean keypoint error 4.1 mm, p95 7.9 mm over 240 frames".
 RETARGET_REPORTERS: list[Callable[[EmbodimentSpec], str]] = []
