@@ -42,6 +42,8 @@ def test_takeover_is_the_measured_gate_plus_a_reaction_and_real_time_correction(
     assert time.aligning_s == pytest.approx(1.35 + tm.SIMPLE_REACTION_S)
     assert time.correcting_s == pytest.approx(5.5)
     assert (time.watching_s, time.deciding_s) == (0.0, 0.0)
+    assert TimeModel().demonstration(gate_open_s=0.8, steps=120, control_hz=20.0) == OperatorTime(
+        aligning_s=0.8 + tm.SIMPLE_REACTION_S, correcting_s=6.0)  # BC: no review
 
 
 def test_parts_map_onto_the_collection_time_columns():

@@ -72,7 +72,8 @@ def refresh_round(session: Session, round_id: str) -> tuple[RoundUsage, tuple[st
     usage = usage_of(session, round_id)
     used = usage.used()
     for budget in session.scalars(select(Budget).where(Budget.round_id == round_id)):
-        budget.used = used[budget.resource] if budget.resource in used else budget.used
+        if budget.resource in used:
+            budget.used = used[budget.resource]
     spent = spent_budgets(budgets_of(session, row), usage)
     if spent and row.status == "open":
         row.status = "training"

@@ -9,7 +9,7 @@ peaks are still a window apart.
 
 The operator takes over `lead_steps` before the picked peak (`takeover_step`): the peak is where the policy is
 least sure of itself, and a correction that starts at the peak hands the operator the hardest moment cold. The
-default lead, 0.5 s, gives the operator time to settle into the motion (about two simple reaction times) and
+default lead, 0.5 s, gives the operator time to settle into the motion (over twice a simple reaction time) and
 keeps the takeover inside the 2 s window they just watched (which reaches 1 s before the peak).
 """
 

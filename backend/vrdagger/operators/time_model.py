@@ -135,4 +135,6 @@ class TimeModel:
         return OperatorTime(aligning_s=_non_negative("gate_open_s", gate_open_s) + self.reaction_s,
                             correcting_s=correction_steps / control_hz)
 
-    demonstration = takeover  # a demonstration from a clean start: the same alignment and real-time acting
+    def demonstration(self, gate_open_s: float, steps: int, control_hz: float) -> OperatorTime:
+        """An offline demonstration (BC): no review; aligning at the clean start, then acting in real time."""
+        return self.takeover(gate_open_s, steps, control_hz)
