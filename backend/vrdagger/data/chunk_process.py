@@ -1,11 +1,11 @@
 """Chunk writes in a child process, for recorders that share their interpreter with a control loop.
 
 zarr's write path is Python (its codec pipeline runs on an asyncio loop in zarr's I/O thread): one chunk of a live
-session's 14 arrays keeps the GIL busy for ~17 ms on our 2 GHz cores, and a 50 Hz control step that needs the
-GIL meanwhile waits (its p99 went from 2.9 ms to 8-21 ms). In a child process the writes take nothing from the
-control loop's interpreter. The caller sends a chunk's buffers (a pickle of ~100 KB) and blocks until the child
-answers, so the store's commit protocol is unchanged: at most one chunk in flight per episode, progress.json
-replaced only after its chunk is on disk. One child serves every episode of its parent.
+session's arrays holds the GIL for a good part of a 50 Hz control period, and a control step that needs the GIL
+meanwhile waits (docs/dataset.md has the measured stall). In a child process the writes take nothing from the
+control loop's interpreter. The caller sends a chunk's buffers (one pickle) and blocks until the child answers,
+so the store's commit protocol is unchanged: at most one chunk in flight per episode, progress.json replaced only
+after its chunk is on disk. One child serves every episode of its parent.
 
 The child is `python -m vrdagger.data.chunk_process` on a pipe, not a multiprocessing pool: a Celery prefork
 worker's children are daemonic, and multiprocessing refuses to start processes from those. The child ends when
