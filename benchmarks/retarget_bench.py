@@ -61,7 +61,7 @@ def core_speed() -> dict:
 
 def expert_streams(tasks: list[str], seeds: int, control_hz: float, hand_scale: float) -> dict[str, list[dict]]:
     """Per task, the keypoint streams the expert's episodes sent (segments, one per seed)."""
-    from vrdagger.live.actor import LiveConfig
+    from vrdagger.live.config import LiveConfig
     from vrdagger.live.keypoint_driver import KeypointDriver
     from vrdagger.operators.experts import make_expert
     from vrdagger.operators.experts.postures import posture

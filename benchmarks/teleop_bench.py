@@ -211,7 +211,7 @@ def live_worker(env: dict, concurrency: int):
 
 def redis_path(seconds: float, sessions: list[int]) -> dict:
     from celery import Celery
-    from vrdagger.live.bus import stop_remote
+    from vrdagger.live.redis_bus import stop_remote
     from vrdagger.settings import Settings
     from vrdagger.testing.services import redis_server
 

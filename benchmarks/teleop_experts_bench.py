@@ -37,7 +37,7 @@ EMBODIMENT = "xhand_right"
 
 def through_keypoints(task: str, difficulty: str, seeds: list[int], control_hz: float, time_limit: float,
                       hand_scale: float) -> list[dict]:
-    from vrdagger.live.actor import LiveConfig
+    from vrdagger.live.config import LiveConfig
     from vrdagger.live.keypoint_driver import KeypointDriver
     from vrdagger.operators.experts import make_expert
     from vrdagger.operators.experts.postures import posture

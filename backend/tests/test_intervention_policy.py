@@ -7,7 +7,8 @@ import pytest
 import torch
 
 from vrdagger.geometry.rotations import r6_to_mat
-from vrdagger.live.actor import LiveConfig, LiveSessionActor
+from vrdagger.live.actor import LiveSessionActor
+from vrdagger.live.config import LiveConfig
 from vrdagger.live.recording import memory_recorder_factory
 from vrdagger.policy.configuration_diffusion import DiffusionConfig
 from vrdagger.policy.demos import collect_expert_demos

@@ -146,7 +146,7 @@ def test_bad_input_through_redis_gets_an_error_frame_and_the_session_goes_on(dep
 def test_a_lost_actor_is_restarted_when_the_client_reconnects(deployed, deployment):
     """The worker hosting a session goes away (here: its actor is stopped behind the backend's back); the next
     socket of that session gets a fresh actor instead of silence."""
-    from vrdagger.live.bus import stop_remote
+    from vrdagger.live.redis_bus import stop_remote
 
     client = deployed
     session = client.post("/api/sessions", json={"task": "valve"}).json()

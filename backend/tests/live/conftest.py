@@ -1,21 +1,13 @@
 from __future__ import annotations
 
-import numpy as np
+import shutil
+
 import pytest
+from live_testing import FakeClock
 
-from vrdagger.geometry.rotations import r6_to_mat
-from vrdagger.live.actor import LiveConfig, LiveSessionActor
+from vrdagger.live.actor import LiveSessionActor
+from vrdagger.live.config import LiveConfig
 from vrdagger.live.recording import memory_recorder_factory
-from vrdagger.protocol import frames
-from vrdagger.retarget.synthetic_hand import StreamSample, hand_frame, human_keypoints
-
-
-class FakeClock:
-    def __init__(self):
-        self.t = 1000.0
-
-    def __call__(self):
-        return self.t
 
 
 @pytest.fixture
@@ -29,12 +21,15 @@ def make_actor():
     return make
 
 
-def robot_hand_frame(actor, seq, offset=(0.0, 0.0, 0.0), tracked=True, buttons=0):
-    """A hand frame whose keypoints sit on the robot hand as simulated, shifted by `offset` (m)."""
-    obs = actor.env.observe()
-    q = obs["hand_qpos"]
-    trans = obs["ee_pose"][:3] + np.asarray(offset)
-    rot = r6_to_mat(obs["ee_pose"][3:])
-    joints = human_keypoints(actor.retargeter, q, rot, trans)
-    sample = StreamSample(0.0, joints, tracked, q, rot, trans)
-    return frames.encode_hand_frame(hand_frame(sample, seq, seq / 90, buttons=buttons))
+@pytest.fixture
+def store_database(tmp_path, sqlite_template):
+    """A migrated SQLite database with the catalog synced, as the backend leaves it at its start."""
+    from vrdagger.api.catalog import sync_catalog
+    from vrdagger.data.database import Database
+
+    path = tmp_path / "db.sqlite"
+    shutil.copy(sqlite_template, path)
+    database = Database(f"sqlite:///{path}")
+    sync_catalog(database)
+    yield database
+    database.dispose()

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from vrdagger.live.actor import KIND_BINARY, KIND_HELLO, envelope
-from vrdagger.live.bus import InProcessBus, stop_message
+from vrdagger.live.envelope import KIND_BINARY, KIND_HELLO, envelope, stop_message
+from vrdagger.live.in_process_bus import InProcessBus
 from vrdagger.live.start_failure import answer_greeting, failure_frame, is_failure
 from vrdagger.protocol import frames
 

@@ -1,8 +1,9 @@
-"""Live sessions of this backend: one `LiveSessionActor` per session, bridged to its websocket(s).
+"""Live sessions of this backend: one live stream per session (`vrdagger.live.factory.open_stream`: a
+`LiveSessionActor` for a task, a `SceneStream` for a plain scene), bridged to its websocket(s).
 
-* embedded (no REDIS_URL): the actor runs in a thread of this process (`ActorRunner` on an `InProcessBus`).
+* embedded (no REDIS_URL): the stream runs in a thread of this process (`ActorRunner` on an `InProcessBus`).
 * Redis: the actor runs on a Celery worker (`live` queue, task `vrdagger.live.run_session`); frames travel
-  through Redis (`vrdagger.live.bus`). Any backend replica can serve the session's socket.
+  through Redis (`vrdagger.live.redis_bus`). Any backend replica can serve the session's socket.
 
 The session keeps running for a grace period after its last socket closes, so a client that reconnects
 continues the same simulation (the headset's Wi-Fi drops; the episode must not).
@@ -17,10 +18,15 @@ import logging
 from dataclasses import dataclass, field
 
 from vrdagger.api.outbox import Outbox
-from vrdagger.live.actor import KIND_BINARY, KIND_HELLO, KIND_TEXT, LiveConfig, LiveSessionActor, envelope
-from vrdagger.live.bus import ActorRunner, InProcessBus, RedisSocketSide, stop_message
+from vrdagger.live.config import LiveConfig
+from vrdagger.live.envelope import KIND_BINARY, KIND_HELLO, KIND_TEXT, envelope, stop_message
+from vrdagger.live.factory import open_stream
+from vrdagger.live.in_process_bus import InProcessBus
 from vrdagger.live.recording import RecorderFactory
+from vrdagger.live.redis_bus import RedisSocketSide
+from vrdagger.live.runner import ActorRunner
 from vrdagger.live.start_failure import failure_frame, is_failure
+from vrdagger.live.stream import LiveStream
 from vrdagger.protocol.frames import FrameType
 
 log = logging.getLogger(__name__)
@@ -53,7 +59,7 @@ class HubSession:
     session_id: str
     config: LiveConfig
     outboxes: set[Outbox] = field(default_factory=set)
-    actor: LiveSessionActor | None = None  # embedded only
+    actor: LiveStream | None = None  # embedded only
     bus: InProcessBus | None = None
     runner: ActorRunner | None = None
     thread: object = None
@@ -63,7 +69,7 @@ class HubSession:
     # embedded conveniences (tests, dashboards)
     @property
     def hand_frames(self) -> int:
-        return self.actor.hand_frames if self.actor else 0
+        return self.actor.metrics.hand_frames if self.actor else 0
 
     @property
     def latest_hand(self):
@@ -71,7 +77,7 @@ class HubSession:
 
     @property
     def errors(self):
-        return self.actor.errors if self.actor else {}
+        return self.actor.metrics.errors if self.actor else {}
 
 
 class LiveHub:
@@ -136,8 +142,8 @@ class LiveHub:
             from vrdagger.policy.live_policy import LivePolicy
 
             policy = LivePolicy(live.config.checkpoint, seed=live.config.seed)
-        live.actor = LiveSessionActor(live.session_id, live.config, recorder_factory=self.recorder_factory,
-                                      policy=policy)
+        live.actor = open_stream(live.session_id, live.config, recorder_factory=self.recorder_factory,
+                                 policy=policy)
         live.bus = InProcessBus()
         live.runner = ActorRunner(live.actor, live.bus)
         live.thread = live.runner.start_thread()

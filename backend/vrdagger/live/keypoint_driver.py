@@ -24,7 +24,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from vrdagger.geometry.rotations import gram_schmidt
-from vrdagger.live.actor import LiveConfig, LiveSessionActor
+from vrdagger.live.actor import LiveSessionActor
+from vrdagger.live.config import LiveConfig
 from vrdagger.protocol import frames
 from vrdagger.retarget.calibration import calibrate
 
@@ -80,14 +81,14 @@ class KeypointDriver:
         self.env = self.actor.env
         if open_hand_q is not None and config.hand_scale is None:
             open_hand = keypoints(np.asarray(open_hand_q, float), np.zeros(3), np.eye(3))[:, :3]
-            self.actor.calibration = calibrate([open_hand], self.actor.retargeter)
+            self.actor.hand.calibration = calibrate([open_hand], self.actor.retargeter)
         self.seq = 0
         self._episodes = 0
         self.keypoints_sent: list[np.ndarray] = []  # the last episode's hand frames (25, 7), as sent
 
     @property
     def hand_scale(self) -> float:
-        return self.actor.calibration.scale
+        return self.actor.hand.calibration.scale
 
     def _send(self, data: bytes) -> None:
         reply = self.actor.on_message(data, self.clock.t)

@@ -1,8 +1,8 @@
-"""How the live session records: through the data package's `EpisodeRecorder`, or in memory (tests, benches).
+"""What a live session records into: the data package's `EpisodeRecorder`, or memory (tests, benches).
 
-The actor opens an episode lazily, at the first step that is actually recorded (a session that never gets
-aligned leaves no empty episode), labels segments by who acts ("human" / "policy"), and finishes the episode
-when the task succeeds, the time limit is reached, or the operator resets (or discards it).
+When and what the actor records is `vrdagger.live.episode_recording`; here are the recorders themselves, all with
+the same calls (`Recorder`), whether they write at once (`MemoryRecorder`, `StoreRecorder`) or on a thread of
+their own (`BackgroundRecorder`), so the actor never asks which kind it holds.
 
 The store recorder runs on its own thread (`BackgroundRecorder`): opening an episode commits a database row and
 creates its directory, and appends write chunks, which must not stall the control step (a 50 Hz step has 20 ms;
@@ -24,15 +24,34 @@ log = logging.getLogger(__name__)
 
 
 class Recorder(Protocol):
+    """One episode being recorded. `failed` / `error`: a recorder that writes later (on its own thread) reports
+    its first failure there, and drops what comes after; `join(timeout)`: True once everything is written."""
+
+    @property
+    def failed(self) -> bool: ...
+    @property
+    def error(self) -> BaseException | None: ...
     def append(self, step: StepRecord) -> int: ...
     def add_segment(self, actor: str, label: str = "", *, takeover_step: int | None = None,
                     notes: str = "") -> int: ...
     def finish(self, *, success: bool | None = None, **kwargs: Any) -> Any: ...
     def interrupt(self) -> Any: ...
     def discard(self, reason: str = "") -> Any: ...
+    def join(self, timeout: float | None = None) -> bool: ...
 
 
 RecorderFactory = Callable[[dict], Recorder]
+
+
+class InlineRecorder:
+    """A recorder whose calls do their work before they return: a failure raises in the caller, and nothing is
+    left to wait for."""
+
+    failed = False
+    error: BaseException | None = None
+
+    def join(self, timeout: float | None = None) -> bool:
+        return True
 
 
 @dataclass
@@ -44,7 +63,7 @@ class MemoryEpisode:
     success: bool | None = None
 
 
-class MemoryRecorder:
+class MemoryRecorder(InlineRecorder):
     """Keeps episodes in a list (`episodes`); same calls as `EpisodeRecorder`."""
 
     def __init__(self, meta: dict, sink: list[MemoryEpisode]):
@@ -73,7 +92,7 @@ class MemoryRecorder:
         return self.finish(status="discarded")
 
 
-class StoreRecorder:
+class StoreRecorder(InlineRecorder):
     """An `EpisodeRecorder` (the data package's) with `discard`: end the episode, then mark it discarded."""
 
     def __init__(self, inner, database):
@@ -179,14 +198,9 @@ def store_recorder_factory(data_dir, database, background: bool = True) -> Recor
 
     def make(meta: dict) -> Recorder:
         meta = {k: v for k, v in meta.items() if k in fields}
-        try:
-            inner = EpisodeRecorder(store, database, EpisodeMeta(**meta), chunk_process=background)
-        except Exception:  # noqa: BLE001 - a foreign key (task, operator...) with no row yet: keep them in extra
-            keys = ("task_id", "scene_id", "embodiment_id", "operator_id", "session_id")
-            extra = {**meta.get("extra", {}), **{k: meta.get(k) for k in keys}}
-            inner = EpisodeRecorder(store, database, EpisodeMeta(**{**meta, **dict.fromkeys(keys), "extra": extra}),
-                                    chunk_process=background)
-        return StoreRecorder(inner, database)
+        # the row's references (task, embodiment, operator, session) must exist: a failure here is the recorder's
+        return StoreRecorder(EpisodeRecorder(store, database, EpisodeMeta(**meta), chunk_process=background),
+                             database)
 
     if not background:
         return make

@@ -12,7 +12,7 @@ from __future__ import annotations
 import re
 import time
 
-from vrdagger.live.actor import KIND_HELLO, KIND_STOP
+from vrdagger.live.envelope import KIND_HELLO, KIND_STOP
 from vrdagger.protocol import frames
 
 _ERROR = bytes([frames.FrameType.ERROR])  # the header's type byte (offset 3)

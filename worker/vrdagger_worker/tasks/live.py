@@ -1,6 +1,6 @@
-"""The `live` queue: one long-running task per live session, hosting `vrdagger.live.actor.LiveSessionActor`.
+"""The `live` queue: one long-running task per live session, hosting its live stream (`vrdagger.live.factory`).
 
-The backend's websocket and this task talk through Redis (`vrdagger.live.bus`); the task ends when the
+The backend's websocket and this task talk through Redis (`vrdagger.live.redis_bus`); the task ends when the
 backend sends a stop message or when no message arrived for `idle_timeout_s` (the session was abandoned).
 Settings (Redis URL, data directory, database) are those the Celery app was made with (`make_celery`).
 """
@@ -11,8 +11,10 @@ import logging
 
 from celery import shared_task
 
-from vrdagger.live.actor import LiveConfig, LiveSessionActor
-from vrdagger.live.bus import ActorRunner, RedisActorEndpoint
+from vrdagger.live.config import LiveConfig
+from vrdagger.live.factory import open_stream
+from vrdagger.live.redis_bus import RedisActorEndpoint
+from vrdagger.live.runner import ActorRunner
 from vrdagger.live.start_failure import answer_greeting, failure_frame
 from vrdagger.settings import Settings, get_settings
 
@@ -30,25 +32,17 @@ def run_session(self, session_id: str, config: dict, idle_timeout_s: float = 60.
     endpoint = RedisActorEndpoint(url, session_id)
     endpoint.heartbeat()  # claim the session before the (slow) environment build
     database = None
-    recorder_factory = None
-    try:
-        from vrdagger.data.database import Database
-        from vrdagger.live.recording import store_recorder_factory
-
-        database = Database(settings.resolved_database_url)
-        recorder_factory = store_recorder_factory(settings.data_dir, database)
-    except Exception:  # noqa: BLE001 - a session without a store still streams; the summary says so
-        log.exception("live session %s: no episode store, the session will not record", session_id)
     actor = None
     try:
         try:
             live_config = LiveConfig(**config)
+            database, recorder_factory = _episode_store(settings, session_id, live_config)
             policy = None
             if live_config.checkpoint is not None:  # torch loads only for a policy-driven session
                 from vrdagger.policy.live_policy import LivePolicy
 
                 policy = LivePolicy(live_config.checkpoint, seed=live_config.seed)
-            actor = LiveSessionActor(session_id, live_config, recorder_factory=recorder_factory, policy=policy)
+            actor = open_stream(session_id, live_config, recorder_factory=recorder_factory, policy=policy)
         except Exception as exc:
             log.exception("live session %s could not start", session_id)
             answer_greeting(endpoint, failure_frame(exc))  # the socket's ERROR 500, then the task fails
@@ -63,3 +57,25 @@ def run_session(self, session_id: str, config: dict, idle_timeout_s: float = 60.
         endpoint.close()
         if database is not None:
             database.dispose()
+
+
+def _episode_store(settings: Settings, session_id: str, config: LiveConfig):
+    """(database, recorder factory) of the shared episode store, or (None, None) when this session cannot record
+    there (logged; it still streams, and the summary says so). The backend migrates the database and syncs the
+    catalog at its start; this checks that the rows the session's episodes reference are there."""
+    from vrdagger.data.database import Database
+    from vrdagger.live.episode_references import missing_references
+    from vrdagger.live.recording import store_recorder_factory
+
+    database = None
+    try:
+        database = Database(settings.resolved_database_url)
+        missing = missing_references(database, session_id, config)
+        if not missing:
+            return database, store_recorder_factory(settings.data_dir, database)
+        log.error("live session %s will not record: the database has no %s", session_id, ", ".join(missing))
+    except Exception:  # noqa: BLE001 - a session without a store still streams
+        log.exception("live session %s: no episode store, the session will not record", session_id)
+    if database is not None:
+        database.dispose()
+    return None, None

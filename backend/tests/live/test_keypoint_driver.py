@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vrdagger.live.actor import LiveConfig
+from vrdagger.live.config import LiveConfig
 from vrdagger.live.keypoint_driver import KeypointDriver
 from vrdagger.operators.experts import make_expert
 from vrdagger.operators.experts.postures import posture

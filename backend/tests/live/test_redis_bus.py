@@ -8,8 +8,8 @@ import uuid
 
 import redis
 
-from vrdagger.live.actor import KIND_BINARY, envelope
-from vrdagger.live.bus import RedisActorEndpoint, _keys, stop_message
+from vrdagger.live.envelope import KIND_BINARY, envelope, stop_message
+from vrdagger.live.redis_bus import RedisActorEndpoint, inbox_key
 
 
 def test_receive_waits_as_long_as_asked_not_one_redis_cron_period(redis_url):
@@ -33,7 +33,7 @@ def test_messages_arrive_promptly_and_in_order(redis_url):
     client = redis.Redis.from_url(redis_url)
     try:
         sent = [envelope(KIND_BINARY, bytes([i])) for i in range(5)]
-        client.rpush(_keys(session)[0], *sent)
+        client.rpush(inbox_key(session), *sent)
         got: list[bytes] = []
         deadline = time.monotonic() + 5
         while len(got) < len(sent) and time.monotonic() < deadline:
@@ -47,7 +47,7 @@ def test_messages_arrive_promptly_and_in_order(redis_url):
 def test_messages_after_stop_stay_for_the_next_actor(redis_url):
     """STOP ends this actor; a message queued behind it (a reconnecting socket's HELLO) is the next actor's."""
     session = f"stop-{uuid.uuid4().hex[:8]}"
-    inbox = _keys(session)[0]
+    inbox = inbox_key(session)
     client = redis.Redis.from_url(redis_url)
     hello_for_next = envelope(b"H")
     client.rpush(inbox, envelope(KIND_BINARY, b"x"), stop_message(), hello_for_next)

@@ -1,0 +1,56 @@
+"""What a live session simulates and how (`LiveConfig`), and the modes it can run in."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from vrdagger.protocol.frames import Mode
+
+# LiveConfig.mode -> the mode STATE frames carry; each has its controller (`vrdagger.live.controllers`)
+MODES = {"teleop": Mode.TELEOP, "intervention": Mode.INTERVENTION, "takeover": Mode.TAKEOVER}
+
+
+@dataclass
+class LiveConfig:
+    """What a live session simulates and how. `task=None` streams a plain scene (`scene_id`) without teleop."""
+
+    task: str | None = "valve"
+    embodiment: str = "xhand_right"
+    difficulty: str = "default"
+    seed: int = 0
+    mode: str = "teleop"
+    scene_id: str | None = None
+    control_hz: float = 50.0
+    physics_dt: float = 0.002
+    time_limit: float = 60.0
+    tau: float = 0.15
+    hysteresis: float = 0.0
+    align_to_start: bool = True  # teleop: hold the robot until the operator's hand matches it (no jump at start)
+    side: str = "right"
+    auto_record: bool = True
+    record: bool = True
+    takeover_state: list[float] | None = None  # mjSTATE_INTEGRATION vector to restore (takeover mode)
+    parent_episode_id: str | None = None
+    takeover_step: int | None = None
+    operator_id: str | None = None  # a `users` row (episodes reference it), or None
+    pinch_hold_s: float = 0.6  # intervention gesture: left-hand pinch held this long toggles control
+    calibration_frames: int = 15
+    hand_scale: float | None = None  # a known calibration scale (skips CALIBRATE)
+    retargeter: dict = field(default_factory=dict)  # RetargeterConfig fields
+    haptics: dict = field(default_factory=dict)  # HapticsConfig fields
+    # intervention: the trained policy that drives (a checkpoint path; the API and the worker load it)
+    checkpoint: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        if self.task is None and self.scene_id is None:
+            raise ValueError("a live session needs a task or a scene_id")
+        policy_driven = self.mode == "intervention" and self.checkpoint is not None
+        if self.control_hz < 30 and not policy_driven:  # a policy runs at the rate it was trained at
+            raise ValueError(f"control_hz must be at least 30 for teleoperation, got {self.control_hz}")
+        if self.mode == "takeover" and self.takeover_state is None:
+            raise ValueError("takeover mode needs takeover_state (the recorded state to restore)")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
