@@ -21,19 +21,20 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from vrdagger.geometry.lie import so3_exp_many, so3_log_many
 
 IDENTITY_R6 = np.array([1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
 
 
-def mat_to_r6(mat: np.ndarray) -> np.ndarray:
+def mat_to_r6(mat: ArrayLike) -> np.ndarray:
     """(..., 3, 3) -> (..., 6): the first two columns, concatenated."""
     mat = np.asarray(mat, dtype=np.float64)
     return np.concatenate([mat[..., :, 0], mat[..., :, 1]], axis=-1)
 
 
-def r6_degenerate(r6: np.ndarray) -> np.ndarray:
+def r6_degenerate(r6: ArrayLike) -> np.ndarray:
     """(..., 6) -> (...,) bool: True where Gram-Schmidt is undefined (a zero or parallel pair of columns)."""
     r6 = np.asarray(r6, dtype=np.float64)
     if r6.ndim == 0 or r6.shape[-1] != 6:
@@ -54,7 +55,7 @@ def _degenerate_rows(r6: np.ndarray) -> np.ndarray:
     return out
 
 
-def r6_to_mat(r6: np.ndarray) -> np.ndarray:
+def r6_to_mat(r6: ArrayLike) -> np.ndarray:
     """(..., 6) -> (..., 3, 3) by Gram-Schmidt; raises ValueError on a degenerate input."""
     r6 = np.asarray(r6, dtype=np.float64)
     if np.any(r6_degenerate(r6)):
@@ -80,7 +81,7 @@ def gram_schmidt(r6: np.ndarray) -> np.ndarray:
     return np.array([[a, d, b * f - c * e], [b, e, c * d - a * f], [c, f, a * e - b * d]])
 
 
-def quat_to_mat(quat: np.ndarray) -> np.ndarray:
+def quat_to_mat(quat: ArrayLike) -> np.ndarray:
     """(..., 4) unit quaternion (w, x, y, z) -> (..., 3, 3)."""
     q = np.asarray(quat, dtype=np.float64)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
@@ -92,7 +93,7 @@ def quat_to_mat(quat: np.ndarray) -> np.ndarray:
     ], axis=-2)
 
 
-def mat_to_quat(mat: np.ndarray) -> np.ndarray:
+def mat_to_quat(mat: ArrayLike) -> np.ndarray:
     """(..., 3, 3) rotation -> (..., 4) quaternion (w, x, y, z) with w >= 0.
 
     With t_w = 1 + tr R, t_x = 1 + R00 - R11 - R22 (and so on, t_i = 4 q_i^2), the component with the largest
@@ -115,7 +116,7 @@ def mat_to_quat(mat: np.ndarray) -> np.ndarray:
     return np.where(q[..., :1] < 0, -q, q)
 
 
-def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def quat_mul(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     """Hamilton product a * b of (..., 4) quaternions (w, x, y, z)."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
@@ -124,7 +125,7 @@ def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], -1)
 
 
-def axis_angle_to_mat(axis: np.ndarray, angle: np.ndarray | float) -> np.ndarray:
+def axis_angle_to_mat(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
     """Rotation by `angle` (radians) about `axis` (..., 3), which need not be unit length."""
     axis = np.asarray(axis, dtype=np.float64)
     norm = np.linalg.norm(axis, axis=-1, keepdims=True)
@@ -134,7 +135,7 @@ def axis_angle_to_mat(axis: np.ndarray, angle: np.ndarray | float) -> np.ndarray
     return rotvec_to_mat(unit * np.asarray(angle, dtype=np.float64)[..., None])
 
 
-def rotvec_to_mat(vec: np.ndarray) -> np.ndarray:
+def rotvec_to_mat(vec: ArrayLike) -> np.ndarray:
     """(..., 3) rotation vector (axis * angle) -> (..., 3, 3), the SO(3) exponential."""
     vec = np.asarray(vec, dtype=np.float64)
     if vec.ndim == 0 or vec.shape[-1] != 3:
@@ -142,7 +143,7 @@ def rotvec_to_mat(vec: np.ndarray) -> np.ndarray:
     return so3_exp_many(np.ascontiguousarray(vec.reshape(-1, 3))).reshape(vec.shape[:-1] + (3, 3))
 
 
-def mat_to_rotvec(mat: np.ndarray) -> np.ndarray:
+def mat_to_rotvec(mat: ArrayLike) -> np.ndarray:
     """(..., 3, 3) -> (..., 3) rotation vector with angle in [0, pi], the SO(3) logarithm."""
     mat = np.asarray(mat, dtype=np.float64)
     if mat.shape[-2:] != (3, 3):
