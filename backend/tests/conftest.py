@@ -18,7 +18,7 @@ from vrdagger.testing.services import postgres_server, redis_server
 # A test is marked `services` here, from what it asks for, so no test file has to remember to: the fixtures that
 # start a real server, and the PostgreSQL half of every fixture parametrized over databases (it reaches the
 # server through request.getfixturevalue, which leaves no trace in the test's fixture names).
-SERVICE_FIXTURES = frozenset({"redis_url", "postgres_url", "migrated_postgres"})
+SERVICE_FIXTURES = frozenset({"redis_url", "postgres_url", "migrated_postgres", "fresh_postgres_url"})
 
 
 def _needs_services(item: pytest.Item) -> bool:
@@ -54,6 +54,14 @@ def redis_url():
 
 @pytest.fixture(scope="session")
 def postgres_url():
+    with postgres_server() as url:
+        yield url
+
+
+@pytest.fixture
+def fresh_postgres_url():
+    """A PostgreSQL database of this test's own, empty: for a test that migrates from scratch (the session's
+    database is already at head). Ask for it rather than calling postgres_server(), so the test is marked."""
     with postgres_server() as url:
         yield url
 

@@ -12,10 +12,13 @@ import time
 import urllib.request
 from pathlib import Path
 
+import pytest
+
 from vrdagger.api.tls import CERT_NAME, KEY_NAME, ensure_certificate
 from vrdagger.testing.services import free_port
 
 
+@pytest.mark.slow  # the whole app in a subprocess
 def test_up_tls_serves_https_that_verifies_against_the_generated_certificate(tmp_path: Path):
     port = free_port()
     env = {**os.environ, "DATA_DIR": str(tmp_path / "var" / "data")}

@@ -11,6 +11,8 @@ import time
 import urllib.request
 from pathlib import Path
 
+import pytest
+
 from vrdagger.testing.services import free_port
 
 
@@ -35,6 +37,7 @@ def _alive(pid: int) -> bool:
     return not (stat.exists() and stat.read_text().split()[2] == "Z")
 
 
+@pytest.mark.slow  # the whole app in a subprocess
 def test_up_serves_health_and_ctrl_c_stops_everything(tmp_path: Path):
     port = free_port()
     env = {**os.environ, "DATA_DIR": str(tmp_path / "var" / "data")}
