@@ -1,7 +1,9 @@
 """`vrdagger train | evaluate | score`: plain typer-annotated functions; the main CLI registers them.
 
-Bad input (a dataset that does not fit, an incompatible or unreadable checkpoint, an unknown preset or field)
-exits with code 1 and one line on stderr saying what was wrong. Long jobs show tqdm progress bars on stderr.
+Each command turns its options into a call of its job (`vrdagger.policy.jobs`) and the result into one JSON
+line on stdout. Bad input (a dataset that does not fit, an incompatible or unreadable checkpoint, an unknown
+preset or field) exits with code 1 and one line on stderr saying what was wrong. Long jobs show tqdm progress
+bars on stderr.
 """
 
 from __future__ import annotations
@@ -12,11 +14,14 @@ from typing import Annotated
 
 import typer
 
-from vrdagger.policy.configuration_diffusion import ConfigError, DiffusionConfig
+from vrdagger.policy.configuration_diffusion import ConfigError
 
 # torch is imported inside the commands, so that registering them keeps `vrdagger --help` fast; every error
 # type below that is not a builtin subclasses ValueError (ConfigError, DatasetError, CheckpointError)
 BAD_INPUT = (ConfigError, ValueError, KeyError, FileNotFoundError)
+
+DataDir = Annotated[Path | None, typer.Option(help="episode store root (default DATA_DIR)")]
+DatabaseUrl = Annotated[str | None, typer.Option(help="database of the episodes' rows (default DATABASE_URL)")]
 
 
 def _fail(message: str) -> None:
@@ -44,20 +49,22 @@ def _parse_overrides(items: list[str] | None) -> dict:
     return out
 
 
-def _data_dir(data_dir: Path | None) -> Path:
-    if data_dir is not None:
-        return data_dir
-    from vrdagger.settings import get_settings
+class _Bar:
+    """A tqdm bar made at a job's first progress report: a job that fails before it starts prints only its error."""
 
-    return get_settings().data_dir
+    def __init__(self, desc: str, unit: str) -> None:
+        self.desc, self.unit, self.bar = desc, unit, None
 
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is None:
+            from tqdm import tqdm
 
-def load_episode_file(path: Path) -> dict:
-    """An episode saved as .npz with the policy's field names (proprio, object, action, image.<cam>)."""
-    import numpy as np
+            self.bar = tqdm(total=total, desc=self.desc, unit=self.unit)
+        self.bar.update(done - self.bar.n)
 
-    with np.load(path) as data:
-        return {k: data[k] for k in data.files}
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def train(
@@ -71,45 +78,28 @@ def train(
     set_: Annotated[list[str] | None, typer.Option("--set", help="config FIELD=VALUE (repeatable)")] = None,
     run_dir: Annotated[Path | None, typer.Option(help="default DATA_DIR/runs/<task>-<preset>-s<seed>")] = None,
     resume: Annotated[bool, typer.Option(help="continue from RUN_DIR/last.pt when it exists")] = True,
-    data_dir: Annotated[Path | None, typer.Option(help="episode store root (default DATA_DIR)")] = None,
+    data_dir: DataDir = None,
+    database_url: DatabaseUrl = None,
 ) -> None:
     """Train a diffusion policy (resumes from the run directory's last checkpoint)."""
-    from vrdagger.policy.training import train as train_policy
+    from vrdagger.data.store import StoreError
+    from vrdagger.policy.jobs.place import DataPlace
+    from vrdagger.policy.jobs.train import train_job
 
+    overrides = _parse_overrides(set_)
+    if epochs is not None:
+        overrides["epochs"] = epochs
+    place = DataPlace.resolve(data_dir, database_url)
     try:
-        overrides = _parse_overrides(set_)
-        if epochs is not None:
-            overrides["epochs"] = epochs
-        config = DiffusionConfig.preset(preset, seed=seed, **overrides)
-        episodes = _episodes(task, demos, episode, seed, config, data_dir)
-        root = _data_dir(data_dir)
-        run_dir = run_dir or root / "runs" / f"{task}-{preset}-s{seed}"
-        result = train_policy(config, episodes, run_dir, resume=resume, progress_bar=True,
-                              meta={"task": task, "seed": seed, "preset": preset})
-    except BAD_INPUT as error:
+        run = train_job({"seed": seed, **overrides, "preset": preset},
+                        run_dir or place.runs_dir / f"{task}-{preset}-s{seed}", place=place, task=task, demos=demos,
+                        episodes=episode or (), resume=resume, meta={"seed": seed, "preset": preset},
+                        progress_bar=True, note=lambda line: typer.echo(line, err=True))
+    except (*BAD_INPUT, StoreError) as error:
         _fail(_message(error))
-    typer.echo(json.dumps({"checkpoint": str(result.final_checkpoint), "epochs": result.epochs,
-                           "steps": result.steps, "resumed_from_epoch": result.resumed_from_epoch,
-                           "final_loss": result.loss_history[-1] if result.loss_history else None,
-                           "samples_per_s": round(result.samples_per_s, 1)}))
-
-
-def _episodes(task, demos, episode_ids, seed, config, data_dir):
-    if episode_ids:
-        from vrdagger.policy.store_adapter import episode_from_store
-
-        out = []
-        for item in episode_ids:
-            if item.endswith(".npz"):
-                out.append(load_episode_file(Path(item)))
-            else:
-                out.append(episode_from_store(_data_dir(data_dir), item, task)[0])
-        return out
-    from vrdagger.policy.demos import collect_expert_demos
-
-    cameras = ("wrist", "external") if config.uses_images else ()
-    typer.echo(f"collecting {demos} scripted-expert demonstrations on {task} ...", err=True)
-    return collect_expert_demos(task, demos, seed=seed, cameras=cameras).episodes
+    typer.echo(json.dumps({"checkpoint": str(run.checkpoint), "epochs": run.epochs, "steps": run.steps,
+                           "resumed_from_epoch": run.resumed_from_epoch, "final_loss": run.final_loss,
+                           "samples_per_s": round(run.samples_per_s, 1)}))
 
 
 def evaluate(
@@ -124,66 +114,49 @@ def evaluate(
     out: Annotated[Path | None, typer.Option(help="write the full result as JSON")] = None,
 ) -> None:
     """Roll a policy out on N episodes per difficulty (batched) and report success / subtask / time."""
-    from tqdm import tqdm
+    from vrdagger.policy.jobs.evaluate import evaluate_job
+    from vrdagger.policy.jobs.place import DataPlace
 
-    from vrdagger.policy.checkpoint import load_policy
-    from vrdagger.policy.evaluation import evaluate as run_evaluation
-
-    difficulties = difficulty or ["default"]
+    bar = _Bar("evaluate", "episode")
     try:
-        policy = load_policy(checkpoint)
-        bar = tqdm(total=episodes * len(difficulties), desc="evaluate", unit="episode")
-
-        def progress(done: int, total: int) -> None:
-            bar.update(done - bar.n)
-
-        result = run_evaluation(policy, task, episodes, difficulties, seed=seed, num_envs=num_envs,
-                                nthread=nthread, num_inference_steps=ddim_steps, progress=progress)
-        bar.close()
+        evaluated = evaluate_job(checkpoint, place=DataPlace.resolve(), task=task, n_episodes=episodes,
+                                 difficulties=difficulty or ["default"], seed=seed, num_envs=num_envs,
+                                 nthread=nthread, ddim_steps=ddim_steps, progress=bar)
     except BAD_INPUT as error:
         _fail(_message(error))
+    finally:
+        bar.close()
     if out is not None:
-        out.write_text(json.dumps(result.to_dict(), indent=1))
-    typer.echo(json.dumps(result.summary()))
+        out.write_text(json.dumps(evaluated.result.to_dict(), indent=1))
+    typer.echo(json.dumps(evaluated.result.summary()))
 
 
 def score(
     episode: Annotated[str, typer.Argument(help="store episode id, or an .npz episode file")],
     checkpoint: Annotated[Path, typer.Option(help="policy checkpoint")],
-    task: Annotated[str | None, typer.Option(help="task (default: from the episode's metadata)")] = None,
+    task: Annotated[str | None, typer.Option(help="task (default: the episode's, from the database)")] = None,
     passes: Annotated[int | None, typer.Option(help="MC-dropout passes N (default: the config's, 10)")] = None,
     over: Annotated[str | None, typer.Option(help="first | chunk")] = None,
     sampler_noise: Annotated[bool, typer.Option(help="a fresh initial noise per pass")] = False,
     peaks: Annotated[int, typer.Option(help="report the K highest peaks")] = 3,
     seed: Annotated[int, typer.Option()] = 0,
-    data_dir: Annotated[Path | None, typer.Option(help="episode store root (default DATA_DIR)")] = None,
+    data_dir: DataDir = None,
+    database_url: DatabaseUrl = None,
 ) -> None:
     """MC-dropout uncertainty trace u_t of one episode; stored beside it (DATA_DIR/uncertainty/<id>.json)."""
-    from tqdm import tqdm
-
     from vrdagger.data.store import StoreError
-    from vrdagger.policy.checkpoint import load_policy
-    from vrdagger.policy.mc_dropout import MCDropoutScorer
-    from vrdagger.policy.store_adapter import episode_from_store, write_trace
+    from vrdagger.policy.jobs.place import DataPlace
+    from vrdagger.policy.jobs.score import score_job
 
+    bar = _Bar("score", "step")
     try:
-        policy = load_policy(checkpoint)
-        scorer = MCDropoutScorer(policy, passes, over, sampler_noise or None, seed=seed)
-        root = _data_dir(data_dir)
-        if episode.endswith(".npz"):
-            fields, episode_id = load_episode_file(Path(episode)), Path(episode).stem
-        else:
-            fields, episode_id = episode_from_store(root, episode, task)[0], episode
-        bar = tqdm(total=len(fields["proprio"]), desc="score", unit="step")
-        trace = scorer.score_episode(fields, progress=lambda i, n: bar.update(i - bar.n))
-        bar.close()
+        scored = score_job(episode, checkpoint, place=DataPlace.resolve(data_dir, database_url), task=task,
+                           n_passes=passes, over=over, sampler_noise=sampler_noise or None, n_peaks=peaks, seed=seed,
+                           progress=bar)
     except (*BAD_INPUT, StoreError) as error:
         _fail(_message(error))
-    from vrdagger.policy.peaks import top_peaks
-
-    top = top_peaks(trace, peaks)
-    path = write_trace(root, episode_id, trace, {"checkpoint": str(checkpoint), "n_passes": scorer.n_passes,
-                                                 "over": scorer.over, "sampler_noise": scorer.sampler_noise,
-                                                 "peaks": top})
-    typer.echo(json.dumps({"episode": episode_id, "steps": len(trace), "mean": float(trace.mean()),
-                           "max": float(trace.max()), "peaks": top, "trace": str(path)}))
+    finally:
+        bar.close()
+    trace = scored.trace
+    typer.echo(json.dumps({"episode": scored.episode_id, "steps": len(trace), "mean": float(trace.mean()),
+                           "max": float(trace.max()), "peaks": scored.peaks, "trace": str(scored.trace_path)}))

@@ -1,0 +1,56 @@
+"""What jobs read: a config from a preset or a dict, and episodes (scripted demos, store episodes, .npz files)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vrdagger.data.database import Database
+from vrdagger.policy.configuration_diffusion import DiffusionConfig
+from vrdagger.policy.jobs.place import DataPlace
+
+
+def config_from(spec: DiffusionConfig | Mapping[str, Any]) -> DiffusionConfig:
+    """A config itself, a full config dict (`DiffusionConfig.to_dict()`), or {"preset": name, **overrides}."""
+    if isinstance(spec, DiffusionConfig):
+        return spec
+    raw = dict(spec)
+    return DiffusionConfig.preset(raw.pop("preset"), **raw) if "preset" in raw else DiffusionConfig.from_dict(raw)
+
+
+def load_episode_file(path: str | Path) -> dict[str, np.ndarray]:
+    """An episode saved as .npz with the policy's field names (proprio, object, action, image.<cam>)."""
+    with np.load(path) as data:
+        return {k: data[k] for k in data.files}
+
+
+def load_episode(item: str, place: DataPlace, database: Database,
+                 task: str | None = None) -> tuple[dict[str, np.ndarray], str]:
+    """(fields, episode id) of a store episode id or an .npz file (whose id is its file name's stem)."""
+    if item.endswith(".npz"):
+        return load_episode_file(item), Path(item).stem
+    from vrdagger.policy.store_adapter import episode_from_store
+
+    return episode_from_store(place.store, database, item, task), item
+
+
+def scripted_demos(task: str, n: int, config: DiffusionConfig,
+                   note: Callable[[str], None] | None = None) -> list[dict[str, np.ndarray]]:
+    """`n` successful scripted-expert episodes, seeded from the config's seed, with the cameras it needs."""
+    from vrdagger.policy.demos import collect_expert_demos
+
+    cameras = ("wrist", "external") if config.uses_images else ()
+    if note is not None:
+        note(f"collecting {n} scripted-expert demonstrations on {task} ...")
+    return collect_expert_demos(task, n, seed=config.seed, cameras=cameras).episodes
+
+
+def training_episodes(items: Sequence[str], place: DataPlace, database: Database, task: str, demos: int,
+                      config: DiffusionConfig, note: Callable[[str], None] | None = None) -> list[dict]:
+    """The episodes `items` names, or `demos` scripted demos when it names none."""
+    if items:
+        return [load_episode(item, place, database, task)[0] for item in items]
+    return scripted_demos(task, demos, config, note)
