@@ -118,7 +118,7 @@ def evaluate(policy: DiffusionPolicy, task: str = "valve", n_episodes: int = 100
             res = DifficultyResult(difficulty, n_episodes, 0.0, 0.0, None)
             for start in range(0, n_episodes, num_envs):
                 seeds = [seed + i for i in range(start, start + num_envs)]
-                steps, calls = _rollout_batch(policy, env, renderer, seeds, difficulty, generator,
+                steps, calls = rollout_batch(policy, env, renderer, seeds, difficulty, generator,
                                               num_inference_steps)
                 info = env.info()
                 keep = min(num_envs, n_episodes - start)
@@ -143,8 +143,14 @@ def evaluate(policy: DiffusionPolicy, task: str = "valve", n_episodes: int = 100
     return EvaluationResult(task, results, time.perf_counter() - t_all)
 
 
-def _rollout_batch(policy: DiffusionPolicy, env, renderer, seeds: list[int], difficulty: str,
-                   generator: torch.Generator, num_steps: int | None) -> tuple[int, int]:
+StepTap = Callable[[np.ndarray, np.ndarray, dict[str, np.ndarray], np.ndarray], None]
+"""Called before every batched step: (active env ids, their state rows, their policy fields, their actions)."""
+
+
+def rollout_batch(policy: DiffusionPolicy, env, renderer, seeds: list[int], difficulty: str,
+                  generator: torch.Generator, num_steps: int | None, tap: StepTap | None = None) -> tuple[int, int]:
+    """One episode per simulation of `env` (seeds[i]); returns (env steps, policy calls). `tap` sees every step
+    as it is taken (the active loop keeps the exact states of its rollouts through it)."""
     cfg = policy.config
     to, ta = cfg.n_obs_steps, cfg.n_action_steps
     n = env.num_envs
@@ -174,7 +180,12 @@ def _rollout_batch(policy: DiffusionPolicy, env, renderer, seeds: list[int], dif
             chunk[active] = actions.double().cpu().numpy()
             calls += 1
         steps += active.size
-        obs, *_ = env.step(sanitize_actions(chunk[:, k], env.layout.n_joints))
+        applied = sanitize_actions(chunk[:, k], env.layout.n_joints)
+        if tap is not None:
+            now = policy_fields(obs)
+            tap(active, np.array(env.batch.state[active]), {key: v[active] for key, v in now.items()},
+                applied[active])
+        obs, *_ = env.step(applied)
         # observations enter the history only when a query will read them (images are costly)
         needed = (ta - 1 - k) < to
         if needed:
