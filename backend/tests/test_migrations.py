@@ -99,8 +99,5 @@ def test_backfill_on_sqlite(tmp_path):
     _check_backfill(f"sqlite:///{tmp_path / 'db.sqlite'}", tmp_path / "data")
 
 
-def test_backfill_on_postgresql(tmp_path):
-    from vrdagger.testing.services import postgres_server
-
-    with postgres_server() as url:  # a database of its own: the shared one is already at head
-        _check_backfill(url, tmp_path / "data")
+def test_backfill_on_postgresql(tmp_path, fresh_postgres_url):
+    _check_backfill(fresh_postgres_url, tmp_path / "data")  # a database of its own: the shared one is at head
