@@ -63,8 +63,9 @@ def test_so3_left_jacobian_against_finite_differences_and_its_inverse():
         for i in range(3):
             d = np.zeros(3)
             d[i] = 1e-6
-            fd[:, i] = (lie.so3_log(lie.so3_exp(w + d) @ lie.so3_exp(w).T)
-                        - lie.so3_log(lie.so3_exp(w - d) @ lie.so3_exp(w).T)) / 2e-6
+            fd[:, i] = (
+                lie.so3_log(lie.so3_exp(w + d) @ lie.so3_exp(w).T) - lie.so3_log(lie.so3_exp(w - d) @ lie.so3_exp(w).T)
+            ) / 2e-6
         assert np.allclose(jl, fd, atol=1e-7)
         assert np.allclose(lie.so3_left_jacobian_inverse(w) @ jl, np.eye(3), atol=1e-10)
 
@@ -85,8 +86,9 @@ def test_lie_closed_forms_against_finite_differences():
             fd[:, i] = (lie.se3_log(r @ rp, r @ tp + t) - lie.se3_log(r @ rm, r @ tm + t)) / 2e-6
         assert np.allclose(exact, fd, atol=1e-6)
         small = xi * 0.1  # the solver's series form, for one frame's increment
-        assert np.allclose(lie.se3_right_jacobian_inverse_series(small), lie.se3_right_jacobian_inverse(small),
-                           atol=1e-4)
+        assert np.allclose(
+            lie.se3_right_jacobian_inverse_series(small), lie.se3_right_jacobian_inverse(small), atol=1e-4
+        )
 
 
 def test_se3_exp_and_log_are_inverse_through_zero():

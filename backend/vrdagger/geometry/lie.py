@@ -176,8 +176,7 @@ def _q_matrix(rho: np.ndarray, phi: np.ndarray) -> np.ndarray:
         c1 = (th - s) / (th2 * th)
         c2 = (th2 / 2.0 + c - 1.0) / (th2 * th2)
         c3 = (2.0 * th - 3.0 * s + th * c) / (2.0 * th2 * th2 * th)
-    return (0.5 * p + c1 * (fp + pf + fpf) + c2 * (f @ fp + pf @ f - 3.0 * fpf)
-            + c3 * (fpf @ f + f @ fpf))
+    return 0.5 * p + c1 * (fp + pf + fpf) + c2 * (f @ fp + pf @ f - 3.0 * fpf) + c3 * (fpf @ f + f @ fpf)
 
 
 def se3_right_jacobian_inverse(xi: np.ndarray) -> np.ndarray:

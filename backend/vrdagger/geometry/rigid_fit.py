@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def kabsch(source: np.ndarray, target: np.ndarray, weights: np.ndarray | None = None
-           ) -> tuple[np.ndarray, np.ndarray]:
+def kabsch(source: np.ndarray, target: np.ndarray, weights: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Rigid (R, t) minimising sum_k w_k |R source_k + t - target_k|^2 (points (K, 3))."""
     w = np.ones(len(source)) if weights is None else np.asarray(weights, float)
     w = w / w.sum()

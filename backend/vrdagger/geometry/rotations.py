@@ -86,11 +86,14 @@ def quat_to_mat(quat: ArrayLike) -> np.ndarray:
     q = np.asarray(quat, dtype=np.float64)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
-    ], axis=-2)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
+        ],
+        axis=-2,
+    )
 
 
 def mat_to_quat(mat: ArrayLike) -> np.ndarray:
@@ -104,12 +107,15 @@ def mat_to_quat(mat: ArrayLike) -> np.ndarray:
     m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
     m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
     t = np.stack([1 + m00 + m11 + m22, 1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22], -1)
-    cand = np.stack([
-        np.stack([t[..., 0], m21 - m12, m02 - m20, m10 - m01], -1),
-        np.stack([m21 - m12, t[..., 1], m01 + m10, m02 + m20], -1),
-        np.stack([m02 - m20, m01 + m10, t[..., 2], m12 + m21], -1),
-        np.stack([m10 - m01, m02 + m20, m12 + m21, t[..., 3]], -1),
-    ], -2)
+    cand = np.stack(
+        [
+            np.stack([t[..., 0], m21 - m12, m02 - m20, m10 - m01], -1),
+            np.stack([m21 - m12, t[..., 1], m01 + m10, m02 + m20], -1),
+            np.stack([m02 - m20, m01 + m10, t[..., 2], m12 + m21], -1),
+            np.stack([m10 - m01, m02 + m20, m12 + m21, t[..., 3]], -1),
+        ],
+        -2,
+    )
     best = np.argmax(t, axis=-1)
     q = np.take_along_axis(cand, best[..., None, None], axis=-2)[..., 0, :]
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
@@ -121,8 +127,15 @@ def quat_mul(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
     bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    return np.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], -1)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        -1,
+    )
 
 
 def axis_angle_to_mat(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
