@@ -6,4 +6,5 @@
     from vrdagger.policy.training import train
     from vrdagger.policy.evaluation import evaluate
     from vrdagger.policy.checkpoint import load_policy
+    from vrdagger.policy.jobs.train import train_job    # the jobs the CLI and the Celery tasks run
 """

@@ -3,13 +3,13 @@
 `collect_expert_demos("valve", 50)` runs the task's scripted expert (`vrdagger.operators.experts`) in a
 `BatchedEnv` on seeds seed, seed + 1, ... and keeps the first `n` successful episodes. Each episode holds, per
 control step, the policy fields of the observation the expert saw (`sim_adapter.policy_fields`) and the action it
-took, plus its `seed` and `difficulty` in `meta`. Camera images need the single environment (the batched one does
-not render): `cameras=("wrist", "external")` switches to `VRDaggerEnv` episode by episode.
+took; `Demos.seeds` are the seeds of the kept episodes, in order. Camera images need the single environment
+(the batched one does not render): `cameras=("wrist", "external")` switches to `VRDaggerEnv` episode by episode.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -21,7 +21,6 @@ class Demos:
     episodes: list[dict[str, np.ndarray]]
     seeds: list[int]
     attempts: int
-    meta: dict = field(default_factory=dict)
 
 
 def collect_expert_demos(task: str = "valve", n: int = 50, difficulty: str = "default", seed: int = 0,
@@ -61,7 +60,7 @@ def collect_expert_demos(task: str = "valve", n: int = 50, difficulty: str = "de
             if success[i] and len(episodes) < n:
                 episodes.append(_stack(rows[i]))
                 seeds.append(s)
-    return Demos(episodes, seeds, attempts, {"task": task, "difficulty": difficulty, "seed": seed})
+    return Demos(episodes, seeds, attempts)
 
 
 def _collect_single(task, n, difficulty, seed, cameras, image_size, max_attempts, embodiment) -> Demos:
@@ -89,8 +88,7 @@ def _collect_single(task, n, difficulty, seed, cameras, image_size, max_attempts
             s += 1
     finally:
         env.close()
-    return Demos(episodes, seeds, attempts, {"task": task, "difficulty": difficulty, "seed": seed,
-                                             "cameras": list(cameras), "image_size": list(image_size)})
+    return Demos(episodes, seeds, attempts)
 
 
 def _stack(rows: list[tuple[dict, np.ndarray]]) -> dict[str, np.ndarray]:

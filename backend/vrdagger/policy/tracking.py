@@ -25,7 +25,6 @@ class DatabaseProgress(TrainingCallback):
         self.min_interval_s = min_interval_s
         self.curve: list[dict[str, Any]] = []
         self._last_write = 0.0
-        self.checkpoint_ids: list[str] = []
         self.final_checkpoint_id: str | None = None
 
     def _run(self, session):
@@ -69,7 +68,6 @@ class DatabaseProgress(TrainingCallback):
                              loss=None if loss != loss else float(loss))
             s.add(row)
             s.flush()
-            self.checkpoint_ids.append(row.id)
             if final:
                 self.final_checkpoint_id = row.id
 
