@@ -53,7 +53,7 @@ lint-ruff:
 	$(BIN)/ruff check $(PYTHON_SOURCES)
 
 lint-format:
-	$(BIN)/ruff format --check $(PYTHON_SOURCES)
+	$(BIN)/ruff format --check --output-format concise $(PYTHON_SOURCES)
 
 # The import contracts in backend/pyproject.toml ([tool.importlinter]; docs/architecture.md draws them)
 lint-imports:
