@@ -3,6 +3,8 @@ session row."""
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from vrdagger.geometry.rotations import r6_to_mat
@@ -29,12 +31,12 @@ def operator_session(database, scene_id: str = "valve") -> str:
         return row.id
 
 
-def state_of(out):
+def state_of(out) -> frames.StateFrame:
     """The STATE frame among a tick's frames."""
     for frame, _ in out:
         header, payload = frames.decode_server_frame(frame)
         if header.type == frames.FrameType.STATE:
-            return payload
+            return cast(frames.StateFrame, payload)
     raise AssertionError("no STATE frame")
 
 

@@ -48,7 +48,8 @@ _ALIGNED, _RECORDING, _TRACKING, _HOLDING, _OPERATOR, _DONE, _SUCCESS = (
 class LiveSessionActor(LiveStream):
     def __init__(self, session_id: str, config: LiveConfig, recorder_factory: RecorderFactory | None = None,
                  policy: Policy | None = None, clock: Callable[[], float] = time.monotonic):
-        if config.task is None:
+        task = config.task
+        if task is None:
             raise ValueError("a live session actor needs a task; a plain scene streams as a SceneStream "
                              "(vrdagger.live.factory.open_stream picks it)")
         super().__init__(session_id, config, clock)
@@ -57,10 +58,10 @@ class LiveSessionActor(LiveStream):
         from vrdagger.sim.glb_export import body_names
 
         c = config
-        self.env = env = VRDaggerEnv(c.task, c.embodiment, control_hz=c.control_hz, physics_dt=c.physics_dt,
+        self.env = env = VRDaggerEnv(task, c.embodiment, control_hz=c.control_hz, physics_dt=c.physics_dt,
                                      time_limit=c.time_limit, wrist_mode="absolute", terminate_on_success=False)
         self.model = env.model
-        self.scene_id = c.scene_id or f"{c.task}/{c.embodiment}"
+        self.scene_id = c.scene_id or f"{task}/{c.embodiment}"
         self.bodies = body_names(self.model)
         self.embodiment_id, self.fingers = c.embodiment, list(env.embodiment.finger_names)
         self.retargeter = Retargeter(env.embodiment, RetargeterConfig(**c.retargeter))
@@ -155,7 +156,8 @@ class LiveSessionActor(LiveStream):
         tracked = human is not None
         result = self.retargeter.solve(human if tracked else _NO_HAND, now, tracked)
         matched = human[self.retargeter.human_index] if tracked else None  # the keypoints the robot's sites match
-        if self.phase == Phase.ALIGNING and tracked and not self.done:  # control starts on the tick the hand matches
+        # control starts on the tick the hand matches the held robot hand
+        if self.phase == Phase.ALIGNING and matched is not None and not self.done:
             if self.alignment.matches(matched, env.data.site_xpos[self._site_ids]):
                 self.phase = Phase.ACTIVE
         may_record = recording.ready and not self.done and self.phase == Phase.ACTIVE
@@ -164,7 +166,8 @@ class LiveSessionActor(LiveStream):
         actor, action = controller.act(self.phase, self.done, result, obs_before)
         aligned = self.alignment.update(matched, env.data.site_xpos[self._site_ids])
         amplitude = self.haptics.update(env.data.sensordata[env.index.touch_adr])
-        recorded = (actor is not None and may_record and controller.records(actor, aligned.ok)
+        recorded = (actor is not None and state_before is not None and obs_before is not None
+                    and controller.records(actor, aligned.ok)
                     and recording.record(state_before, obs_before, action, actor, self.hand.keypoints(hand_frame),
                                          aligned.error, aligned.ok))
         recording.check()

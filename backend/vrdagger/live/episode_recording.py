@@ -86,13 +86,16 @@ class EpisodeRecording:
         return True
 
     def _append(self, state_vector, obs, action, actor, keypoints, error, aligned) -> None:
-        if self.recorder is None:
-            self.recorder = self.factory(self.meta())
+        recorder = self.recorder
+        if recorder is None:
+            if self.factory is None:
+                raise RuntimeError("this session has no recorder factory")
+            recorder = self.recorder = self.factory(self.meta())
             label, takeover_step = self.controller.first_segment(actor)
-            self.recorder.add_segment(actor, label, takeover_step=takeover_step)
+            recorder.add_segment(actor, label, takeover_step=takeover_step)
         n = self.env.embodiment.n_joints
         a = np.asarray(action, dtype=np.float64)
-        self.recorder.append(StepRecord(
+        recorder.append(StepRecord(
             sim_time=float(state_vector[0]), proprio=np.concatenate([obs["hand_qpos"], obs["ee_pose"]]),
             joint_targets=a[:n], ee_delta=ee_frame_delta(obs, a, n) if actor == HUMAN else a[n:],
             sim_state=state_vector,
@@ -105,13 +108,13 @@ class EpisodeRecording:
 
     def check(self) -> None:
         """Once a tick: a background recorder that failed disarms recording (its episode is lost, and counted)."""
-        if self.recorder is not None and self.recorder.failed:
+        recorder = self.recorder
+        if recorder is not None and recorder.failed:
             self.record_failures += 1
-            log.error("live session %s: recording failed (%s); recording disarmed", self.session_id,
-                      self.recorder.error)
+            log.error("live session %s: recording failed (%s); recording disarmed", self.session_id, recorder.error)
             self.armed = False
-            self.recorder.interrupt()  # a failed recorder drops it, but its thread ends
-            self._retire()
+            recorder.interrupt()  # a failed recorder drops it, but its thread ends
+            self._retire(recorder)
 
     def add_segment(self, actor: str, label: str, takeover_step: int | None = None) -> None:
         """A new segment from the next recorded step (nothing to label while no episode is open)."""
@@ -121,24 +124,24 @@ class EpisodeRecording:
     # ---- the episode's end -------------------------------------------------------------------------------
     def finish(self) -> None:
         """The episode ended by itself (success or time limit): finalise it with the env's outcome."""
-        if self.recorder is not None:
-            self.recorder.finish(success=bool(self.env.success), completion_time_s=self.env.info()["completion_time"])
-            self._retire()
+        if (recorder := self.recorder) is not None:
+            recorder.finish(success=bool(self.env.success), completion_time_s=self.env.info()["completion_time"])
+            self._retire(recorder)
 
     def interrupt(self) -> None:
-        if self.recorder is not None:
-            self.recorder.interrupt()
-            self._retire()
+        if (recorder := self.recorder) is not None:
+            recorder.interrupt()
+            self._retire(recorder)
 
     def discard(self) -> None:
-        if self.recorder is not None:
-            self.recorder.discard("discarded by the operator")
-            self._retire()
+        if (recorder := self.recorder) is not None:
+            recorder.discard("discarded by the operator")
+            self._retire(recorder)
             self.recorded_steps = 0
 
-    def _retire(self) -> None:
+    def _retire(self, recorder: Recorder) -> None:
         """The open episode has ended: keep its recorder until it has written everything (joined at close)."""
-        self._ended = [r for r in self._ended if not r.join(0)] + [self.recorder]
+        self._ended = [r for r in self._ended if not r.join(0)] + [recorder]
         self.recorder = None
 
     def close(self, timeout_s: float) -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Callable
+from typing import cast
 
 from vrdagger.live.config import LiveConfig
 from vrdagger.live.envelope import ENVELOPE, KIND_HELLO, KIND_TEXT
@@ -103,12 +104,14 @@ class LiveStream:
         if header.type == frames.FrameType.PING:
             return frames.encode_pong(self.next_seq(frames.FrameType.PONG), self.sim_time, header.time, time.time())
         if header.type == frames.FrameType.CONTROL:
-            self.queue_command(body.command, body.argument)
+            control = cast(frames.ControlFrame, body)
+            self.queue_command(control.command, control.argument)
             return None
-        self.take_hand(body)
+        hand = cast(frames.HandFrame, body)
+        self.take_hand(hand)
         if self.latest_hand is not None and self.latest_hand is not self._applied_hand:
             self.metrics.coalesced += 1  # never applied: the newer frame replaces it
-        self.latest_hand = body
+        self.latest_hand = hand
         self._latest_received = self.clock() if received_at is None else received_at
         self.metrics.decoded(decode_s, decode_cpu_s)
         return None

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import cast
+
 from live_testing import frozen_frame, state_of
 
 from vrdagger.protocol import frames
@@ -35,15 +37,16 @@ def test_segments_are_labelled_by_who_acts_from_the_step_the_operator_took_over_
     for k in range(3, 5):
         actor.on_message(make(k))
         assert state_of(actor.tick()).flags & StateFlag.OPERATOR
-    pinch = frames.decode_client_frame(make(5))[1]
+    pinch = cast(frames.HandFrame, frames.decode_client_frame(make(5))[1])
     pinch.left_tracked, pinch.left = True, pinch.right.copy()
     pinch.left[4, :3] = pinch.left[9, :3]  # thumb tip on index tip
+    state = None
     for k in range(5, 12):  # held for 0.14 s at 50 Hz: control goes back to the policy once
         pinch.seq = k
         actor.on_message(frames.encode_hand_frame(pinch))
         state = state_of(actor.tick())
         clock.t += 1 / 50
-    assert not state.flags & StateFlag.OPERATOR
+    assert state is not None and not state.flags & StateFlag.OPERATOR
     segments = [(s["actor"], s["label"], s["start_step"], s["takeover_step"]) for s in episodes[0].segments]
     assert segments[:2] == [("policy", "policy", 0, None), ("human", "intervention", 3, 3)]
     assert segments[2][:2] == ("policy", "policy") and len(segments) == 3

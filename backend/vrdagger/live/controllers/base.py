@@ -19,12 +19,17 @@ A new mode (corrective review, a HIL takeover) is a subclass in a file of its ow
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from vrdagger.live.config import LiveConfig
 from vrdagger.live.policy import Policy
 from vrdagger.protocol.frames import Command, HandFrame, Phase
 from vrdagger.retarget.retargeter import Retargeter, RetargetResult
+
+if TYPE_CHECKING:  # the recording holds its controller: only the annotation goes the other way
+    from vrdagger.live.episode_recording import EpisodeRecording
 
 HUMAN, POLICY = "human", "policy"  # who acted: the segment actors of `vrdagger.data`
 
@@ -59,8 +64,8 @@ class ModeController:
         """A command the operator's gesture gives at `now`, if any (before the tick applies its commands)."""
         return None
 
-    def on_command(self, command: Command, recording) -> None:
-        """A command the actor does not handle itself (`recording`: the actor's `EpisodeRecording`)."""
+    def on_command(self, command: Command, recording: EpisodeRecording) -> None:
+        """A command the actor does not handle itself (TAKE_OVER, HAND_BACK, ...)."""
 
     # ---- the step ----------------------------------------------------------------------------------------
     def act(self, phase: Phase, done: bool, result: RetargetResult, obs: dict | None) -> tuple[str | None, np.ndarray]:

@@ -7,6 +7,8 @@ step the operator took over at), then "policy" again. Without a trained policy t
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from vrdagger.live.controllers.base import HUMAN, POLICY, ModeController
@@ -14,6 +16,9 @@ from vrdagger.live.policy import HoldingPolicy, Policy
 from vrdagger.protocol.frames import Command, HandFrame, Phase
 from vrdagger.retarget.hand_input import HandInput, pinch_distance
 from vrdagger.retarget.retargeter import RetargetResult
+
+if TYPE_CHECKING:
+    from vrdagger.live.episode_recording import EpisodeRecording
 
 PINCH_M = 0.02  # thumb tip to index tip: closer than this is a pinch
 
@@ -51,7 +56,7 @@ class InterventionController(ModeController):
             return Command.HAND_BACK if self.operator_in_control else Command.TAKE_OVER
         return None
 
-    def on_command(self, command: Command, recording) -> None:
+    def on_command(self, command: Command, recording: EpisodeRecording) -> None:
         if command == Command.TAKE_OVER and not self.operator_in_control:
             self.operator_in_control = True
             recording.add_segment(HUMAN, "intervention", takeover_step=recording.recorded_steps)
