@@ -48,8 +48,10 @@ def test_session_bad_input(client):
     assert invalid.status_code == 422
     # POST takes a scene_id or a task (issue 4); with neither, the one error names both
     assert "scene_id" in invalid.json()["detail"][0]["msg"] and "task" in invalid.json()["detail"][0]["msg"]
-    assert client.post("/api/sessions", content=b"not json",
-                       headers={"content-type": "application/json"}).status_code == 422
+    assert (
+        client.post("/api/sessions", content=b"not json", headers={"content-type": "application/json"}).status_code
+        == 422
+    )
     missing = client.get("/api/sessions/does-not-exist")
     assert missing.status_code == 404 and "does-not-exist" in missing.json()["detail"]
 

@@ -46,8 +46,9 @@ def _old_recording(store, database, extra: dict, *, finish: bool = True, **colum
     """An episode as the recorder wrote it before 0003: catalog ids in meta.json's `extra`, columns as given."""
     from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder, zeros_step
 
-    recorder = EpisodeRecorder(store, database, EpisodeMeta(kind="demo", extra=extra, **columns),
-                               background_writes=False)
+    recorder = EpisodeRecorder(
+        store, database, EpisodeMeta(kind="demo", extra=extra, **columns), background_writes=False
+    )
     recorder.append(zeros_step(4, 2, 9, 5))
     if finish:
         recorder.finish(success=True)
@@ -70,8 +71,9 @@ def _check_backfill(url: str, data_dir) -> None:
         sync_catalog(database)
         known = {"task_id": "valve", "scene_id": "valve", "embodiment_id": "xhand_right"}
         filled = _old_recording(store, database, {**known, "tau": 0.15})
-        unknown = _old_recording(store, database, {"task_id": "juggle", "scene_id": "valve/xhand_right",
-                                                   "embodiment_id": "tentacle"})
+        unknown = _old_recording(
+            store, database, {"task_id": "juggle", "scene_id": "valve/xhand_right", "embodiment_id": "tentacle"}
+        )
         kept = _old_recording(store, database, {**known, "task_id": "drawer"}, task_id="pan")
         recording = _old_recording(store, database, known, finish=False)
         no_directory = _old_recording(store, database, known)
@@ -82,6 +84,7 @@ def _check_backfill(url: str, data_dir) -> None:
         command.upgrade(config, "head")
         assert current_revision(url) == head_revision()
         with database.session() as db:
+
             def columns(episode_id: str) -> tuple:
                 row = db.get(Episode, episode_id)
                 return row.task_id, row.scene_id, row.embodiment_id

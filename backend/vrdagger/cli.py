@@ -13,8 +13,11 @@ import typer
 import vrdagger
 from vrdagger.settings import get_settings
 
-app = typer.Typer(help="vrdagger: VR teleoperation and uncertainty-guided DAgger for dexterous hands.",
-                  no_args_is_help=True, add_completion=False)
+app = typer.Typer(
+    help="vrdagger: VR teleoperation and uncertainty-guided DAgger for dexterous hands.",
+    no_args_is_help=True,
+    add_completion=False,
+)
 db_app = typer.Typer(help="Database migrations.", no_args_is_help=True)
 app.add_typer(db_app, name="db")
 
@@ -63,24 +66,42 @@ def _die_with_parent() -> None:
 
 
 def worker_command(concurrency: int, queues: str, pool: str) -> list[str]:
-    return [sys.executable, "-m", "celery", "-A", WORKER_MODULE, "worker", f"--concurrency={concurrency}",
-            f"--pool={pool}", f"--queues={queues}", "--loglevel=INFO", "--without-gossip", "--without-mingle"]
+    return [
+        sys.executable,
+        "-m",
+        "celery",
+        "-A",
+        WORKER_MODULE,
+        "worker",
+        f"--concurrency={concurrency}",
+        f"--pool={pool}",
+        f"--queues={queues}",
+        "--loglevel=INFO",
+        "--without-gossip",
+        "--without-mingle",
+    ]
 
 
 @app.command()
-def worker(concurrency: int = typer.Option(2, min=1), queues: str = "default,live",
-           pool: str = typer.Option("prefork", help="prefork | threads | solo")) -> None:
+def worker(
+    concurrency: int = typer.Option(2, min=1),
+    queues: str = "default,live",
+    pool: str = typer.Option("prefork", help="prefork | threads | solo"),
+) -> None:
     """Run a Celery worker on the configured broker (embedded SQLite or Redis)."""
     os.execv(sys.executable, worker_command(concurrency, queues, pool))
 
 
 @app.command()
-def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.0.1)"),
-       port: int = typer.Option(None, help="port (default PORT or 8000)"),
-       with_worker: bool = typer.Option(True, "--worker/--no-worker", help="also start a Celery worker"),
-       concurrency: int = typer.Option(1, min=1, help="worker processes"),
-       tls: bool = typer.Option(False, "--tls", help="serve HTTPS/WSS with a self-signed certificate "
-                                                      "(DATA_DIR/../tls/), for headsets on a LAN")) -> None:
+def up(
+    host: str = typer.Option(None, help="bind address (default HOST or 127.0.0.1)"),
+    port: int = typer.Option(None, help="port (default PORT or 8000)"),
+    with_worker: bool = typer.Option(True, "--worker/--no-worker", help="also start a Celery worker"),
+    concurrency: int = typer.Option(1, min=1, help="worker processes"),
+    tls: bool = typer.Option(
+        False, "--tls", help="serve HTTPS/WSS with a self-signed certificate (DATA_DIR/../tls/), for headsets on a LAN"
+    ),
+) -> None:
     """Migrate, then serve the API and the page, with a Celery worker beside it. Ctrl-C stops both."""
     import uvicorn
 
@@ -99,8 +120,9 @@ def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.
     worker_process = None
     if with_worker:
         # its own process group: Ctrl-C in the terminal reaches it once, through us, not twice
-        worker_process = subprocess.Popen(worker_command(concurrency, "default,live", "prefork"),
-                                          start_new_session=True, preexec_fn=_die_with_parent)
+        worker_process = subprocess.Popen(
+            worker_command(concurrency, "default,live", "prefork"), start_new_session=True, preexec_fn=_die_with_parent
+        )
     # uvicorn re-raises SIGTERM after its graceful shutdown; turn it into SystemExit so `finally` runs
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
     ssl: dict = {}
@@ -114,8 +136,10 @@ def up(host: str = typer.Option(None, help="bind address (default HOST or 127.0.
         ssl = {"ssl_certfile": str(cert), "ssl_keyfile": str(key)}
         typer.echo(f"TLS certificate {cert} (self-signed: accept it once in the headset's browser)")
     scheme = "https" if tls else "http"
-    typer.echo(f"vrdagger on {scheme}://{host}:{port}  (database {settings.database_kind}, "
-               f"broker {settings.broker_kind}, data {settings.data_dir})")
+    typer.echo(
+        f"vrdagger on {scheme}://{host}:{port}  (database {settings.database_kind}, "
+        f"broker {settings.broker_kind}, data {settings.data_dir})"
+    )
     try:
         uvicorn.run(create_app(settings), host=host, port=port, log_level="info", ws_max_size=1 << 20, **ssl)
     finally:

@@ -73,22 +73,40 @@ def test_cli_and_celery_train_through_the_same_job(tmp_path: Path):
         sync_catalog(database)
         ids = record_expert_episodes(place.store, database, 2, steps=12)
     where = ["--data-dir", str(place.data_dir), "--database-url", place.database_url]
-    result = CliRunner().invoke(cli, ["train", *[arg for i in ids for arg in ("--episode", i)], "--preset", "tiny",
-                                      "--epochs", "2", "--run-dir", str(tmp_path / "cli-run"), *where])
+    result = CliRunner().invoke(
+        cli,
+        [
+            "train",
+            *[arg for i in ids for arg in ("--episode", i)],
+            "--preset",
+            "tiny",
+            "--epochs",
+            "2",
+            "--run-dir",
+            str(tmp_path / "cli-run"),
+            *where,
+        ],
+    )
     assert result.exit_code == 0, result.output
     by_cli = json.loads(result.stdout.strip().splitlines()[-1])
 
     app = make_celery(Settings(data_dir=place.data_dir))
     with start_worker(app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20):
-        by_task = app.send_task("vrdagger.policy.train", args=["run1", {"preset": "tiny", "epochs": 2}],
-                                kwargs={"episode_ids": ids, "database_url": place.database_url,
-                                        "data_dir": str(place.data_dir)}).get(timeout=300)
-        scored = app.send_task("vrdagger.policy.score", args=[ids[0], by_task["checkpoint"]],
-                               kwargs={"n_passes": 2, "data_dir": str(place.data_dir),
-                                       "database_url": place.database_url}).get(timeout=300)
-        evaluated = app.send_task("vrdagger.policy.evaluate", args=[by_task["checkpoint"], by_task["checkpoint_id"]],
-                                  kwargs={"n_episodes": 1, "num_envs": 1,
-                                          "database_url": place.database_url}).get(timeout=300)
+        by_task = app.send_task(
+            "vrdagger.policy.train",
+            args=["run1", {"preset": "tiny", "epochs": 2}],
+            kwargs={"episode_ids": ids, "database_url": place.database_url, "data_dir": str(place.data_dir)},
+        ).get(timeout=300)
+        scored = app.send_task(
+            "vrdagger.policy.score",
+            args=[ids[0], by_task["checkpoint"]],
+            kwargs={"n_passes": 2, "data_dir": str(place.data_dir), "database_url": place.database_url},
+        ).get(timeout=300)
+        evaluated = app.send_task(
+            "vrdagger.policy.evaluate",
+            args=[by_task["checkpoint"], by_task["checkpoint_id"]],
+            kwargs={"n_episodes": 1, "num_envs": 1, "database_url": place.database_url},
+        ).get(timeout=300)
     assert by_task["checkpoint"] == str(place.runs_dir / "run1" / "policy.pt")
     assert by_cli["epochs"] == 2 and (by_task["epochs"], by_task["steps"]) == (2, by_cli["steps"])
     weights = [load_checkpoint(path)["model"] for path in (by_cli["checkpoint"], by_task["checkpoint"])]

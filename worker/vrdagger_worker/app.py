@@ -8,8 +8,12 @@ from kombu import Exchange, Queue
 
 from vrdagger.settings import Settings, get_settings
 
-TASK_MODULES = ("vrdagger_worker.tasks.scenes", "vrdagger_worker.tasks.datasets", "vrdagger_worker.tasks.live",
-                "vrdagger_worker.tasks.training")
+TASK_MODULES = (
+    "vrdagger_worker.tasks.scenes",
+    "vrdagger_worker.tasks.datasets",
+    "vrdagger_worker.tasks.live",
+    "vrdagger_worker.tasks.training",
+)
 QUEUES = ("default", "live")
 
 

@@ -20,8 +20,9 @@ sys.path.insert(0, str(Path(__file__).parents[1] / "data"))  # simdata: real MuJ
 @pytest.fixture
 def api(tmp_path: Path, database_url: str):
     """(client, store, database) sharing one database and one DATA_DIR."""
-    settings = Settings(data_dir=tmp_path / "var" / "data", database_url=database_url,
-                        frontend_dist=tmp_path / "no-frontend")
+    settings = Settings(
+        data_dir=tmp_path / "var" / "data", database_url=database_url, frontend_dist=tmp_path / "no-frontend"
+    )
     database = Database(database_url)
     with TestClient(create_app(settings)) as client:
         yield client, EpisodeStore(settings.data_dir), database

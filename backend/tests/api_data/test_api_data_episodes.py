@@ -24,11 +24,30 @@ def recorded(api):
         db.add(Round(id="r1", task_id="valve", index=1))
     demo, _ = simdata.record(store, database, 12, kind="demo", human_from=0, task_id="valve", operator_id="op1")
     rollout, _ = simdata.record(store, database, 10, kind="rollout", success=False, task_id="valve", round_id="r1")
-    correction, _ = simdata.record(store, database, 16, kind="correction", human_from=6, task_id="valve",
-                                   parent_episode_id=rollout.id, takeover_step=6, round_id="r1", operator_id="op1")
+    correction, _ = simdata.record(
+        store,
+        database,
+        16,
+        kind="correction",
+        human_from=6,
+        task_id="valve",
+        parent_episode_id=rollout.id,
+        takeover_step=6,
+        round_id="r1",
+        operator_id="op1",
+    )
     with database.session() as db:
-        db.add(CollectionTime(episode_id=correction.id, operator_id="op1", round_id="r1", review_s=4.0,
-                              alignment_s=1.5, correction_s=7.0, wall_clock_s=12.5))
+        db.add(
+            CollectionTime(
+                episode_id=correction.id,
+                operator_id="op1",
+                round_id="r1",
+                review_s=4.0,
+                alignment_s=1.5,
+                correction_s=7.0,
+                wall_clock_s=12.5,
+            )
+        )
     return {"demo": demo.id, "rollout": rollout.id, "correction": correction.id}
 
 
@@ -48,14 +67,17 @@ def test_list_and_filter(api, recorded):
     assert [item["id"] for item in page["items"]] == [recorded["demo"], recorded["rollout"]] and page["total"] == 3
 
 
-@pytest.mark.parametrize("params, reason", [
-    ({"colour": "red"}, "colour"),                       # unknown field
-    ({"kind": "dance"}, "kind"),                         # unknown value
-    ({"success": "perhaps"}, "success"),
-    ({"limit": 0}, "limit"),
-    ({"task_id": "../../etc"}, "task_id"),
-    ({"episode_ids": "../secret"}, "episode id"),
-])
+@pytest.mark.parametrize(
+    "params, reason",
+    [
+        ({"colour": "red"}, "colour"),  # unknown field
+        ({"kind": "dance"}, "kind"),  # unknown value
+        ({"success": "perhaps"}, "success"),
+        ({"limit": 0}, "limit"),
+        ({"task_id": "../../etc"}, "task_id"),
+        ({"episode_ids": "../secret"}, "episode id"),
+    ],
+)
 def test_bad_filters_get_422_with_the_reason(api, params, reason):
     client, _, _ = api
     response = client.get("/api/episodes", params=params)
@@ -67,7 +89,9 @@ def test_one_episode_with_segments_media_and_timing(api, recorded):
     client, store, _ = api
     body = client.get(f"/api/episodes/{recorded['correction']}").json()
     assert [(s["actor"], s["label"], s["start_step"], s["end_step"]) for s in body["segments"]] == [
-        ("policy", "attempt", 0, 6), ("human", "correction", 6, 16)]
+        ("policy", "attempt", 0, 6),
+        ("human", "correction", 6, 16),
+    ]
     assert body["collection_time"]["wall_clock_s"] == 12.5
     assert body["fields"]["sim_state"]["dtype"] == "float64"
     media = {m["camera"]: m["url"] for m in body["media"]}
@@ -97,8 +121,10 @@ def test_labels_notes_discard_and_undo(api, recorded):
     assert client.get("/api/episodes").json()["total"] == 2  # discarded episodes are left out by default
     assert client.get("/api/episodes", params={"discarded": "true"}).json()["total"] == 1
     assert not client.post(f"/api/episodes/{episode}/restore").json()["discarded"]
-    assert client.patch(f"/api/episodes/{episode}/segments/0", json={"label": "rollout prefix"}).json()[
-        "label"] == "rollout prefix"
+    assert (
+        client.patch(f"/api/episodes/{episode}/segments/0", json={"label": "rollout prefix"}).json()["label"]
+        == "rollout prefix"
+    )
     assert client.patch(f"/api/episodes/{episode}", json={"sucess": True}).status_code == 422
     assert client.post(f"/api/episodes/{episode}/segments/9/discard").status_code == 404
 
@@ -117,8 +143,9 @@ def test_statistics_per_task_kind_round_operator(api, recorded):
 
 def test_export_streams_an_archive(api, recorded):
     client, store, _ = api
-    response = client.post("/api/exports", json={"format": "lerobot", "name": "valve",
-                                                 "filter": {"task_id": ["valve"]}})
+    response = client.post(
+        "/api/exports", json={"format": "lerobot", "name": "valve", "filter": {"task_id": ["valve"]}}
+    )
     assert response.status_code == 200 and response.headers["content-type"] == "application/x-tar"
     with tarfile.open(fileobj=io.BytesIO(response.content)) as archive:
         names = archive.getnames()
@@ -142,13 +169,16 @@ def test_bad_exports(api, recorded):
     assert client.post("/api/exports", json={"format": "lerobot", "where": {}}).status_code == 422
 
 
-@pytest.mark.parametrize("path", [
-    "/api/episodes/..%2F..%2Fetc%2Fpasswd",
-    "/api/episodes/ABCDEF",
-    "/api/episodes/" + "0" * 31 + "g",
-    "/api/episodes/" + "0" * 32 + "/media/..%2Fmeta.mp4",
-    "/api/snippets/..%2Fx.mp4",
-])
+@pytest.mark.parametrize(
+    "path",
+    [
+        "/api/episodes/..%2F..%2Fetc%2Fpasswd",
+        "/api/episodes/ABCDEF",
+        "/api/episodes/" + "0" * 31 + "g",
+        "/api/episodes/" + "0" * 32 + "/media/..%2Fmeta.mp4",
+        "/api/snippets/..%2Fx.mp4",
+    ],
+)
 def test_client_paths_never_reach_the_filesystem(api, path):
     client, _, _ = api
     assert client.get(path).status_code in (404, 422)

@@ -28,7 +28,8 @@ def trained(tmp_path_factory):
     """A tiny state-mode policy trained on 16 reach episodes with goals in [-0.5, 0.5]^2."""
     torch.set_num_threads(1)
     episodes = reach_episodes(16, goal_range=0.5)
-    cfg = DiffusionConfig.preset("tiny", epochs=30, checkpoint_every=30, batch_size=64, lr=3e-3,
-                                 unet_dropout=0.2, encoder_dropout=0.2)
+    cfg = DiffusionConfig.preset(
+        "tiny", epochs=30, checkpoint_every=30, batch_size=64, lr=3e-3, unet_dropout=0.2, encoder_dropout=0.2
+    )
     result = train(cfg, episodes, tmp_path_factory.mktemp("trained"), resume=False)
     return result, episodes

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def reach_episodes(n: int, length: int = 24, seed: int = 0, images: bool = False,
-                   goal_range: float = 1.0) -> list[dict[str, np.ndarray]]:
+def reach_episodes(
+    n: int, length: int = 24, seed: int = 0, images: bool = False, goal_range: float = 1.0
+) -> list[dict[str, np.ndarray]]:
     """A point in the plane moves to a goal: proprio = position, object = goal, action = clipped step."""
     rng = np.random.default_rng(seed)
     out = []
@@ -19,8 +20,11 @@ def reach_episodes(n: int, length: int = 24, seed: int = 0, images: bool = False
             ps.append(p.copy())
             acts.append(a)
             p = p + a
-        ep = {"proprio": np.array(ps, np.float32), "object": np.tile(goal, (length, 1)).astype(np.float32),
-              "action": np.array(acts, np.float32)}
+        ep = {
+            "proprio": np.array(ps, np.float32),
+            "object": np.tile(goal, (length, 1)).astype(np.float32),
+            "action": np.array(acts, np.float32),
+        }
         if images:
             ep["image.front"] = rng.integers(0, 255, (length, 24, 24, 3), dtype=np.uint8)
         out.append(ep)

@@ -38,13 +38,16 @@ def test_too_few_episodes_is_refused():
         EpisodeDataset(reach_episodes(3), cfg)
 
 
-@pytest.mark.parametrize("mutate,needle", [
-    (lambda eps: eps[1].update(action=eps[1]["action"][:, :1]), "episode 1: 'action' has per-step shape (1,)"),
-    (lambda eps: eps[1].update(proprio=eps[1]["proprio"][:-2]), "different lengths"),
-    (lambda eps: eps[0].pop("object"), "episode 0 lacks object"),
-    (lambda eps: eps[1]["action"].__setitem__((3, 0), np.nan), "NaN"),
-    (lambda eps: eps[0].update(action=eps[0]["action"][:, :, None]), "expected 2 dimensions"),
-])
+@pytest.mark.parametrize(
+    "mutate,needle",
+    [
+        (lambda eps: eps[1].update(action=eps[1]["action"][:, :1]), "episode 1: 'action' has per-step shape (1,)"),
+        (lambda eps: eps[1].update(proprio=eps[1]["proprio"][:-2]), "different lengths"),
+        (lambda eps: eps[0].pop("object"), "episode 0 lacks object"),
+        (lambda eps: eps[1]["action"].__setitem__((3, 0), np.nan), "NaN"),
+        (lambda eps: eps[0].update(action=eps[0]["action"][:, :, None]), "expected 2 dimensions"),
+    ],
+)
 def test_mismatched_episodes_are_refused_with_the_reason(mutate, needle):
     episodes = reach_episodes(3)
     mutate(episodes)

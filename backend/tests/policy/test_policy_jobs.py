@@ -32,8 +32,9 @@ def recorded(tmp_path_factory):
     with place.open_database() as database:
         sync_catalog(database)
         ids = record_expert_episodes(place.store, database, 3, steps=16)
-        [untasked] = record_expert_episodes(place.store, database, 1, steps=16, seed=5, task_id=None,
-                                            extra={"task_id": "valve"})
+        [untasked] = record_expert_episodes(
+            place.store, database, 1, steps=16, seed=5, task_id=None, extra={"task_id": "valve"}
+        )
     return place, ids, untasked
 
 
@@ -41,8 +42,14 @@ def recorded(tmp_path_factory):
 def trained(recorded):
     place, ids, _ = recorded
     epochs = []
-    run = train_job({"preset": "tiny", "epochs": 2}, place.runs_dir / "r1", place=place, episodes=ids, run_id="r1",
-                    on_epoch=lambda report: epochs.append(report.epoch))
+    run = train_job(
+        {"preset": "tiny", "epochs": 2},
+        place.runs_dir / "r1",
+        place=place,
+        episodes=ids,
+        run_id="r1",
+        on_epoch=lambda report: epochs.append(report.epoch),
+    )
     return run, epochs
 
 
@@ -74,8 +81,14 @@ def test_score_job_writes_the_trace_beside_the_store(recorded, trained):
     place, ids, untasked = recorded
     run, _ = trained
     reports = []
-    scored = score_job(ids[0], run.checkpoint, place=place, n_passes=3, n_peaks=2,
-                       progress=lambda done, total: reports.append((done, total)))
+    scored = score_job(
+        ids[0],
+        run.checkpoint,
+        place=place,
+        n_passes=3,
+        n_peaks=2,
+        progress=lambda done, total: reports.append((done, total)),
+    )
     assert scored.trace.shape == (16,) and 1 <= len(scored.peaks) <= 2
     assert reports[0] == (0, 16) and reports[-1] == (16, 16)
     stored = json.loads(scored.trace_path.read_text())
@@ -92,13 +105,22 @@ def test_evaluate_job_records_one_evaluation_per_difficulty(recorded, trained):
     place, _, _ = recorded
     run, _ = trained
     reports = []
-    evaluated = evaluate_job(run.checkpoint, place=place, n_episodes=2, difficulties=["default", "hard"],
-                             num_envs=2, nthread=1, checkpoint_id=run.checkpoint_id,
-                             progress=lambda done, total: reports.append((done, total)))
+    evaluated = evaluate_job(
+        run.checkpoint,
+        place=place,
+        n_episodes=2,
+        difficulties=["default", "hard"],
+        num_envs=2,
+        nthread=1,
+        checkpoint_id=run.checkpoint_id,
+        progress=lambda done, total: reports.append((done, total)),
+    )
     assert reports[0] == (0, 4) and reports[-1] == (4, 4)
     assert set(evaluated.result.results) == {"default", "hard"} and len(evaluated.evaluation_ids) == 2
     with place.open_database() as database, database.session() as db:
         rows = [db.get(Evaluation, i) for i in evaluated.evaluation_ids]
         assert {(r.checkpoint_id, r.difficulty, r.n_episodes) for r in rows} == {
-            (run.checkpoint_id, "default", 2), (run.checkpoint_id, "hard", 2)}
+            (run.checkpoint_id, "default", 2),
+            (run.checkpoint_id, "hard", 2),
+        }
     assert evaluate_job(run.checkpoint, place=place, n_episodes=1, num_envs=1, nthread=1).evaluation_ids is None

@@ -29,10 +29,17 @@ def test_presets_validate_and_round_trip():
     assert (small.n_obs_steps, small.horizon, small.n_action_steps, small.obs_mode) == (2, 16, 8, "state")
 
 
-@pytest.mark.parametrize("field,value,needle", [
-    ("obs_mode", "depth", "obs_mode"), ("horizon", 15, "multiple of 2"), ("unet_dropout", 1.0, "[0, 1)"),
-    ("n_action_steps", 16, "n_action_steps"), ("num_inference_steps", 0, "num_inference_steps"),
-    ("mc_masks", "episode", "mc_masks")])
+@pytest.mark.parametrize(
+    "field,value,needle",
+    [
+        ("obs_mode", "depth", "obs_mode"),
+        ("horizon", 15, "multiple of 2"),
+        ("unet_dropout", 1.0, "[0, 1)"),
+        ("n_action_steps", 16, "n_action_steps"),
+        ("num_inference_steps", 0, "num_inference_steps"),
+        ("mc_masks", "episode", "mc_masks"),
+    ],
+)
 def test_bad_config_is_refused_with_the_field(field, value, needle):
     with pytest.raises(ConfigError, match=None) as err:
         DiffusionConfig.preset("cpu-small", **{field: value})
@@ -57,9 +64,18 @@ def test_normalizer_maps_to_unit_range_and_inverts_and_keeps_constant_dims():
     assert torch.allclose(norm.unnormalize("x", n), x, atol=1e-5)
 
 
-@pytest.mark.parametrize("batch,length,c_in,c_out,k,stride", [
-    (1, 16, 8, 16, 5, 1), (3, 4, 16, 16, 5, 1), (2, 8, 8, 4, 1, 1), (10, 16, 24, 40, 3, 1), (1, 16, 8, 8, 3, 2),
-    (10, 16, 24, 24, 3, 2), (64, 16, 8, 8, 5, 1)])  # 64 x 16 > unet1d.SMALL: PyTorch's own kernel
+@pytest.mark.parametrize(
+    "batch,length,c_in,c_out,k,stride",
+    [
+        (1, 16, 8, 16, 5, 1),
+        (3, 4, 16, 16, 5, 1),
+        (2, 8, 8, 4, 1, 1),
+        (10, 16, 24, 40, 3, 1),
+        (1, 16, 8, 8, 3, 2),
+        (10, 16, 24, 24, 3, 2),
+        (64, 16, 8, 8, 5, 1),
+    ],
+)  # 64 x 16 > unet1d.SMALL: PyTorch's own kernel
 def test_fast_conv1d_equals_torch_conv1d(batch, length, c_in, c_out, k, stride):
     torch.manual_seed(0)
     conv = Conv1d(c_in, c_out, k, stride, padding=k // 2)

@@ -60,7 +60,7 @@ def test_batched_evaluation_one_policy_call_per_chunk(valve_policy):
 
 def test_sanitize_actions_repairs_degenerate_rotations():
     a = np.zeros((2, 12 + 9))
-    a[1, 12 + 3:] = [2, 0, 0, 0, 3, 0]
+    a[1, 12 + 3 :] = [2, 0, 0, 0, 3, 0]
     out = sanitize_actions(a, 12)
     np.testing.assert_allclose(out[0, 15:], [1, 0, 0, 0, 1, 0])
     np.testing.assert_allclose(out[1, 15:], [1, 0, 0, 0, 1, 0])
@@ -76,20 +76,35 @@ def test_training_progress_reaches_the_database(tmp_path, tiny):
     upgrade(url)
     db = Database(url)
     tracker = DatabaseProgress(db, "run1", tmp_path, min_interval_s=0.0)
-    result = train(tiny.replace(epochs=3, checkpoint_every=2), reach_episodes(4), tmp_path / "runs" / "run1",
-                   callbacks=[tracker])
+    result = train(
+        tiny.replace(epochs=3, checkpoint_every=2), reach_episodes(4), tmp_path / "runs" / "run1", callbacks=[tracker]
+    )
     tracker.finish()
     with db.session() as s:
         run = s.get(TrainingRun, "run1")
         assert run.status == "done" and run.progress == 1.0
         assert [p["epoch"] for p in run.curve] == [1, 2, 3] and run.curve[-1]["loss"] == result.loss_history[-1]
         rows = s.query(Checkpoint).filter_by(training_run_id="run1").order_by(Checkpoint.epoch).all()
-        assert [(r.epoch, r.path) for r in rows] == [(2, "runs/run1/last.pt"), (3, "runs/run1/last.pt"),
-                                                     (3, "runs/run1/policy.pt")]
+        assert [(r.epoch, r.path) for r in rows] == [
+            (2, "runs/run1/last.pt"),
+            (3, "runs/run1/last.pt"),
+            (3, "runs/run1/policy.pt"),
+        ]
 
     class Fake:  # an EvaluationResult-shaped object is all record_evaluation reads
-        results = {"default": type("R", (), {"n_episodes": 5, "success_rate": 0.4, "subtask_rate": 0.6,
-                                             "completion_time_mean": 1.5, "seeds": [1, 5]})()}
+        results = {
+            "default": type(
+                "R",
+                (),
+                {
+                    "n_episodes": 5,
+                    "success_rate": 0.4,
+                    "subtask_rate": 0.6,
+                    "completion_time_mean": 1.5,
+                    "seeds": [1, 5],
+                },
+            )()
+        }
 
     ids = record_evaluation(db, tracker.final_checkpoint_id, "valve", Fake())
     with db.session() as s:
@@ -112,12 +127,24 @@ def test_cli_train_score_and_bad_input(tmp_path):
     for i, ep in enumerate(reach_episodes(3)):
         np.savez(tmp_path / f"ep{i}.npz", **ep)
         files += ["--episode", str(tmp_path / f"ep{i}.npz")]
-    res = runner.invoke(_app(), ["train", *files, "--preset", "tiny", "--epochs", "1", "--run-dir",
-                                 str(tmp_path / "run"), "--data-dir", str(tmp_path)])
+    res = runner.invoke(
+        _app(),
+        [
+            "train",
+            *files,
+            "--preset",
+            "tiny",
+            "--epochs",
+            "1",
+            "--run-dir",
+            str(tmp_path / "run"),
+            "--data-dir",
+            str(tmp_path),
+        ],
+    )
     assert res.exit_code == 0, res.output
     ckpt = json.loads(res.stdout.strip().splitlines()[-1])["checkpoint"]
-    res = runner.invoke(_app(), ["score", str(tmp_path / "ep0.npz"), "--checkpoint", ckpt, "--data-dir",
-                                 str(tmp_path)])
+    res = runner.invoke(_app(), ["score", str(tmp_path / "ep0.npz"), "--checkpoint", ckpt, "--data-dir", str(tmp_path)])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout.strip().splitlines()[-1])
     assert out["steps"] == 24 and 1 <= len(out["peaks"]) <= 2  # peaks at least 20 steps apart
@@ -126,14 +153,26 @@ def test_cli_train_score_and_bad_input(tmp_path):
     bad = dict(reach_episodes(1)[0])
     bad["action"] = bad["action"][:, :1]
     np.savez(tmp_path / "bad.npz", **bad)
-    res = runner.invoke(_app(), ["train", *files, "--episode", str(tmp_path / "bad.npz"), "--preset", "tiny",
-                                 "--run-dir", str(tmp_path / "run2")])
+    res = runner.invoke(
+        _app(),
+        [
+            "train",
+            *files,
+            "--episode",
+            str(tmp_path / "bad.npz"),
+            "--preset",
+            "tiny",
+            "--run-dir",
+            str(tmp_path / "run2"),
+        ],
+    )
     assert res.exit_code == 1 and "episode 3: 'action' has per-step shape" in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
     res = runner.invoke(_app(), ["train", *files[:2], "--preset", "tiny", "--run-dir", str(tmp_path / "run3")])
     assert res.exit_code == 1 and "at least 2 are needed" in res.stderr
-    res = runner.invoke(_app(), ["train", *files, "--preset", "tiny", "--set", "down_dims=[8,16]",
-                                 "--run-dir", str(tmp_path / "run")])
+    res = runner.invoke(
+        _app(), ["train", *files, "--preset", "tiny", "--set", "down_dims=[8,16]", "--run-dir", str(tmp_path / "run")]
+    )
     assert res.exit_code == 1 and "incompatible" in res.stderr and "down_dims" in res.stderr
     res = runner.invoke(_app(), ["evaluate", str(tmp_path / "ep0.npz")])
     assert res.exit_code == 1 and "not a readable checkpoint" in res.stderr

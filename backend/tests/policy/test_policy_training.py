@@ -60,8 +60,9 @@ CHILD = textwrap.dedent("""
 
 def test_killed_training_resumes_from_the_last_checkpoint_to_the_same_result(tmp_path):
     run = tmp_path / "killed"
-    proc = subprocess.run([sys.executable, "-c", CHILD.format(here=str(HERE), run=str(run))],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-c", CHILD.format(here=str(HERE), run=str(run))], capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == -signal.SIGKILL, proc.stderr
     assert (run / LAST).exists() and not (run / "policy.pt").exists()
     assert load_checkpoint(run / LAST)["epoch"] == 2

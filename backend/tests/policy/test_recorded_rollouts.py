@@ -20,8 +20,9 @@ from vrdagger.sim.state import SimState
 def valve_policy(tmp_path_factory) -> DiffusionPolicy:
     torch.set_num_threads(1)
     demos = collect_expert_demos("valve", 4, seed=0, num_envs=4, nthread=1)
-    result = train(DiffusionConfig.preset("tiny", epochs=2), demos.episodes, tmp_path_factory.mktemp("valve"),
-                   resume=False)
+    result = train(
+        DiffusionConfig.preset("tiny", epochs=2), demos.episodes, tmp_path_factory.mktemp("valve"), resume=False
+    )
     from vrdagger.policy.checkpoint import load_policy
 
     return load_policy(result.final_checkpoint)

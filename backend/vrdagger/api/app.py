@@ -35,8 +35,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.recovery = recover_interrupted(app.state.episode_store, app.state.database)  # after a crash
         from vrdagger.live.recording import store_recorder_factory
 
-        app.state.live_hub = LiveHub(redis_url=settings.redis_url,
-                                     recorder_factory=store_recorder_factory(settings.data_dir, app.state.database))
+        app.state.live_hub = LiveHub(
+            redis_url=settings.redis_url, recorder_factory=store_recorder_factory(settings.data_dir, app.state.database)
+        )
         yield
         await app.state.live_hub.close()
         app.state.database.dispose()
@@ -49,6 +50,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     if (settings.frontend_dist / "index.html").exists():
         app.mount("/", StaticFiles(directory=settings.frontend_dist, html=True), name="page")
     else:
+
         @app.get("/", include_in_schema=False)
         def page_not_built() -> HTMLResponse:
             return HTMLResponse(NOT_BUILT)

@@ -19,8 +19,7 @@ from vrdagger.data.recovery import recover_interrupted, verify
 from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import Settings
 
-dataset_app = typer.Typer(help="Episodes: export, statistics, recovery.", no_args_is_help=True,
-                          add_completion=False)
+dataset_app = typer.Typer(help="Episodes: export, statistics, recovery.", no_args_is_help=True, add_completion=False)
 
 
 def _fail(message: str) -> None:
@@ -59,8 +58,12 @@ def export_command(
     format: str = typer.Argument(..., help=f"one of: {', '.join(FORMATS)}"),
     out: Path = typer.Option(..., "--out", help="directory to write into (created; must not hold the name)"),
     name: str = typer.Option("dataset", help="dataset name (directory or file stem)"),
-    kind: list[str] = _KIND, task: list[str] = _TASK, round_index: list[int] = _ROUND,
-    operator: list[str] = _OPERATOR, status: list[str] = _STATUS, episode: list[str] = _EPISODE,
+    kind: list[str] = _KIND,
+    task: list[str] = _TASK,
+    round_index: list[int] = _ROUND,
+    operator: list[str] = _OPERATOR,
+    status: list[str] = _STATUS,
+    episode: list[str] = _EPISODE,
     include_discarded: bool = typer.Option(False, help="also export discarded episodes"),
 ) -> None:
     """Write the selected episodes in FORMAT (LeRobot v3, Diffusion Policy zarr, robomimic HDF5)."""
@@ -68,9 +71,16 @@ def export_command(
         _fail(f"unknown format {format!r} (one of {', '.join(FORMATS)})")
     if not EXPORT_NAME.fullmatch(name):
         _fail(f"bad name {name!r}: letters, digits, '_' and '-' only")
-    spec = _filter(ExportFilter, kind=kind, task_id=task, round_index=round_index, operator_id=operator,
-                   status=status or None, episode_ids=episode or None,
-                   discarded=None if include_discarded else False)
+    spec = _filter(
+        ExportFilter,
+        kind=kind,
+        task_id=task,
+        round_index=round_index,
+        operator_id=operator,
+        status=status or None,
+        episode_ids=episode or None,
+        discarded=None if include_discarded else False,
+    )
     if out.exists() and not out.is_dir():
         _fail(f"{out} exists and is not a directory")
     store, database = _open()
@@ -93,9 +103,13 @@ def export_command(
 
 
 @dataset_app.command("stats")
-def stats_command(group_by: str = typer.Option("task,kind", help="comma list of: task, kind, round, operator, "
-                                                                 "difficulty, embodiment, status"),
-                  kind: list[str] = _KIND, task: list[str] = _TASK) -> None:
+def stats_command(
+    group_by: str = typer.Option(
+        "task,kind", help="comma list of: task, kind, round, operator, difficulty, embodiment, status"
+    ),
+    kind: list[str] = _KIND,
+    task: list[str] = _TASK,
+) -> None:
     """Episode counts, steps, success rates and collection time per group, as JSON."""
     from vrdagger.data.episodes import GROUP_COLUMNS
 
@@ -133,5 +147,7 @@ def verify_command() -> None:
         database.dispose()
     typer.echo(json.dumps(report.__dict__, indent=1))
     if not report.ok:
-        _fail(f"store and database disagree: {len(report.orphan_dirs)} orphan directories, "
-              f"{len(report.dangling_rows)} rows without data, {len(report.mismatched)} mismatched")
+        _fail(
+            f"store and database disagree: {len(report.orphan_dirs)} orphan directories, "
+            f"{len(report.dangling_rows)} rows without data, {len(report.mismatched)} mismatched"
+        )

@@ -89,9 +89,16 @@ class ExportFilter(EpisodeFilter):
 
 
 def apply_filter(query: Select, spec: EpisodeFilter) -> Select:
-    columns = {"kind": Episode.kind, "status": Episode.status, "task_id": Episode.task_id,
-               "scene_id": Episode.scene_id, "embodiment_id": Episode.embodiment_id,
-               "operator_id": Episode.operator_id, "round_id": Episode.round_id, "difficulty": Episode.difficulty}
+    columns = {
+        "kind": Episode.kind,
+        "status": Episode.status,
+        "task_id": Episode.task_id,
+        "scene_id": Episode.scene_id,
+        "embodiment_id": Episode.embodiment_id,
+        "operator_id": Episode.operator_id,
+        "round_id": Episode.round_id,
+        "difficulty": Episode.difficulty,
+    }
     for name, column in columns.items():
         values = getattr(spec, name)
         if values:
@@ -115,8 +122,9 @@ def apply_filter(query: Select, spec: EpisodeFilter) -> Select:
     return query
 
 
-def select_episodes(db: Session, spec: EpisodeFilter, *, limit: int | None = None, offset: int = 0,
-                    newest_first: bool = False) -> list[Episode]:
+def select_episodes(
+    db: Session, spec: EpisodeFilter, *, limit: int | None = None, offset: int = 0, newest_first: bool = False
+) -> list[Episode]:
     query = apply_filter(select(Episode), spec).options(selectinload(Episode.segments))
     order = Episode.created_at.desc() if newest_first else Episode.created_at
     query = query.order_by(order, Episode.id).offset(offset)
@@ -157,8 +165,14 @@ def _segment(db: Session, episode_id: str, index: int) -> Segment:
 _UNSET = object()
 
 
-def label_episode(db: Session, episode_id: str, *, success=_UNSET, notes: str | None = None,
-                  subtask_success: dict[str, bool] | None = None) -> Episode:
+def label_episode(
+    db: Session,
+    episode_id: str,
+    *,
+    success=_UNSET,
+    notes: str | None = None,
+    subtask_success: dict[str, bool] | None = None,
+) -> Episode:
     row = get_episode(db, episode_id)
     if success is not _UNSET:
         row.success = success
@@ -169,8 +183,9 @@ def label_episode(db: Session, episode_id: str, *, success=_UNSET, notes: str | 
     return row
 
 
-def label_segment(db: Session, episode_id: str, index: int, *, label: str | None = None, success=_UNSET,
-                  notes: str | None = None) -> Segment:
+def label_segment(
+    db: Session, episode_id: str, index: int, *, label: str | None = None, success=_UNSET, notes: str | None = None
+) -> Segment:
     row = _segment(db, episode_id, index)
     if label is not None:
         row.label = label
@@ -215,35 +230,45 @@ def training_mask(row: Episode, reader: EpisodeReader, *, include_paused: bool =
     for segment in row.segments:
         if segment.discarded:
             end = reader.n_steps if segment.end_step is None else segment.end_step
-            mask[segment.start_step:end] = False
+            mask[segment.start_step : end] = False
     if not include_paused and reader.has("recording"):
         mask &= reader.read("recording")
     return mask
 
 
 # --- statistics -----------------------------------------------------------------------------------------------
-GROUP_COLUMNS = {"task": Episode.task_id, "kind": Episode.kind, "round": Episode.round_id,
-                 "operator": Episode.operator_id, "difficulty": Episode.difficulty,
-                 "embodiment": Episode.embodiment_id, "status": Episode.status}
+GROUP_COLUMNS = {
+    "task": Episode.task_id,
+    "kind": Episode.kind,
+    "round": Episode.round_id,
+    "operator": Episode.operator_id,
+    "difficulty": Episode.difficulty,
+    "embodiment": Episode.embodiment_id,
+    "status": Episode.status,
+}
 
 
 def statistics(db: Session, spec: EpisodeFilter, group_by: list[str]) -> list[dict]:
     """Counts, steps, success rate, completion time and collection time per sample, per group."""
     keys = [GROUP_COLUMNS[name].label(name) for name in group_by]
-    query = select(
-        *keys,
-        func.count(Episode.id).label("episodes"),
-        func.coalesce(func.sum(Episode.n_steps), 0).label("steps"),
-        func.coalesce(func.sum(Episode.duration_s), 0.0).label("duration_s"),
-        func.count(Episode.success).label("labelled"),
-        func.sum(func.cast(Episode.success, Integer)).label("successes"),
-        func.avg(Episode.completion_time_s).label("mean_completion_time_s"),
-        func.count(CollectionTime.id).label("timed_samples"),
-        func.avg(CollectionTime.review_s).label("mean_review_s"),
-        func.avg(CollectionTime.alignment_s).label("mean_alignment_s"),
-        func.avg(CollectionTime.correction_s).label("mean_correction_s"),
-        func.avg(CollectionTime.wall_clock_s).label("mean_wall_clock_s"),
-    ).select_from(Episode).outerjoin(CollectionTime, CollectionTime.episode_id == Episode.id)
+    query = (
+        select(
+            *keys,
+            func.count(Episode.id).label("episodes"),
+            func.coalesce(func.sum(Episode.n_steps), 0).label("steps"),
+            func.coalesce(func.sum(Episode.duration_s), 0.0).label("duration_s"),
+            func.count(Episode.success).label("labelled"),
+            func.sum(func.cast(Episode.success, Integer)).label("successes"),
+            func.avg(Episode.completion_time_s).label("mean_completion_time_s"),
+            func.count(CollectionTime.id).label("timed_samples"),
+            func.avg(CollectionTime.review_s).label("mean_review_s"),
+            func.avg(CollectionTime.alignment_s).label("mean_alignment_s"),
+            func.avg(CollectionTime.correction_s).label("mean_correction_s"),
+            func.avg(CollectionTime.wall_clock_s).label("mean_wall_clock_s"),
+        )
+        .select_from(Episode)
+        .outerjoin(CollectionTime, CollectionTime.episode_id == Episode.id)
+    )
     query = apply_filter(query, spec)
     if keys:
         query = query.group_by(*keys).order_by(*keys)

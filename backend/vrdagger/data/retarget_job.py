@@ -44,8 +44,9 @@ def resolve_retargeter(name: str, embodiment_id: str) -> Retarget:
         return _REGISTRY[name](embodiment_id)
     module_name, _, attribute = name.partition(":")
     if not attribute or not module_name.startswith("vrdagger."):
-        raise RetargetError(f"unknown retargeter {name!r} (registered: {sorted(_REGISTRY) or 'none'}; or "
-                            "'vrdagger.<module>:<factory>')")
+        raise RetargetError(
+            f"unknown retargeter {name!r} (registered: {sorted(_REGISTRY) or 'none'}; or 'vrdagger.<module>:<factory>')"
+        )
     factory = getattr(importlib.import_module(module_name), attribute)
     return factory(embodiment_id)
 
@@ -59,8 +60,16 @@ def _hold_last_valid(keypoints: np.ndarray, valid: np.ndarray) -> np.ndarray:
     return keypoints[index]
 
 
-def retarget_dataset(store: EpisodeStore, database: Database, *, source: ExportFilter, embodiment_id: str,
-                     retarget: Retarget, name: str, progress: Callable[[int, int], None] | None = None) -> str:
+def retarget_dataset(
+    store: EpisodeStore,
+    database: Database,
+    *,
+    source: ExportFilter,
+    embodiment_id: str,
+    retarget: Retarget,
+    name: str,
+    progress: Callable[[int, int], None] | None = None,
+) -> str:
     """Write the derived dataset; returns its Dataset id. Episodes without any human keypoints are skipped."""
     with database.session() as db:
         embodiment = db.get(Embodiment, embodiment_id)
@@ -71,18 +80,39 @@ def retarget_dataset(store: EpisodeStore, database: Database, *, source: ExportF
             raise RetargetError("the selection matches no episodes: nothing to retarget")
         n_joints = embodiment.n_joints
         joint_names = list(embodiment.joint_names or [])
-        sources = [(row.id, row.kind, row.task_id, row.scene_id, row.success, row.difficulty, row.seed,
-                    row.round_id, [(s.index, s.actor, s.label, s.start_step, s.end_step, s.takeover_step,
-                                    s.discarded) for s in row.segments]) for row in rows]
-        dataset = Dataset(name=name, kind="retarget", source_filter=source.model_dump(mode="json"),
-                          source_episode_ids=[row.id for row in rows], embodiment_id=embodiment_id, status="running")
+        sources = [
+            (
+                row.id,
+                row.kind,
+                row.task_id,
+                row.scene_id,
+                row.success,
+                row.difficulty,
+                row.seed,
+                row.round_id,
+                [
+                    (s.index, s.actor, s.label, s.start_step, s.end_step, s.takeover_step, s.discarded)
+                    for s in row.segments
+                ],
+            )
+            for row in rows
+        ]
+        dataset = Dataset(
+            name=name,
+            kind="retarget",
+            source_filter=source.model_dump(mode="json"),
+            source_episode_ids=[row.id for row in rows],
+            embodiment_id=embodiment_id,
+            status="running",
+        )
         db.add(dataset)
         db.flush()
         dataset_id = dataset.id
     written = 0
     try:
-        for number, (source_id, kind, task_id, scene_id, success, difficulty, seed, round_id, segments) in \
-                enumerate(sources):
+        for number, (source_id, kind, task_id, scene_id, success, difficulty, seed, round_id, segments) in enumerate(
+            sources
+        ):
             reader = store.open(source_id)
             valid = reader.read("keypoints_valid")
             if not valid.any():
@@ -92,29 +122,82 @@ def retarget_dataset(store: EpisodeStore, database: Database, *, source: ExportF
             if targets.shape != (reader.n_steps, n_joints):
                 raise RetargetError(f"retarget returned {targets.shape}, expected ({reader.n_steps}, {n_joints})")
             n = reader.n_steps
-            arrays = {name: reader.read(name) for name in ("t", "wall_time", "sim_time", "mode", "alignment_error",
-                                                            "aligned", "recording", "segment", "keypoints_valid",
-                                                            "keypoints", "ee_delta")}
+            arrays = {
+                name: reader.read(name)
+                for name in (
+                    "t",
+                    "wall_time",
+                    "sim_time",
+                    "mode",
+                    "alignment_error",
+                    "aligned",
+                    "recording",
+                    "segment",
+                    "keypoints_valid",
+                    "keypoints",
+                    "ee_delta",
+                )
+            }
             arrays.update(joint_targets=targets, proprio=targets.copy(), sim_state=np.zeros((n, 0), np.float64))
             for stream in [f for f in reader.fields if f.startswith("stream_time/")]:
                 arrays[stream] = reader.read(stream)
             episode_id = new_id()
-            meta = {key: reader.meta.get(key) for key in ("kind", "task_id", "scene_id", "difficulty", "seed",
-                                                          "control_hz", "start_wall_time")}
-            meta.update(embodiment_id=embodiment_id, joint_names=joint_names, cameras={}, sim_state_spec=None,
-                        sim_signature=None, model_xml=None, derived_from_id=source_id, dataset_id=dataset_id,
-                        segments=[{"index": s[0], "actor": s[1], "label": s[2], "start_step": s[3],
-                                   "end_step": s[4], "takeover_step": s[5]} for s in segments],
-                        success=success)
+            meta = {
+                key: reader.meta.get(key)
+                for key in ("kind", "task_id", "scene_id", "difficulty", "seed", "control_hz", "start_wall_time")
+            }
+            meta.update(
+                embodiment_id=embodiment_id,
+                joint_names=joint_names,
+                cameras={},
+                sim_state_spec=None,
+                sim_signature=None,
+                model_xml=None,
+                derived_from_id=source_id,
+                dataset_id=dataset_id,
+                segments=[
+                    {
+                        "index": s[0],
+                        "actor": s[1],
+                        "label": s[2],
+                        "start_step": s[3],
+                        "end_step": s[4],
+                        "takeover_step": s[5],
+                    }
+                    for s in segments
+                ],
+                success=success,
+            )
             with database.session() as db:  # row first, then the directory; both in place before the commit
-                row = Episode(id=episode_id, kind=kind, status="recording", task_id=task_id, scene_id=scene_id,
-                              embodiment_id=embodiment_id, difficulty=difficulty, seed=seed, round_id=round_id,
-                              control_hz=float(meta["control_hz"] or 30.0), dataset_id=dataset_id,
-                              derived_from_id=source_id, success=success)
+                row = Episode(
+                    id=episode_id,
+                    kind=kind,
+                    status="recording",
+                    task_id=task_id,
+                    scene_id=scene_id,
+                    embodiment_id=embodiment_id,
+                    difficulty=difficulty,
+                    seed=seed,
+                    round_id=round_id,
+                    control_hz=float(meta["control_hz"] or 30.0),
+                    dataset_id=dataset_id,
+                    derived_from_id=source_id,
+                    success=success,
+                )
                 db.add(row)
                 for index, actor, label, start, end, takeover, discarded in segments:
-                    db.add(Segment(episode_id=episode_id, index=index, actor=actor, label=label, start_step=start,
-                                   end_step=end, takeover_step=takeover, discarded=discarded))
+                    db.add(
+                        Segment(
+                            episode_id=episode_id,
+                            index=index,
+                            actor=actor,
+                            label=label,
+                            start_step=start,
+                            end_step=end,
+                            takeover_step=takeover,
+                            discarded=discarded,
+                        )
+                    )
                 db.flush()
                 final = store.write_episode(episode_id, meta, arrays)
                 row.status, row.n_steps = "finalised", final["n_steps"]

@@ -70,8 +70,9 @@ def checkpoint_config(ckpt: dict[str, Any]) -> DiffusionConfig:
         raise CheckpointError(f"checkpoint config does not load: {exc}") from None
 
 
-def incompatibilities(ckpt: dict[str, Any], config: DiffusionConfig | None = None,
-                      shapes: PolicyShapes | None = None) -> list[str]:
+def incompatibilities(
+    ckpt: dict[str, Any], config: DiffusionConfig | None = None, shapes: PolicyShapes | None = None
+) -> list[str]:
     """Every architecture field and data shape on which the checkpoint differs from (config, shapes)."""
     diffs = []
     if config is not None:
@@ -82,15 +83,24 @@ def incompatibilities(ckpt: dict[str, Any], config: DiffusionConfig | None = Non
     return diffs
 
 
-def check_compatible(ckpt: dict[str, Any], config: DiffusionConfig | None = None,
-                     shapes: PolicyShapes | None = None, where: str = "checkpoint") -> None:
+def check_compatible(
+    ckpt: dict[str, Any],
+    config: DiffusionConfig | None = None,
+    shapes: PolicyShapes | None = None,
+    where: str = "checkpoint",
+) -> None:
     diffs = incompatibilities(ckpt, config, shapes)
     if diffs:
         raise CheckpointError(f"{where} is incompatible (checkpoint != requested): " + "; ".join(diffs))
 
 
-def policy_from_checkpoint(ckpt: dict[str, Any], config: DiffusionConfig | None = None, use_ema: bool = True,
-                           device: str | torch.device = "cpu", where: str = "checkpoint") -> DiffusionPolicy:
+def policy_from_checkpoint(
+    ckpt: dict[str, Any],
+    config: DiffusionConfig | None = None,
+    use_ema: bool = True,
+    device: str | torch.device = "cpu",
+    where: str = "checkpoint",
+) -> DiffusionPolicy:
     """Build the policy a checkpoint holds. A given `config` must agree on the architecture; its inference knobs
     (DDIM steps, MC passes ...) are used."""
     check_compatible(ckpt, config, where=where)
@@ -104,6 +114,7 @@ def policy_from_checkpoint(ckpt: dict[str, Any], config: DiffusionConfig | None 
     return policy.to(device).eval()
 
 
-def load_policy(path: str | Path, config: DiffusionConfig | None = None, use_ema: bool = True,
-                device: str | torch.device = "cpu") -> DiffusionPolicy:
+def load_policy(
+    path: str | Path, config: DiffusionConfig | None = None, use_ema: bool = True, device: str | torch.device = "cpu"
+) -> DiffusionPolicy:
     return policy_from_checkpoint(load_checkpoint(path), config, use_ema, device, where=str(path))

@@ -70,8 +70,10 @@ class _Bar:
 def train(
     task: Annotated[str, typer.Option(help="task: valve | drawer | pan")] = "valve",
     demos: Annotated[int, typer.Option(help="scripted-expert demonstrations to collect and train on")] = 50,
-    episode: Annotated[list[str] | None, typer.Option(
-        help="train on these store episode ids or .npz files instead of scripted demos (repeatable)")] = None,
+    episode: Annotated[
+        list[str] | None,
+        typer.Option(help="train on these store episode ids or .npz files instead of scripted demos (repeatable)"),
+    ] = None,
     preset: Annotated[str, typer.Option(help="cpu-small | cpu-small-rgb | paper | tiny")] = "cpu-small",
     epochs: Annotated[int | None, typer.Option(help="override the preset's epochs")] = None,
     seed: Annotated[int, typer.Option(help="training seed (and demo seeds from it)")] = 0,
@@ -91,15 +93,32 @@ def train(
         overrides["epochs"] = epochs
     place = DataPlace.resolve(data_dir, database_url)
     try:
-        run = train_job({"seed": seed, **overrides, "preset": preset},
-                        run_dir or place.runs_dir / f"{task}-{preset}-s{seed}", place=place, task=task, demos=demos,
-                        episodes=episode or (), resume=resume, meta={"seed": seed, "preset": preset},
-                        progress_bar=True, note=lambda line: typer.echo(line, err=True))
+        run = train_job(
+            {"seed": seed, **overrides, "preset": preset},
+            run_dir or place.runs_dir / f"{task}-{preset}-s{seed}",
+            place=place,
+            task=task,
+            demos=demos,
+            episodes=episode or (),
+            resume=resume,
+            meta={"seed": seed, "preset": preset},
+            progress_bar=True,
+            note=lambda line: typer.echo(line, err=True),
+        )
     except (*BAD_INPUT, StoreError) as error:
         _fail(_message(error))
-    typer.echo(json.dumps({"checkpoint": str(run.checkpoint), "epochs": run.epochs, "steps": run.steps,
-                           "resumed_from_epoch": run.resumed_from_epoch, "final_loss": run.final_loss,
-                           "samples_per_s": round(run.samples_per_s, 1)}))
+    typer.echo(
+        json.dumps(
+            {
+                "checkpoint": str(run.checkpoint),
+                "epochs": run.epochs,
+                "steps": run.steps,
+                "resumed_from_epoch": run.resumed_from_epoch,
+                "final_loss": run.final_loss,
+                "samples_per_s": round(run.samples_per_s, 1),
+            }
+        )
+    )
 
 
 def evaluate(
@@ -119,9 +138,18 @@ def evaluate(
 
     bar = _Bar("evaluate", "episode")
     try:
-        evaluated = evaluate_job(checkpoint, place=DataPlace.resolve(), task=task, n_episodes=episodes,
-                                 difficulties=difficulty or ["default"], seed=seed, num_envs=num_envs,
-                                 nthread=nthread, ddim_steps=ddim_steps, progress=bar)
+        evaluated = evaluate_job(
+            checkpoint,
+            place=DataPlace.resolve(),
+            task=task,
+            n_episodes=episodes,
+            difficulties=difficulty or ["default"],
+            seed=seed,
+            num_envs=num_envs,
+            nthread=nthread,
+            ddim_steps=ddim_steps,
+            progress=bar,
+        )
     except BAD_INPUT as error:
         _fail(_message(error))
     finally:
@@ -150,13 +178,32 @@ def score(
 
     bar = _Bar("score", "step")
     try:
-        scored = score_job(episode, checkpoint, place=DataPlace.resolve(data_dir, database_url), task=task,
-                           n_passes=passes, over=over, sampler_noise=sampler_noise or None, n_peaks=peaks, seed=seed,
-                           progress=bar)
+        scored = score_job(
+            episode,
+            checkpoint,
+            place=DataPlace.resolve(data_dir, database_url),
+            task=task,
+            n_passes=passes,
+            over=over,
+            sampler_noise=sampler_noise or None,
+            n_peaks=peaks,
+            seed=seed,
+            progress=bar,
+        )
     except (*BAD_INPUT, StoreError) as error:
         _fail(_message(error))
     finally:
         bar.close()
     trace = scored.trace
-    typer.echo(json.dumps({"episode": scored.episode_id, "steps": len(trace), "mean": float(trace.mean()),
-                           "max": float(trace.max()), "peaks": scored.peaks, "trace": str(scored.trace_path)}))
+    typer.echo(
+        json.dumps(
+            {
+                "episode": scored.episode_id,
+                "steps": len(trace),
+                "mean": float(trace.mean()),
+                "max": float(trace.max()),
+                "peaks": scored.peaks,
+                "trace": str(scored.trace_path),
+            }
+        )
+    )

@@ -50,13 +50,23 @@ class PolicyShapes:
     image_size: tuple[int, int] = (0, 0)  # (height, width)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"action_dim": self.action_dim, "proprio_dim": self.proprio_dim, "object_dim": self.object_dim,
-                "cameras": list(self.cameras), "image_size": list(self.image_size)}
+        return {
+            "action_dim": self.action_dim,
+            "proprio_dim": self.proprio_dim,
+            "object_dim": self.object_dim,
+            "cameras": list(self.cameras),
+            "image_size": list(self.image_size),
+        }
 
     @classmethod
     def from_dict(cls, raw: dict[str, Any]) -> PolicyShapes:
-        return cls(int(raw["action_dim"]), int(raw["proprio_dim"]), int(raw.get("object_dim", 0)),
-                   tuple(raw.get("cameras", ())), tuple(raw.get("image_size", (0, 0))))  # type: ignore[arg-type]
+        return cls(
+            int(raw["action_dim"]),
+            int(raw["proprio_dim"]),
+            int(raw.get("object_dim", 0)),
+            tuple(raw.get("cameras", ())),
+            tuple(raw.get("image_size", (0, 0))),
+        )  # type: ignore[arg-type]
 
 
 @dataclass
@@ -193,26 +203,67 @@ class DiffusionConfig:
 
 
 ARCHITECTURE_FIELDS: tuple[str, ...] = (
-    "obs_mode", "n_obs_steps", "horizon", "state_mlp_dims", "resnet_widths", "resnet_blocks", "resnet_groups",
-    "spatial_keypoints", "image_feature_dim", "encoder_dropout", "down_dims", "kernel_size", "n_groups",
-    "diffusion_step_embed_dim", "unet_dropout", "num_train_timesteps", "beta_schedule", "beta_start", "beta_end",
-    "clip_sample", "clip_sample_range",
+    "obs_mode",
+    "n_obs_steps",
+    "horizon",
+    "state_mlp_dims",
+    "resnet_widths",
+    "resnet_blocks",
+    "resnet_groups",
+    "spatial_keypoints",
+    "image_feature_dim",
+    "encoder_dropout",
+    "down_dims",
+    "kernel_size",
+    "n_groups",
+    "diffusion_step_embed_dim",
+    "unet_dropout",
+    "num_train_timesteps",
+    "beta_schedule",
+    "beta_start",
+    "beta_end",
+    "clip_sample",
+    "clip_sample_range",
 )
 
 PRESETS: dict[str, dict[str, Any]] = {
     "cpu-small": {},  # the dataclass defaults
     "cpu-small-rgb": {"obs_mode": "rgb", "batch_size": 64},
     "paper": {
-        "obs_mode": "rgb", "resnet_widths": (64, 128, 256, 512), "resnet_blocks": 2, "resnet_groups": 16,
-        "spatial_keypoints": 32, "image_feature_dim": 256, "down_dims": (256, 512, 1024), "kernel_size": 5,
-        "n_groups": 8, "diffusion_step_embed_dim": 128, "state_mlp_dims": (256, 256), "epochs": 1200,
-        "batch_size": 64, "lr": 1e-4, "weight_decay": 1e-6, "warmup_steps": 500, "checkpoint_every": 50,
+        "obs_mode": "rgb",
+        "resnet_widths": (64, 128, 256, 512),
+        "resnet_blocks": 2,
+        "resnet_groups": 16,
+        "spatial_keypoints": 32,
+        "image_feature_dim": 256,
+        "down_dims": (256, 512, 1024),
+        "kernel_size": 5,
+        "n_groups": 8,
+        "diffusion_step_embed_dim": 128,
+        "state_mlp_dims": (256, 256),
+        "epochs": 1200,
+        "batch_size": 64,
+        "lr": 1e-4,
+        "weight_decay": 1e-6,
+        "warmup_steps": 500,
+        "checkpoint_every": 50,
         "num_inference_steps": 16,
     },
     "tiny": {
-        "state_mlp_dims": (32,), "resnet_widths": (8, 16), "resnet_groups": 4, "spatial_keypoints": 4,
-        "image_feature_dim": 16, "down_dims": (16, 32), "n_groups": 4, "diffusion_step_embed_dim": 16,
-        "num_train_timesteps": 20, "num_inference_steps": 4, "epochs": 4, "batch_size": 32, "checkpoint_every": 2,
-        "warmup_steps": 5, "min_episodes": 2,
+        "state_mlp_dims": (32,),
+        "resnet_widths": (8, 16),
+        "resnet_groups": 4,
+        "spatial_keypoints": 4,
+        "image_feature_dim": 16,
+        "down_dims": (16, 32),
+        "n_groups": 4,
+        "diffusion_step_embed_dim": 16,
+        "num_train_timesteps": 20,
+        "num_inference_steps": 4,
+        "epochs": 4,
+        "batch_size": 32,
+        "checkpoint_every": 2,
+        "warmup_steps": 5,
+        "min_episodes": 2,
     },
 }

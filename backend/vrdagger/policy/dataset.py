@@ -84,11 +84,16 @@ def validate_episodes(episodes: Sequence[Episode], config: DiffusionConfig) -> P
     image_size = reference[f"image.{cameras[0]}"][:2] if cameras else (0, 0)
     for cam in cameras:
         if reference[f"image.{cam}"][:2] != image_size:
-            raise DatasetError(f"camera {cam!r} has image size {reference[f'image.{cam}'][:2]}, "
-                               f"camera {cameras[0]!r} has {image_size}")
-    return PolicyShapes(action_dim=reference["action"][0], proprio_dim=reference["proprio"][0],
-                        object_dim=reference["object"][0] if "object" in reference else 0, cameras=cameras,
-                        image_size=tuple(image_size))  # type: ignore[arg-type]
+            raise DatasetError(
+                f"camera {cam!r} has image size {reference[f'image.{cam}'][:2]}, camera {cameras[0]!r} has {image_size}"
+            )
+    return PolicyShapes(
+        action_dim=reference["action"][0],
+        proprio_dim=reference["proprio"][0],
+        object_dim=reference["object"][0] if "object" in reference else 0,
+        cameras=cameras,
+        image_size=tuple(image_size),
+    )  # type: ignore[arg-type]
 
 
 def window_index(lengths: Sequence[int], horizon: int, n_obs_steps: int) -> np.ndarray:
@@ -103,8 +108,9 @@ def window_index(lengths: Sequence[int], horizon: int, n_obs_steps: int) -> np.n
     return np.concatenate(rows).astype(np.int64)
 
 
-def observation_windows(episode: Episode, keys: Sequence[str], steps: np.ndarray, n_obs_steps: int
-                        ) -> dict[str, torch.Tensor]:
+def observation_windows(
+    episode: Episode, keys: Sequence[str], steps: np.ndarray, n_obs_steps: int
+) -> dict[str, torch.Tensor]:
     """Histories for the given current steps: each key -> (len(steps), To, ...), edge-padded at the start."""
     idx = np.clip(np.asarray(steps)[:, None] + np.arange(-(n_obs_steps - 1), 1)[None, :], 0, None)
     return {k: torch.from_numpy(np.ascontiguousarray(np.asarray(episode[k])[idx])) for k in keys}

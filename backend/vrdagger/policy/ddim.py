@@ -33,8 +33,14 @@ class _Step:
 
 
 class DDIMSampler:
-    def __init__(self, schedule: DDPMSchedule, num_steps: int, eta: float = 0.0, clip_sample: bool = True,
-                 clip_range: float = 1.0) -> None:
+    def __init__(
+        self,
+        schedule: DDPMSchedule,
+        num_steps: int,
+        eta: float = 0.0,
+        clip_sample: bool = True,
+        clip_range: float = 1.0,
+    ) -> None:
         if not 1 <= num_steps <= schedule.num_timesteps:
             raise ValueError(f"DDIM steps must be in [1, {schedule.num_timesteps}], got {num_steps}")
         self.num_steps, self.eta, self.clip_sample, self.clip_range = num_steps, eta, clip_sample, clip_range
@@ -46,15 +52,20 @@ class DDIMSampler:
             a_t = abar[t]
             a_prev = abar[t - ratio] if t - ratio >= 0 else 1.0
             sigma = eta * ((1 - a_prev) / (1 - a_t)) ** 0.5 * (1 - a_t / a_prev) ** 0.5
-            self.steps.append(_Step(t, a_t ** 0.5, (1 - a_t) ** 0.5, a_prev ** 0.5,
-                                    max(1 - a_prev - sigma ** 2, 0.0) ** 0.5, sigma))
+            self.steps.append(
+                _Step(t, a_t**0.5, (1 - a_t) ** 0.5, a_prev**0.5, max(1 - a_prev - sigma**2, 0.0) ** 0.5, sigma)
+            )
 
     @property
     def timesteps(self) -> list[int]:
         return [s.t for s in self.steps]
 
-    def sample(self, model: Callable[[torch.Tensor, torch.Tensor], torch.Tensor], x: torch.Tensor,
-               generator: torch.Generator | None = None) -> torch.Tensor:
+    def sample(
+        self,
+        model: Callable[[torch.Tensor, torch.Tensor], torch.Tensor],
+        x: torch.Tensor,
+        generator: torch.Generator | None = None,
+    ) -> torch.Tensor:
         """Denoise x = x_T (B, ...) with model(x_t, t (B,)) -> eps_hat; returns x_0."""
         batch = x.shape[0]
         for step in self.steps:

@@ -23,10 +23,18 @@ class Demos:
     attempts: int
 
 
-def collect_expert_demos(task: str = "valve", n: int = 50, difficulty: str = "default", seed: int = 0,
-                         num_envs: int = 32, nthread: int = 0, cameras: tuple[str, ...] = (),
-                         image_size: tuple[int, int] = (96, 96), max_attempts: int | None = None,
-                         embodiment: str = "xhand_right") -> Demos:
+def collect_expert_demos(
+    task: str = "valve",
+    n: int = 50,
+    difficulty: str = "default",
+    seed: int = 0,
+    num_envs: int = 32,
+    nthread: int = 0,
+    cameras: tuple[str, ...] = (),
+    image_size: tuple[int, int] = (96, 96),
+    max_attempts: int | None = None,
+    embodiment: str = "xhand_right",
+) -> Demos:
     from vrdagger.operators.experts import make_expert
 
     max_attempts = max_attempts or 4 * n

@@ -50,14 +50,25 @@ class EvaluationResult:
     wall_s: float
 
     def summary(self) -> dict:
-        return {"task": self.task, "wall_s": self.wall_s,
-                "difficulties": {d: {k: v for k, v in asdict(r).items()
-                                     if k not in ("success", "subtask_success", "completion_time", "seeds")}
-                                 for d, r in self.results.items()}}
+        return {
+            "task": self.task,
+            "wall_s": self.wall_s,
+            "difficulties": {
+                d: {
+                    k: v
+                    for k, v in asdict(r).items()
+                    if k not in ("success", "subtask_success", "completion_time", "seeds")
+                }
+                for d, r in self.results.items()
+            },
+        }
 
     def to_dict(self) -> dict:
-        return {"task": self.task, "wall_s": self.wall_s,
-                "difficulties": {d: asdict(r) for d, r in self.results.items()}}
+        return {
+            "task": self.task,
+            "wall_s": self.wall_s,
+            "difficulties": {d: asdict(r) for d, r in self.results.items()},
+        }
 
 
 class _BatchRenderer:
@@ -91,11 +102,20 @@ class _BatchRenderer:
         self.renderer.close()
 
 
-def evaluate(policy: DiffusionPolicy, task: str = "valve", n_episodes: int = 100,
-             difficulties: Sequence[str] = ("default",), seed: int = EVAL_SEED, num_envs: int = 256,
-             nthread: int = 0, embodiment: str = "xhand_right", time_limit: float | None = None,
-             image_size: tuple[int, int] | None = None, num_inference_steps: int | None = None,
-             progress: Callable[[int, int], None] | None = None) -> EvaluationResult:
+def evaluate(
+    policy: DiffusionPolicy,
+    task: str = "valve",
+    n_episodes: int = 100,
+    difficulties: Sequence[str] = ("default",),
+    seed: int = EVAL_SEED,
+    num_envs: int = 256,
+    nthread: int = 0,
+    embodiment: str = "xhand_right",
+    time_limit: float | None = None,
+    image_size: tuple[int, int] | None = None,
+    num_inference_steps: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> EvaluationResult:
     """Roll the policy out on `n_episodes` seeds per difficulty; see the module docstring."""
     from vrdagger.sim.batched import BatchedEnv
 
@@ -118,8 +138,7 @@ def evaluate(policy: DiffusionPolicy, task: str = "valve", n_episodes: int = 100
             res = DifficultyResult(difficulty, n_episodes, 0.0, 0.0, None)
             for start in range(0, n_episodes, num_envs):
                 seeds = [seed + i for i in range(start, start + num_envs)]
-                steps, calls = rollout_batch(policy, env, renderer, seeds, difficulty, generator,
-                                              num_inference_steps)
+                steps, calls = rollout_batch(policy, env, renderer, seeds, difficulty, generator, num_inference_steps)
                 info = env.info()
                 keep = min(num_envs, n_episodes - start)
                 res.env_steps += steps
@@ -147,8 +166,16 @@ StepTap = Callable[[np.ndarray, np.ndarray, dict[str, np.ndarray], np.ndarray], 
 """Called before every batched step: (active env ids, their state rows, their policy fields, their actions)."""
 
 
-def rollout_batch(policy: DiffusionPolicy, env, renderer, seeds: list[int], difficulty: str,
-                  generator: torch.Generator, num_steps: int | None, tap: StepTap | None = None) -> tuple[int, int]:
+def rollout_batch(
+    policy: DiffusionPolicy,
+    env,
+    renderer,
+    seeds: list[int],
+    difficulty: str,
+    generator: torch.Generator,
+    num_steps: int | None,
+    tap: StepTap | None = None,
+) -> tuple[int, int]:
     """One episode per simulation of `env` (seeds[i]); returns (env steps, policy calls). `tap` sees every step
     as it is taken (the active loop keeps the exact states of its rollouts through it)."""
     cfg = policy.config
@@ -174,8 +201,7 @@ def rollout_batch(policy: DiffusionPolicy, env, renderer, seeds: list[int], diff
             break
         k = t % ta
         if k == 0:
-            obs_batch = {key: torch.from_numpy(np.stack([h[key][active] for h in history], axis=1))
-                         for key in keys}
+            obs_batch = {key: torch.from_numpy(np.stack([h[key][active] for h in history], axis=1)) for key in keys}
             actions = policy.select_actions(obs_batch, num_steps=num_steps, generator=generator)
             chunk[active] = actions.double().cpu().numpy()
             calls += 1
@@ -183,8 +209,7 @@ def rollout_batch(policy: DiffusionPolicy, env, renderer, seeds: list[int], diff
         applied = sanitize_actions(chunk[:, k], env.layout.n_joints)
         if tap is not None:
             now = policy_fields(obs)
-            tap(active, np.array(env.batch.state[active]), {key: v[active] for key, v in now.items()},
-                applied[active])
+            tap(active, np.array(env.batch.state[active]), {key: v[active] for key, v in now.items()}, applied[active])
         obs, *_ = env.step(applied)
         # observations enter the history only when a query will read them (images are costly)
         needed = (ta - 1 - k) < to

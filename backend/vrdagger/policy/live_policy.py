@@ -45,12 +45,12 @@ class LivePolicy:
         else:
             self._history.append(fields)
         if not self._queue:
-            batch = {key: torch.from_numpy(np.stack([h[key] for h in self._history])[None])
-                     for key in self.policy.obs_keys()}
+            batch = {
+                key: torch.from_numpy(np.stack([h[key] for h in self._history])[None]) for key in self.policy.obs_keys()
+            }
             with torch.inference_mode():
                 chunk = self.policy.select_actions(batch, num_steps=self.num_steps, generator=self.generator)
             self._queue.extend(chunk[0].double().numpy())
             self.calls += 1
         n_joints = len(obs["hand_qpos"])
         return sanitize_actions(self._queue.popleft(), n_joints)
-

@@ -31,9 +31,16 @@ from vrdagger.policy.modeling_diffusion import DiffusionPolicy, Obs
 
 
 class MCDropoutScorer:
-    def __init__(self, policy: DiffusionPolicy, n_passes: int | None = None, over: str | None = None,
-                 sampler_noise: bool | None = None, num_steps: int | None = None, seed: int = 0,
-                 masks: str | None = None) -> None:
+    def __init__(
+        self,
+        policy: DiffusionPolicy,
+        n_passes: int | None = None,
+        over: str | None = None,
+        sampler_noise: bool | None = None,
+        num_steps: int | None = None,
+        seed: int = 0,
+        masks: str | None = None,
+    ) -> None:
         cfg = policy.config
         self.policy = policy
         self.n_passes = n_passes or cfg.mc_passes
@@ -82,8 +89,12 @@ class MCDropoutScorer:
         """u for a batch of observation histories (B, To, ...) -> (B,)."""
         return self.uncertainty_from_passes(self.sample_passes(obs, generator))
 
-    def score_episode(self, episode: Mapping[str, np.ndarray], batch_size: int = 64,
-                      progress: Callable[[int, int], None] | None = None) -> np.ndarray:
+    def score_episode(
+        self,
+        episode: Mapping[str, np.ndarray],
+        batch_size: int = 64,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> np.ndarray:
         """The trace u_t over an episode (T,): every step's history, edge-padded at the start like training.
 
         `episode` holds per-step arrays ('proprio' (T, P), 'object' (T, K), 'image.<cam>' (T, H, W, 3)); actions

@@ -37,13 +37,26 @@ class DiffusionPolicy(nn.Module):
         if config.uses_images and not shapes.cameras:
             raise ValueError(f"obs_mode {config.obs_mode!r} needs at least one camera in the data")
         self.config, self.shapes = config, shapes
-        self.normalizer = Normalizer({"action": shapes.action_dim, "proprio": shapes.proprio_dim,
-                                      "object": shapes.object_dim if config.uses_object_state else 0})
+        self.normalizer = Normalizer(
+            {
+                "action": shapes.action_dim,
+                "proprio": shapes.proprio_dim,
+                "object": shapes.object_dim if config.uses_object_state else 0,
+            }
+        )
         self.encoder = ObservationEncoder(config, shapes)
-        self.unet = ConditionalUnet1D(shapes.action_dim, self.encoder.out_dim, config.down_dims, config.kernel_size,
-                                      config.n_groups, config.diffusion_step_embed_dim, config.unet_dropout)
-        self.schedule = DDPMSchedule(config.num_train_timesteps, config.beta_schedule, config.beta_start,
-                                     config.beta_end)
+        self.unet = ConditionalUnet1D(
+            shapes.action_dim,
+            self.encoder.out_dim,
+            config.down_dims,
+            config.kernel_size,
+            config.n_groups,
+            config.diffusion_step_embed_dim,
+            config.unet_dropout,
+        )
+        self.schedule = DDPMSchedule(
+            config.num_train_timesteps, config.beta_schedule, config.beta_start, config.beta_end
+        )
         self._samplers: dict[tuple[int, float], DDIMSampler] = {}
 
     # ---- helpers ---------------------------------------------------------------------------------------------
@@ -59,8 +72,9 @@ class DiffusionPolicy(nn.Module):
     def sampler(self, num_steps: int | None = None, eta: float | None = None) -> DDIMSampler:
         key = (num_steps or self.config.num_inference_steps, self.config.ddim_eta if eta is None else eta)
         if key not in self._samplers:
-            self._samplers[key] = DDIMSampler(self.schedule, key[0], key[1], self.config.clip_sample,
-                                              self.config.clip_sample_range)
+            self._samplers[key] = DDIMSampler(
+                self.schedule, key[0], key[1], self.config.clip_sample, self.config.clip_sample_range
+            )
         return self._samplers[key]
 
     def set_mc_dropout(self, active: bool) -> None:
@@ -107,17 +121,28 @@ class DiffusionPolicy(nn.Module):
 
     # ---- inference -------------------------------------------------------------------------------------------
     def initial_noise(self, batch: int, generator: torch.Generator | None = None) -> torch.Tensor:
-        return torch.randn((batch, self.config.horizon, self.shapes.action_dim), generator=generator,
-                           device=self.device)
+        return torch.randn(
+            (batch, self.config.horizon, self.shapes.action_dim), generator=generator, device=self.device
+        )
 
-    def sample_normalized(self, cond: torch.Tensor, noise: torch.Tensor, num_steps: int | None = None,
-                          generator: torch.Generator | None = None) -> torch.Tensor:
+    def sample_normalized(
+        self,
+        cond: torch.Tensor,
+        noise: torch.Tensor,
+        num_steps: int | None = None,
+        generator: torch.Generator | None = None,
+    ) -> torch.Tensor:
         """DDIM from noise (B, H, A) given global conditions (B, G) -> normalised chunk (B, H, A)."""
         return self.sampler(num_steps).sample(self.unet.prepare(cond), noise, generator)
 
     @torch.inference_mode()
-    def predict_action_chunk(self, obs: Obs, noise: torch.Tensor | None = None, num_steps: int | None = None,
-                             generator: torch.Generator | None = None) -> torch.Tensor:
+    def predict_action_chunk(
+        self,
+        obs: Obs,
+        noise: torch.Tensor | None = None,
+        num_steps: int | None = None,
+        generator: torch.Generator | None = None,
+    ) -> torch.Tensor:
         """Observation history (B, To, ...) -> the whole predicted chunk (B, H, A), unnormalised.
 
         Dropout follows the module's mode and MC flag: off in eval mode unless `set_mc_dropout(True)`."""

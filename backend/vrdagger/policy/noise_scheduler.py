@@ -20,19 +20,27 @@ def make_betas(num_timesteps: int, schedule: str, beta_start: float = 1e-4, beta
     if schedule == "linear":
         return torch.linspace(beta_start, beta_end, num_timesteps, dtype=torch.float64)
     if schedule == "squaredcos_cap_v2":
+
         def abar(t: float) -> float:
             return math.cos((t + 0.008) / 1.008 * math.pi / 2) ** 2
 
-        return torch.tensor([min(1 - abar((i + 1) / num_timesteps) / abar(i / num_timesteps), 0.999)
-                             for i in range(num_timesteps)], dtype=torch.float64)
+        return torch.tensor(
+            [min(1 - abar((i + 1) / num_timesteps) / abar(i / num_timesteps), 0.999) for i in range(num_timesteps)],
+            dtype=torch.float64,
+        )
     raise ValueError(f"unknown beta schedule {schedule!r}")
 
 
 class DDPMSchedule:
     """The schedule's constants, in float64 on the CPU; `add_noise` casts to the data's dtype and device."""
 
-    def __init__(self, num_timesteps: int = 100, schedule: str = "squaredcos_cap_v2", beta_start: float = 1e-4,
-                 beta_end: float = 2e-2) -> None:
+    def __init__(
+        self,
+        num_timesteps: int = 100,
+        schedule: str = "squaredcos_cap_v2",
+        beta_start: float = 1e-4,
+        beta_end: float = 2e-2,
+    ) -> None:
         self.num_timesteps = num_timesteps
         self.betas = make_betas(num_timesteps, schedule, beta_start, beta_end)
         self.alphas_cumprod = torch.cumprod(1.0 - self.betas, dim=0)
@@ -43,6 +51,7 @@ class DDPMSchedule:
         shape = (-1,) + (1,) * (x0.dim() - 1)
         return abar.sqrt().view(shape) * x0 + (1 - abar).sqrt().view(shape) * noise
 
-    def sample_timesteps(self, batch: int, generator: torch.Generator | None = None,
-                         device: torch.device | str = "cpu") -> torch.Tensor:
+    def sample_timesteps(
+        self, batch: int, generator: torch.Generator | None = None, device: torch.device | str = "cpu"
+    ) -> torch.Tensor:
         return torch.randint(0, self.num_timesteps, (batch,), generator=generator, device=device)

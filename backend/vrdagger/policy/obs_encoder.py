@@ -40,8 +40,11 @@ class BasicBlock(nn.Module):
         self.gn1 = nn.GroupNorm(groups, c_out)
         self.conv2 = nn.Conv2d(c_out, c_out, 3, 1, 1, bias=False)
         self.gn2 = nn.GroupNorm(groups, c_out)
-        self.down = (nn.Sequential(nn.Conv2d(c_in, c_out, 1, stride, bias=False), nn.GroupNorm(groups, c_out))
-                     if stride != 1 or c_in != c_out else nn.Identity())
+        self.down = (
+            nn.Sequential(nn.Conv2d(c_in, c_out, 1, stride, bias=False), nn.GroupNorm(groups, c_out))
+            if stride != 1 or c_in != c_out
+            else nn.Identity()
+        )
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         h = F.relu(self.gn1(self.conv1(x)))
@@ -68,8 +71,11 @@ class ResNetTrunk(nn.Module):
 
     def __init__(self, widths: tuple[int, ...], blocks: int, groups: int, keypoints: int) -> None:
         super().__init__()
-        layers: list[nn.Module] = [nn.Conv2d(3, widths[0], 7, 2, 3, bias=False), nn.GroupNorm(groups, widths[0]),
-                                   nn.ReLU()]
+        layers: list[nn.Module] = [
+            nn.Conv2d(3, widths[0], 7, 2, 3, bias=False),
+            nn.GroupNorm(groups, widths[0]),
+            nn.ReLU(),
+        ]
         c_in = widths[0]
         for i, width in enumerate(widths):
             for j in range(blocks):
@@ -108,18 +114,28 @@ class ObservationEncoder(nn.Module):
         super().__init__()
         self.config, self.shapes = config, shapes
         self.cameras = shapes.cameras if config.uses_images else ()
-        self.trunks = nn.ModuleDict({cam: ResNetTrunk(config.resnet_widths, config.resnet_blocks, config.resnet_groups,
-                                                      config.spatial_keypoints) for cam in self.cameras})
-        self.image_heads = nn.ModuleDict({
-            cam: mlp([self.trunks[cam].out_dim, config.image_feature_dim], config.encoder_dropout)
-            for cam in self.cameras})
+        self.trunks = nn.ModuleDict(
+            {
+                cam: ResNetTrunk(
+                    config.resnet_widths, config.resnet_blocks, config.resnet_groups, config.spatial_keypoints
+                )
+                for cam in self.cameras
+            }
+        )
+        self.image_heads = nn.ModuleDict(
+            {
+                cam: mlp([self.trunks[cam].out_dim, config.image_feature_dim], config.encoder_dropout)
+                for cam in self.cameras
+            }
+        )
         state_dim = shapes.proprio_dim + (shapes.object_dim if config.uses_object_state else 0)
         self.state_head = mlp([state_dim, *config.state_mlp_dims], config.encoder_dropout)
         self.step_dim = config.state_mlp_dims[-1] + len(self.cameras) * config.image_feature_dim
         self.out_dim = self.step_dim * config.n_obs_steps
 
-    def trunk(self, obs: dict[str, torch.Tensor], augment: bool = False,
-              generator: torch.Generator | None = None) -> dict[str, torch.Tensor]:
+    def trunk(
+        self, obs: dict[str, torch.Tensor], augment: bool = False, generator: torch.Generator | None = None
+    ) -> dict[str, torch.Tensor]:
         """Deterministic features per timestep: {'state': (B, To, S), 'image.<cam>': (B, To, 2K)}.
 
         `obs['proprio']` and `obs['object']` must already be normalised."""
@@ -143,6 +159,7 @@ class ObservationEncoder(nn.Module):
         h = torch.cat(parts, dim=-1)
         return h.flatten(1)
 
-    def forward(self, obs: dict[str, torch.Tensor], augment: bool = False,
-                generator: torch.Generator | None = None) -> torch.Tensor:
+    def forward(
+        self, obs: dict[str, torch.Tensor], augment: bool = False, generator: torch.Generator | None = None
+    ) -> torch.Tensor:
         return self.head(self.trunk(obs, augment, generator))

@@ -51,18 +51,28 @@ class _BatchSteps:
     def __init__(self, num_envs: int):
         self.envs = [_Steps() for _ in range(num_envs)]
 
-    def __call__(self, active: np.ndarray, states: np.ndarray, fields: dict[str, np.ndarray],
-                 actions: np.ndarray) -> None:
+    def __call__(
+        self, active: np.ndarray, states: np.ndarray, fields: dict[str, np.ndarray], actions: np.ndarray
+    ) -> None:
         for k, i in enumerate(active):
             self.envs[i].states.append(states[k])
             self.envs[i].actions.append(actions[k])
             self.envs[i].proprio.append(fields["proprio"][k])
 
 
-def record_rollouts(policy: DiffusionPolicy, task: str, seeds: Sequence[int], difficulty: str = "default",
-                    num_envs: int = 64, nthread: int = 0, embodiment: str = "xhand_right",
-                    seed: int = EVAL_SEED, num_inference_steps: int | None = None, time_limit: float | None = None,
-                    progress: Callable[[int, int], None] | None = None) -> list[RecordedRollout]:
+def record_rollouts(
+    policy: DiffusionPolicy,
+    task: str,
+    seeds: Sequence[int],
+    difficulty: str = "default",
+    num_envs: int = 64,
+    nthread: int = 0,
+    embodiment: str = "xhand_right",
+    seed: int = EVAL_SEED,
+    num_inference_steps: int | None = None,
+    time_limit: float | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[RecordedRollout]:
     """One recorded episode per seed, in the order of `seeds` (batches of `num_envs`)."""
     from vrdagger.policy.evaluation import _BatchRenderer
     from vrdagger.sim.batched import BatchedEnv
@@ -74,14 +84,13 @@ def record_rollouts(policy: DiffusionPolicy, task: str, seeds: Sequence[int], di
     kwargs = {"time_limit": time_limit} if time_limit is not None else {}
     env = BatchedEnv(task, embodiment, num_envs=num_envs, nthread=nthread, **kwargs)
     cfg = policy.config
-    renderer = _BatchRenderer(env, policy.shapes.cameras, tuple(policy.shapes.image_size)) \
-        if cfg.uses_images else None
+    renderer = _BatchRenderer(env, policy.shapes.cameras, tuple(policy.shapes.image_size)) if cfg.uses_images else None
     policy.eval()
     generator = torch.Generator(device=policy.device).manual_seed(seed)
     out: list[RecordedRollout] = []
     try:
         for start in range(0, len(seeds), num_envs):
-            batch = seeds[start:start + num_envs]
+            batch = seeds[start : start + num_envs]
             padded = batch + [batch[-1]] * (num_envs - len(batch))  # a short last batch repeats its last seed
             collected = _BatchSteps(num_envs)
             rollout_batch(policy, env, renderer, padded, difficulty, generator, num_inference_steps, collected)
@@ -89,12 +98,21 @@ def record_rollouts(policy: DiffusionPolicy, task: str, seeds: Sequence[int], di
             info = env.info()
             for i, s in enumerate(batch):
                 ct = float(info["completion_time"][i])
-                out.append(RecordedRollout(
-                    seed=s, difficulty=difficulty, states=np.stack(steps[i].states),
-                    actions=np.stack(steps[i].actions), proprio=np.stack(steps[i].proprio),
-                    success=bool(info["success"][i]), subtask_success=bool(info["subtask_success"][i]),
-                    completion_time=None if math.isnan(ct) else ct, control_hz=1.0 / env.control_dt,
-                    sim_signature=env.template.signature, n_joints=env.layout.n_joints))
+                out.append(
+                    RecordedRollout(
+                        seed=s,
+                        difficulty=difficulty,
+                        states=np.stack(steps[i].states),
+                        actions=np.stack(steps[i].actions),
+                        proprio=np.stack(steps[i].proprio),
+                        success=bool(info["success"][i]),
+                        subtask_success=bool(info["subtask_success"][i]),
+                        completion_time=None if math.isnan(ct) else ct,
+                        control_hz=1.0 / env.control_dt,
+                        sim_signature=env.template.signature,
+                        n_joints=env.layout.n_joints,
+                    )
+                )
             if progress is not None:
                 progress(len(out), len(seeds))
     finally:

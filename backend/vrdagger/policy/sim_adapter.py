@@ -36,9 +36,9 @@ def policy_fields(obs: Mapping[str, np.ndarray], cameras: tuple[str, ...] = ()) 
 def sanitize_actions(actions: np.ndarray, n_joints: int) -> np.ndarray:
     """(..., n + 9) float64 actions whose 6D rotations are valid (see module docstring)."""
     a = np.array(actions, dtype=np.float64)
-    r6 = a[..., n_joints + 3:n_joints + 9]
+    r6 = a[..., n_joints + 3 : n_joints + 9]
     bad = r6_degenerate(r6) | ~np.all(np.isfinite(r6), axis=-1)
     r6 = np.where(bad[..., None], IDENTITY_R6, r6)
-    a[..., n_joints + 3:n_joints + 9] = mat_to_r6(r6_to_mat(r6))
+    a[..., n_joints + 3 : n_joints + 9] = mat_to_r6(r6_to_mat(r6))
     a[~np.isfinite(a)] = 0.0
     return a

@@ -35,8 +35,9 @@ def _recorded_with(database: Database, episode_id: str) -> tuple[str | None, str
         raise DatasetError(f"episode {episode_id} is not in the database") from None
 
 
-def episode_from_store(store: EpisodeStore, database: Database, episode_id: str, task: str | None = None,
-                       embodiment: str | None = None) -> dict[str, np.ndarray]:
+def episode_from_store(
+    store: EpisodeStore, database: Database, episode_id: str, task: str | None = None, embodiment: str | None = None
+) -> dict[str, np.ndarray]:
     """The episode's policy fields; `task` / `embodiment` override the row's (needed where the row has none)."""
     import mujoco
 
@@ -58,8 +59,10 @@ def episode_from_store(store: EpisodeStore, database: Database, episode_id: str,
     try:
         states = reader.read("sim_state")
         if states.shape[1:] != (mujoco.mj_stateSize(env.model, STATE_SPEC),):
-            raise DatasetError(f"episode {episode_id}: sim_state has {states.shape[1:]} numbers per step, the "
-                               f"{task} scene needs {mujoco.mj_stateSize(env.model, STATE_SPEC)}")
+            raise DatasetError(
+                f"episode {episode_id}: sim_state has {states.shape[1:]} numbers per step, the "
+                f"{task} scene needs {mujoco.mj_stateSize(env.model, STATE_SPEC)}"
+            )
         rows = []
         for vec in states:
             mujoco.mj_setState(env.model, env.data, np.ascontiguousarray(vec, dtype=np.float64), STATE_SPEC)

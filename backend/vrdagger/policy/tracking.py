@@ -46,8 +46,15 @@ class DatabaseProgress(TrainingCallback):
             run.curve = list(self.curve)
 
     def on_epoch(self, report: EpochReport) -> None:
-        self.curve.append({"epoch": report.epoch, "step": report.step, "loss": report.loss, "lr": report.lr,
-                           "epoch_time_s": report.epoch_time_s})
+        self.curve.append(
+            {
+                "epoch": report.epoch,
+                "step": report.step,
+                "loss": report.loss,
+                "lr": report.lr,
+                "epoch_time_s": report.epoch_time_s,
+            }
+        )
         now = time.monotonic()
         if now - self._last_write < self.min_interval_s and report.epoch < report.epochs:
             return
@@ -61,11 +68,17 @@ class DatabaseProgress(TrainingCallback):
         from vrdagger.data.models import Checkpoint
 
         path = Path(path).resolve()
-        shown = str(path.relative_to(self.data_dir)) if self.data_dir and path.is_relative_to(self.data_dir) \
-            else str(path)
+        shown = (
+            str(path.relative_to(self.data_dir)) if self.data_dir and path.is_relative_to(self.data_dir) else str(path)
+        )
         with self.database.session() as s:
-            row = Checkpoint(training_run_id=self.run_id, path=shown, epoch=epoch, step=step,
-                             loss=None if loss != loss else float(loss))
+            row = Checkpoint(
+                training_run_id=self.run_id,
+                path=shown,
+                epoch=epoch,
+                step=step,
+                loss=None if loss != loss else float(loss),
+            )
             s.add(row)
             s.flush()
             if final:
@@ -93,10 +106,19 @@ def record_evaluation(database, checkpoint_id: str, task: str, result) -> list[s
     ids = []
     with database.session() as s:
         for difficulty, r in result.results.items():
-            row = Evaluation(checkpoint_id=checkpoint_id, task_id=None, difficulty=difficulty,
-                             n_episodes=r.n_episodes, success_rate=r.success_rate,
-                             subtask_success={"rate": r.subtask_rate, "completion_time_mean": r.completion_time_mean,
-                                              "task": task, "seeds": [r.seeds[0], r.seeds[-1]] if r.seeds else []})
+            row = Evaluation(
+                checkpoint_id=checkpoint_id,
+                task_id=None,
+                difficulty=difficulty,
+                n_episodes=r.n_episodes,
+                success_rate=r.success_rate,
+                subtask_success={
+                    "rate": r.subtask_rate,
+                    "completion_time_mean": r.completion_time_mean,
+                    "task": task,
+                    "seeds": [r.seeds[0], r.seeds[-1]] if r.seeds else [],
+                },
+            )
             s.add(row)
             s.flush()
             ids.append(row.id)

@@ -60,8 +60,14 @@ class EpochReport:
 class TrainingCallback:
     """Override what you need. Raising from a method stops training (after the last checkpoint)."""
 
-    def on_start(self, run_dir: Path, config: DiffusionConfig, resumed_from_epoch: int, total_epochs: int,
-                 dataset: dict[str, int]) -> None:
+    def on_start(
+        self,
+        run_dir: Path,
+        config: DiffusionConfig,
+        resumed_from_epoch: int,
+        total_epochs: int,
+        dataset: dict[str, int],
+    ) -> None:
         pass
 
     def on_epoch(self, report: EpochReport) -> None:
@@ -99,8 +105,7 @@ class TqdmCallback(TrainingCallback):
 
     def on_epoch(self, report: EpochReport) -> None:
         if self.bar is not None:
-            self.bar.set_postfix(loss=f"{report.loss:.4f}", lr=f"{report.lr:.1e}",
-                                 sps=f"{report.samples_per_s:.0f}")
+            self.bar.set_postfix(loss=f"{report.loss:.4f}", lr=f"{report.lr:.1e}", sps=f"{report.samples_per_s:.0f}")
             self.bar.update(1)
             if report.epoch == report.epochs:
                 self.bar.close()
@@ -135,9 +140,17 @@ def build_policy(config: DiffusionConfig, dataset: EpisodeDataset) -> DiffusionP
     return policy
 
 
-def train(config: DiffusionConfig, episodes: Sequence[Episode] | EpisodeDataset, run_dir: str | Path, *,
-          resume: bool = True, callbacks: Sequence[TrainingCallback] = (), progress_bar: bool = False,
-          device: str | torch.device = "cpu", meta: dict[str, Any] | None = None) -> TrainResult:
+def train(
+    config: DiffusionConfig,
+    episodes: Sequence[Episode] | EpisodeDataset,
+    run_dir: str | Path,
+    *,
+    resume: bool = True,
+    callbacks: Sequence[TrainingCallback] = (),
+    progress_bar: bool = False,
+    device: str | torch.device = "cpu",
+    meta: dict[str, Any] | None = None,
+) -> TrainResult:
     """Train (or resume) a policy on `episodes`; see the module docstring. Raises DatasetError / CheckpointError."""
     t_start = time.perf_counter()
     run_dir = Path(run_dir)
@@ -169,21 +182,33 @@ def train(config: DiffusionConfig, episodes: Sequence[Episode] | EpisodeDataset,
         generator.set_state(ckpt["rng"]["generator"])
         epoch, step, history = int(ckpt["epoch"]), int(ckpt["step"]), ckpt["history"]
         if ckpt["dataset"]["windows"] != len(dataset):
-            raise CheckpointError(f"{last}: was trained on {ckpt['dataset']['windows']} windows, "
-                                  f"this dataset has {len(dataset)}; use a new run directory")
+            raise CheckpointError(
+                f"{last}: was trained on {ckpt['dataset']['windows']} windows, "
+                f"this dataset has {len(dataset)}; use a new run directory"
+            )
     resumed_from = epoch
     dataset_info = {"episodes": dataset.n_episodes, "steps": dataset.n_steps, "windows": len(dataset)}
     cbs.on_start(run_dir, config, resumed_from, config.epochs, dataset_info)
 
     def payload(full: bool) -> dict[str, Any]:
         out: dict[str, Any] = {
-            "config": config.to_dict(), "shapes": dataset.shapes.to_dict(), "model": policy.state_dict(),
-            "ema": ema.model.state_dict(), "ema_step": ema.step, "epoch": epoch, "step": step, "history": history,
-            "dataset": dataset_info, "meta": dict(meta or {}),
+            "config": config.to_dict(),
+            "shapes": dataset.shapes.to_dict(),
+            "model": policy.state_dict(),
+            "ema": ema.model.state_dict(),
+            "ema_step": ema.step,
+            "epoch": epoch,
+            "step": step,
+            "history": history,
+            "dataset": dataset_info,
+            "meta": dict(meta or {}),
         }
         if full:
-            out.update(optimizer=optimizer.state_dict(), lr_scheduler=scheduler.state_dict(),
-                       rng={"torch": torch.get_rng_state(), "generator": generator.get_state()})
+            out.update(
+                optimizer=optimizer.state_dict(),
+                lr_scheduler=scheduler.state_dict(),
+                rng={"torch": torch.get_rng_state(), "generator": generator.get_state()},
+            )
         return out
 
     train_time = 0.0
@@ -194,7 +219,7 @@ def train(config: DiffusionConfig, episodes: Sequence[Episode] | EpisodeDataset,
         order = torch.randperm(len(dataset), generator=generator)
         losses = torch.zeros(steps_per_epoch)
         for i in range(steps_per_epoch):
-            ids = order[i * config.batch_size:(i + 1) * config.batch_size]
+            ids = order[i * config.batch_size : (i + 1) * config.batch_size]
             loss = policy.compute_loss(dataset.batch(ids), generator)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
@@ -212,8 +237,9 @@ def train(config: DiffusionConfig, episodes: Sequence[Episode] | EpisodeDataset,
         history["loss"].append(float(losses.mean()))
         history["lr"].append(float(scheduler.get_last_lr()[0]))
         history["epoch_time_s"].append(dt)
-        report = EpochReport(epoch, config.epochs, step, total_steps, history["loss"][-1], history["lr"][-1], dt,
-                             len(dataset) / dt)
+        report = EpochReport(
+            epoch, config.epochs, step, total_steps, history["loss"][-1], history["lr"][-1], dt, len(dataset) / dt
+        )
         if epoch % config.checkpoint_every == 0 or epoch == config.epochs:
             save_checkpoint(last, payload(full=True))
             cbs.on_checkpoint(last, epoch, step, report.loss, False)
@@ -221,5 +247,13 @@ def train(config: DiffusionConfig, episodes: Sequence[Episode] | EpisodeDataset,
 
     final = save_checkpoint(run_dir / FINAL, payload(full=False))
     cbs.on_checkpoint(final, epoch, step, history["loss"][-1] if history["loss"] else float("nan"), True)
-    return TrainResult(run_dir, final, epoch, step, resumed_from, list(history["loss"]),
-                       samples / train_time if train_time else 0.0, time.perf_counter() - t_start)
+    return TrainResult(
+        run_dir,
+        final,
+        epoch,
+        step,
+        resumed_from,
+        list(history["loss"]),
+        samples / train_time if train_time else 0.0,
+        time.perf_counter() - t_start,
+    )

@@ -107,8 +107,9 @@ class Upsample1d(nn.ConvTranspose1d):
     def _phases(w: torch.Tensor) -> torch.Tensor:
         zero = torch.zeros_like(w[:, :, 0])
         taps = [w[:, :, i] for i in range(4)]  # (C_in, C_out) each
-        return torch.cat([torch.cat([taps[3], zero], 1), torch.cat([taps[1], taps[2]], 1),
-                          torch.cat([zero, taps[0]], 1)], 0)
+        return torch.cat(
+            [torch.cat([taps[3], zero], 1), torch.cat([taps[1], taps[2]], 1), torch.cat([zero, taps[0]], 1)], 0
+        )
 
     def forward(self, x: torch.Tensor, output_size=None) -> torch.Tensor:
         if output_size is not None or not gemm_path(x):
@@ -136,7 +137,7 @@ class ConditionalResidualBlock1D(nn.Module):
     def forward(self, x: torch.Tensor, film: torch.Tensor) -> torch.Tensor:
         h = self.block0(x)
         film = film.unsqueeze(-1)
-        h = self.dropout(torch.addcmul(film[:, self.c_out:], film[:, :self.c_out], h))
+        h = self.dropout(torch.addcmul(film[:, self.c_out :], film[:, : self.c_out], h))
         return self.block1(h) + self.residual(x)
 
 
@@ -145,12 +146,23 @@ class ConditionalUnet1D(nn.Module):
     as one Linear per block), split as W_k Mish(emb(k)) + W_c Mish(c) + b: `prepare(global_cond)` computes the
     observation part once per chunk, so a DDIM step only adds the timestep part."""
 
-    def __init__(self, action_dim: int, global_cond_dim: int, down_dims: tuple[int, ...], kernel_size: int = 5,
-                 n_groups: int = 8, step_embed_dim: int = 64, dropout: float = 0.0) -> None:
+    def __init__(
+        self,
+        action_dim: int,
+        global_cond_dim: int,
+        down_dims: tuple[int, ...],
+        kernel_size: int = 5,
+        n_groups: int = 8,
+        step_embed_dim: int = 64,
+        dropout: float = 0.0,
+    ) -> None:
         super().__init__()
-        self.step_encoder = nn.Sequential(SinusoidalPosEmb(step_embed_dim),
-                                          nn.Linear(step_embed_dim, 4 * step_embed_dim), nn.Mish(),
-                                          nn.Linear(4 * step_embed_dim, step_embed_dim))
+        self.step_encoder = nn.Sequential(
+            SinusoidalPosEmb(step_embed_dim),
+            nn.Linear(step_embed_dim, 4 * step_embed_dim),
+            nn.Mish(),
+            nn.Linear(4 * step_embed_dim, step_embed_dim),
+        )
         self.step_embed_dim = step_embed_dim
         dims = (action_dim, *down_dims)
         pairs = list(zip(dims[:-1], dims[1:], strict=True))
@@ -161,28 +173,35 @@ class ConditionalUnet1D(nn.Module):
         self.down = nn.ModuleList()
         for i, (c_in, c_out) in enumerate(pairs):
             last = i == len(pairs) - 1
-            self.down.append(nn.ModuleList([block(c_in, c_out), block(c_out, c_out),
-                                            Conv1d(c_out, c_out, 3, 2, 1) if not last else nn.Identity()]))
+            self.down.append(
+                nn.ModuleList(
+                    [
+                        block(c_in, c_out),
+                        block(c_out, c_out),
+                        Conv1d(c_out, c_out, 3, 2, 1) if not last else nn.Identity(),
+                    ]
+                )
+            )
         mid = down_dims[-1]
         self.mid = nn.ModuleList([block(mid, mid), block(mid, mid)])
         self.up = nn.ModuleList()
         for c_in, c_out in reversed(pairs[1:]):  # the skip of the widest stage joins first; every stage upsamples
-            self.up.append(nn.ModuleList([block(2 * c_out, c_in), block(c_in, c_in),
-                                          Upsample1d(c_in)]))
-        self.final = nn.Sequential(Conv1dBlock(down_dims[0], down_dims[0], kernel_size, n_groups),
-                                   Conv1d(down_dims[0], action_dim, 1))
+            self.up.append(nn.ModuleList([block(2 * c_out, c_in), block(c_in, c_in), Upsample1d(c_in)]))
+        self.final = nn.Sequential(
+            Conv1dBlock(down_dims[0], down_dims[0], kernel_size, n_groups), Conv1d(down_dims[0], action_dim, 1)
+        )
         self.blocks = [m for m in self.modules() if isinstance(m, ConditionalResidualBlock1D)]
         self.film_sizes = [2 * b.c_out for b in self.blocks]
         self.film = nn.Linear(step_embed_dim + global_cond_dim, sum(self.film_sizes))
 
     def film_cond(self, global_cond: torch.Tensor) -> torch.Tensor:
         """The observation part of every block's FiLM parameters, bias included: (B, sum 2 c_out)."""
-        w = self.film.weight[:, self.step_embed_dim:]
+        w = self.film.weight[:, self.step_embed_dim :]
         return F.linear(mish(global_cond), w, self.film.bias)
 
     def film_step(self, k: torch.Tensor) -> torch.Tensor:
         """The timestep part: (len(k), sum 2 c_out)."""
-        return F.linear(mish(self.step_encoder(k)), self.film.weight[:, :self.step_embed_dim])
+        return F.linear(mish(self.step_encoder(k)), self.film.weight[:, : self.step_embed_dim])
 
     def forward_film(self, x: torch.Tensor, film: torch.Tensor) -> torch.Tensor:
         films = iter(film.split(self.film_sizes, dim=1))

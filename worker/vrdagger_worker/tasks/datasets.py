@@ -15,8 +15,15 @@ DEFAULT_RETARGETER = "vrdagger.retarget.offline:retargeter_for"
 
 
 @shared_task(name="vrdagger.datasets.retarget", bind=True)
-def retarget(self, source_filter: dict, embodiment_id: str, name: str, retargeter: str = DEFAULT_RETARGETER,
-             database_url: str | None = None, data_dir: str | None = None) -> dict:
+def retarget(
+    self,
+    source_filter: dict,
+    embodiment_id: str,
+    name: str,
+    retargeter: str = DEFAULT_RETARGETER,
+    database_url: str | None = None,
+    data_dir: str | None = None,
+) -> dict:
     """Write a derived dataset for `embodiment_id` from the episodes `source_filter` selects."""
     settings = get_settings()
     database = Database(database_url or settings.resolved_database_url)
@@ -29,8 +36,9 @@ def retarget(self, source_filter: dict, embodiment_id: str, name: str, retargete
             if self.request.id:
                 self.update_state(state="PROGRESS", meta={"done": done, "total": total})
 
-        dataset_id = retarget_dataset(store, database, source=spec, embodiment_id=embodiment_id,
-                                      retarget=function, name=name, progress=progress)
+        dataset_id = retarget_dataset(
+            store, database, source=spec, embodiment_id=embodiment_id, retarget=function, name=name, progress=progress
+        )
         return {"dataset_id": dataset_id, "episodes": derived_episodes(database, dataset_id)}
     finally:
         database.dispose()

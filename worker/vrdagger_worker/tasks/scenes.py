@@ -11,5 +11,10 @@ from vrdagger.sim.scenes import compiled_model
 @shared_task(name="vrdagger.scenes.summary")
 def scene_summary(scene_id: str) -> dict:
     model = compiled_model(scene_id)
-    return {"scene_id": scene_id, "bodies": body_names(model), "nq": model.nq, "nv": model.nv,
-            "glb_bytes": len(model_to_glb(model))}
+    return {
+        "scene_id": scene_id,
+        "bodies": body_names(model),
+        "nq": model.nq,
+        "nv": model.nv,
+        "glb_bytes": len(model_to_glb(model)),
+    }

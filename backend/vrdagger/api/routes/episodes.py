@@ -52,8 +52,9 @@ def _finished_episode(db: Session, episode_id: str) -> Episode:
 @router.get("/api/episodes", response_model=EpisodeList)
 def list_episodes(query: Annotated[EpisodeQuery, Query()], db: DbSession) -> EpisodeList:
     spec = query.episode_filter()
-    rows = service.select_episodes(db, spec, limit=query.limit, offset=query.offset,
-                                   newest_first=query.order == "newest")
+    rows = service.select_episodes(
+        db, spec, limit=query.limit, offset=query.offset, newest_first=query.order == "newest"
+    )
     return EpisodeList(total=service.count_episodes(db, spec), items=[EpisodeSummary.from_row(row) for row in rows])
 
 
@@ -75,13 +76,15 @@ def get_episode(episode_id: EpisodeId, db: DbSession, store: Store) -> EpisodeDe
             fields = store.open(episode_id).schema
         except EpisodeNotFound:
             fields = {}
-    return EpisodeDetail.from_rows(row, fields, service.episode_snippets(db, episode_id),
-                                   service.collection_time(db, episode_id))
+    return EpisodeDetail.from_rows(
+        row, fields, service.episode_snippets(db, episode_id), service.collection_time(db, episode_id)
+    )
 
 
 @router.get("/api/episodes/{episode_id}/poses", response_model=PoseTrack)
-def episode_poses(episode_id: EpisodeId, db: DbSession, store: Store,
-                  stride: Annotated[int, Query(ge=1, le=100)] = 1) -> PoseTrack:
+def episode_poses(
+    episode_id: EpisodeId, db: DbSession, store: Store, stride: Annotated[int, Query(ge=1, le=100)] = 1
+) -> PoseTrack:
     """The episode's pose track: every `stride`-th recorded state restored into the task's model."""
     from vrdagger.sim.replay import replay_body_poses
     from vrdagger.sim.state import StateError
@@ -98,9 +101,16 @@ def episode_poses(episode_id: EpisodeId, db: DbSession, store: Store,
         track = replay_body_poses(row.task_id, reader.read("sim_state")[::stride], embodiment)
     except StateError as error:
         raise HTTPException(status_code=422, detail=f"episode {episode_id}: {error}") from None
-    return PoseTrack(episode_id=episode_id, scene_id=row.scene_id or f"{row.task_id}/{embodiment}",
-                     bodies=track.bodies, control_hz=row.control_hz, n_steps=row.n_steps, stride=stride,
-                     times=track.times.tolist(), poses=track.poses.reshape(len(track.poses), -1).round(5).tolist())
+    return PoseTrack(
+        episode_id=episode_id,
+        scene_id=row.scene_id or f"{row.task_id}/{embodiment}",
+        bodies=track.bodies,
+        control_hz=row.control_hz,
+        n_steps=row.n_steps,
+        stride=stride,
+        times=track.times.tolist(),
+        poses=track.poses.reshape(len(track.poses), -1).round(5).tolist(),
+    )
 
 
 @router.patch("/api/episodes/{episode_id}", response_model=EpisodeSummary)
@@ -138,8 +148,9 @@ def label_segment(episode_id: EpisodeId, index: SegmentIndex, body: SegmentLabel
 
 
 @router.post("/api/episodes/{episode_id}/segments/{index}/discard", response_model=SegmentOut)
-def discard_segment(episode_id: EpisodeId, index: SegmentIndex, body: Discard | None = None, *,
-                    db: DbSession) -> SegmentOut:
+def discard_segment(
+    episode_id: EpisodeId, index: SegmentIndex, body: Discard | None = None, *, db: DbSession
+) -> SegmentOut:
     try:
         return SegmentOut.from_row(service.discard_segment(db, episode_id, index, (body or Discard()).reason))
     except service.NotFound as error:
@@ -154,10 +165,20 @@ def restore_segment(episode_id: EpisodeId, index: SegmentIndex, db: DbSession) -
         raise _not_found(error) from None
 
 
-@router.get("/api/episodes/{episode_id}/media/{camera}.mp4", response_class=FileResponse,
-            responses={200: {"content": {"video/mp4": {}}}, 404: {"description": "no such episode or camera"}})
-def episode_video(episode_id: EpisodeId, camera: CameraName, start: Annotated[int | None, Query(ge=0)] = None,
-                  stop: Annotated[int | None, Query(ge=1)] = None, *, db: DbSession, store: Store) -> FileResponse:
+@router.get(
+    "/api/episodes/{episode_id}/media/{camera}.mp4",
+    response_class=FileResponse,
+    responses={200: {"content": {"video/mp4": {}}}, 404: {"description": "no such episode or camera"}},
+)
+def episode_video(
+    episode_id: EpisodeId,
+    camera: CameraName,
+    start: Annotated[int | None, Query(ge=0)] = None,
+    stop: Annotated[int | None, Query(ge=1)] = None,
+    *,
+    db: DbSession,
+    store: Store,
+) -> FileResponse:
     _finished_episode(db, episode_id)
     try:
         path = episode_media(store, episode_id, camera, start, stop)
@@ -168,8 +189,11 @@ def episode_video(episode_id: EpisodeId, camera: CameraName, start: Annotated[in
     return FileResponse(path, media_type="video/mp4")
 
 
-@router.get("/api/snippets/{snippet_id}.mp4", response_class=FileResponse,
-            responses={200: {"content": {"video/mp4": {}}}, 404: {"description": "no such snippet or media"}})
+@router.get(
+    "/api/snippets/{snippet_id}.mp4",
+    response_class=FileResponse,
+    responses={200: {"content": {"video/mp4": {}}}, 404: {"description": "no such snippet or media"}},
+)
 def snippet_video(snippet_id: EpisodeId, db: DbSession, store: Store) -> FileResponse:
     row = db.get(Snippet, snippet_id)
     if row is None or not row.media_path:

@@ -22,10 +22,15 @@ def export_formats() -> dict[str, str]:
     return FORMATS
 
 
-@router.post("/api/exports", response_class=StreamingResponse,
-             responses={200: {"content": {"application/x-tar": {}}},
-                        404: {"description": "the selection matches no episodes"},
-                        422: {"description": "bad filter, format or name"}})
+@router.post(
+    "/api/exports",
+    response_class=StreamingResponse,
+    responses={
+        200: {"content": {"application/x-tar": {}}},
+        404: {"description": "the selection matches no episodes"},
+        422: {"description": "bad filter, format or name"},
+    },
+)
 def create_export(body: ExportRequest, request: Request, store: Store):
     work = store.data_dir / "exports" / f".tmp-{uuid.uuid4().hex}"
     try:
@@ -40,6 +45,9 @@ def create_export(body: ExportRequest, request: Request, store: Store):
         shutil.rmtree(work, ignore_errors=True)
         raise
     filename = f"{body.name}-{body.format}.tar"
-    return StreamingResponse(iter_tar(target, target.name), media_type="application/x-tar",
-                             headers={"Content-Disposition": f'attachment; filename="{filename}"'},
-                             background=BackgroundTask(shutil.rmtree, work, ignore_errors=True))
+    return StreamingResponse(
+        iter_tar(target, target.name),
+        media_type="application/x-tar",
+        headers={"Content-Disposition": f'attachment; filename="{filename}"'},
+        background=BackgroundTask(shutil.rmtree, work, ignore_errors=True),
+    )

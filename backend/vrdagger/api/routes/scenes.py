@@ -23,12 +23,16 @@ def _scene_glb(scene_id: str) -> bytes:
     return model_to_glb(compiled_model(scene_id))
 
 
-@router.get("/api/scenes/{scene_id}.glb", response_class=Response,
-            responses={200: {"content": {"model/gltf-binary": {}}}, 404: {"description": "unknown scene"}})
+@router.get(
+    "/api/scenes/{scene_id}.glb",
+    response_class=Response,
+    responses={200: {"content": {"model/gltf-binary": {}}}, 404: {"description": "unknown scene"}},
+)
 def scene_glb(scene_id: str) -> Response:
     try:
         get_scene(scene_id)
     except UnknownScene as error:
         raise HTTPException(status_code=404, detail=str(error)) from None
-    return Response(_scene_glb(scene_id), media_type="model/gltf-binary",
-                    headers={"Cache-Control": "public, max-age=3600"})
+    return Response(
+        _scene_glb(scene_id), media_type="model/gltf-binary", headers={"Cache-Control": "public, max-age=3600"}
+    )

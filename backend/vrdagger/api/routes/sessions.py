@@ -55,10 +55,14 @@ def _takeover_state(request: Request, episode_id: str, step: int) -> dict:
         raise HTTPException(status_code=404, detail=f"unknown or unfinished episode {episode_id!r}") from None
     n_steps = reader.n_steps
     if not reader.has("sim_state") or step >= n_steps:
-        raise HTTPException(status_code=422, detail=f"episode {episode_id} has no recorded state at step {step} "
-                                                    f"({n_steps} steps)")
-    return {"takeover_state": reader.read("sim_state", step, step + 1)[0].tolist(),
-            "parent_episode_id": episode_id, "takeover_step": step}
+        raise HTTPException(
+            status_code=422, detail=f"episode {episode_id} has no recorded state at step {step} ({n_steps} steps)"
+        )
+    return {
+        "takeover_state": reader.read("sim_state", step, step + 1)[0].tolist(),
+        "parent_episode_id": episode_id,
+        "takeover_step": step,
+    }
 
 
 @router.get("/api/sessions/{session_id}", response_model=SessionOut)
@@ -87,6 +91,5 @@ def _policy_checkpoint(request: Request, body: SessionCreate) -> dict:
     except CheckpointError as error:  # said with the client's path, not the server's
         raise HTTPException(status_code=422, detail=str(error).replace(str(path), body.checkpoint)) from None
     if meta.get("task") not in (None, body.task):
-        raise HTTPException(status_code=422,
-                            detail=f"checkpoint was trained on {meta['task']!r}, not on {body.task!r}")
+        raise HTTPException(status_code=422, detail=f"checkpoint was trained on {meta['task']!r}, not on {body.task!r}")
     return {"checkpoint": str(path), "control_hz": float(meta.get("control_hz", TRAINED_CONTROL_HZ))}

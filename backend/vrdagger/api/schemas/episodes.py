@@ -99,9 +99,14 @@ class SnippetOut(BaseModel):
 
     @classmethod
     def from_row(cls, row: Snippet) -> SnippetOut:
-        return cls(id=row.id, centre_step=row.centre_step, window_steps=row.window_steps,
-                   uncertainty_peak=row.uncertainty_peak, rank=row.rank,
-                   media_url=f"/api/snippets/{row.id}.mp4" if row.media_path else None)
+        return cls(
+            id=row.id,
+            centre_step=row.centre_step,
+            window_steps=row.window_steps,
+            uncertainty_peak=row.uncertainty_peak,
+            rank=row.rank,
+            media_url=f"/api/snippets/{row.id}.mp4" if row.media_path else None,
+        )
 
 
 class EpisodeDetail(EpisodeSummary):
@@ -112,20 +117,27 @@ class EpisodeDetail(EpisodeSummary):
     collection_time: dict[str, float] | None
 
     @classmethod
-    def from_rows(cls, row: Episode, fields: dict[str, dict], snippets: list[Snippet],
-                  timing: CollectionTime | None) -> EpisodeDetail:
+    def from_rows(
+        cls, row: Episode, fields: dict[str, dict], snippets: list[Snippet], timing: CollectionTime | None
+    ) -> EpisodeDetail:
         """`fields`: the store's schema of the episode ({} while recording or when its data is missing: then
         there is no media to offer either)."""
         return cls(
             **cls.columns(row),
             segments=[SegmentOut.from_row(segment) for segment in row.segments],
-            media=[MediaOut(camera=camera, url=f"/api/episodes/{row.id}/media/{camera}.mp4")
-                   for camera in row.cameras] if fields else [],
+            media=[MediaOut(camera=camera, url=f"/api/episodes/{row.id}/media/{camera}.mp4") for camera in row.cameras]
+            if fields
+            else [],
             snippets=[SnippetOut.from_row(snippet) for snippet in snippets],
             fields=fields,
-            collection_time=None if timing is None else {
-                "review_s": timing.review_s, "alignment_s": timing.alignment_s, "correction_s": timing.correction_s,
-                "wall_clock_s": timing.wall_clock_s},
+            collection_time=None
+            if timing is None
+            else {
+                "review_s": timing.review_s,
+                "alignment_s": timing.alignment_s,
+                "correction_s": timing.correction_s,
+                "wall_clock_s": timing.wall_clock_s,
+            },
         )
 
 

@@ -13,5 +13,8 @@ class ExportRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     format: Format
     filter: ExportFilter = Field(default_factory=ExportFilter)
-    name: str = Field(default="dataset", pattern=EXPORT_NAME.pattern,
-                      description="archive and top-level directory name (letters, digits, '_', '-')")
+    name: str = Field(
+        default="dataset",
+        pattern=EXPORT_NAME.pattern,
+        description="archive and top-level directory name (letters, digits, '_', '-')",
+    )

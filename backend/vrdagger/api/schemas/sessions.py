@@ -39,8 +39,16 @@ class SessionCreate(BaseModel):
 
     def live_overrides(self) -> dict:
         """What the live session of a task needs to know (the hub hands it to the actor)."""
-        return {"task": self.task, "embodiment": self.embodiment, "difficulty": self.difficulty, "mode": self.mode,
-                "seed": self.seed, "control_hz": self.control_hz, "tau": self.tau, "time_limit": self.time_limit}
+        return {
+            "task": self.task,
+            "embodiment": self.embodiment,
+            "difficulty": self.difficulty,
+            "mode": self.mode,
+            "seed": self.seed,
+            "control_hz": self.control_hz,
+            "tau": self.tau,
+            "time_limit": self.time_limit,
+        }
 
 
 class SessionOut(BaseModel):
@@ -52,5 +60,10 @@ class SessionOut(BaseModel):
 
     @classmethod
     def from_row(cls, row: OperatorSession) -> SessionOut:
-        return cls(id=row.id, scene_id=row.scene_id, status=row.status, created_at=row.created_at,
-                   websocket=f"/ws/sessions/{row.id}")
+        return cls(
+            id=row.id,
+            scene_id=row.scene_id,
+            status=row.status,
+            created_at=row.created_at,
+            websocket=f"/ws/sessions/{row.id}",
+        )

@@ -27,8 +27,9 @@ def load_episode_file(path: str | Path) -> dict[str, np.ndarray]:
         return {k: data[k] for k in data.files}
 
 
-def load_episode(item: str, place: DataPlace, database: Database,
-                 task: str | None = None) -> tuple[dict[str, np.ndarray], str]:
+def load_episode(
+    item: str, place: DataPlace, database: Database, task: str | None = None
+) -> tuple[dict[str, np.ndarray], str]:
     """(fields, episode id) of a store episode id or an .npz file (whose id is its file name's stem)."""
     if item.endswith(".npz"):
         return load_episode_file(item), Path(item).stem
@@ -37,8 +38,9 @@ def load_episode(item: str, place: DataPlace, database: Database,
     return episode_from_store(place.store, database, item, task), item
 
 
-def scripted_demos(task: str, n: int, config: DiffusionConfig,
-                   note: Callable[[str], None] | None = None) -> list[dict[str, np.ndarray]]:
+def scripted_demos(
+    task: str, n: int, config: DiffusionConfig, note: Callable[[str], None] | None = None
+) -> list[dict[str, np.ndarray]]:
     """`n` successful scripted-expert episodes, seeded from the config's seed, with the cameras it needs."""
     from vrdagger.policy.demos import collect_expert_demos
 
@@ -48,8 +50,15 @@ def scripted_demos(task: str, n: int, config: DiffusionConfig,
     return collect_expert_demos(task, n, seed=config.seed, cameras=cameras).episodes
 
 
-def training_episodes(items: Sequence[str], place: DataPlace, database: Database, task: str, demos: int,
-                      config: DiffusionConfig, note: Callable[[str], None] | None = None) -> list[dict]:
+def training_episodes(
+    items: Sequence[str],
+    place: DataPlace,
+    database: Database,
+    task: str,
+    demos: int,
+    config: DiffusionConfig,
+    note: Callable[[str], None] | None = None,
+) -> list[dict]:
     """The episodes `items` names, or `demos` scripted demos when it names none."""
     if items:
         return [load_episode(item, place, database, task)[0] for item in items]

@@ -19,10 +19,19 @@ class ScoredEpisode:
     trace_path: Path  # DATA_DIR/uncertainty/<episode id>.json
 
 
-def score_job(episode: str, checkpoint: str | Path, *, place: DataPlace, task: str | None = None,
-              n_passes: int | None = None, over: str | None = None, sampler_noise: bool | None = None,
-              n_peaks: int = 3, seed: int = 0,
-              progress: Callable[[int, int], None] | None = None) -> ScoredEpisode:
+def score_job(
+    episode: str,
+    checkpoint: str | Path,
+    *,
+    place: DataPlace,
+    task: str | None = None,
+    n_passes: int | None = None,
+    over: str | None = None,
+    sampler_noise: bool | None = None,
+    n_peaks: int = 3,
+    seed: int = 0,
+    progress: Callable[[int, int], None] | None = None,
+) -> ScoredEpisode:
     """Score a store episode id or an .npz file (`task`: override the row's). `n_passes`, `over`,
     `sampler_noise` default to the checkpoint config's; `progress(done, total)` in steps, (0, total) first."""
     from vrdagger.policy.checkpoint import load_policy
@@ -38,7 +47,16 @@ def score_job(episode: str, checkpoint: str | Path, *, place: DataPlace, task: s
         progress(0, len(fields["proprio"]))
     trace = scorer.score_episode(fields, progress=progress)
     peaks = top_peaks(trace, n_peaks)
-    path = write_trace(place.data_dir, episode_id, trace, {"checkpoint": str(checkpoint), "n_passes": scorer.n_passes,
-                                                           "over": scorer.over, "sampler_noise": scorer.sampler_noise,
-                                                           "peaks": peaks})
+    path = write_trace(
+        place.data_dir,
+        episode_id,
+        trace,
+        {
+            "checkpoint": str(checkpoint),
+            "n_passes": scorer.n_passes,
+            "over": scorer.over,
+            "sampler_noise": scorer.sampler_noise,
+            "peaks": peaks,
+        },
+    )
     return ScoredEpisode(episode_id, trace, peaks, path)

@@ -33,11 +33,21 @@ class _EpochHook(TrainingCallback):
         self.hook(report)
 
 
-def train_job(config: DiffusionConfig | Mapping[str, Any], run_dir: str | Path, *, place: DataPlace,
-              task: str = "valve", demos: int = 50, episodes: Sequence[str] = (), run_id: str | None = None,
-              resume: bool = True, meta: Mapping[str, Any] | None = None,
-              on_epoch: Callable[[EpochReport], None] | None = None, progress_bar: bool = False,
-              note: Callable[[str], None] | None = None) -> TrainedRun:
+def train_job(
+    config: DiffusionConfig | Mapping[str, Any],
+    run_dir: str | Path,
+    *,
+    place: DataPlace,
+    task: str = "valve",
+    demos: int = 50,
+    episodes: Sequence[str] = (),
+    run_id: str | None = None,
+    resume: bool = True,
+    meta: Mapping[str, Any] | None = None,
+    on_epoch: Callable[[EpochReport], None] | None = None,
+    progress_bar: bool = False,
+    note: Callable[[str], None] | None = None,
+) -> TrainedRun:
     """Train a policy into `run_dir` (resuming from its last checkpoint) on `episodes` (store ids or .npz
     files) or, when none are named, on `demos` scripted-expert demonstrations of `task`.
 
@@ -56,14 +66,22 @@ def train_job(config: DiffusionConfig | Mapping[str, Any], run_dir: str | Path, 
             data = training_episodes(episodes, place, database, task, demos, cfg, note)
             callbacks = [*([tracker] if tracker else []), *([_EpochHook(on_epoch)] if on_epoch else [])]
             checkpoint_meta = {"task": task, **({"run_id": run_id} if run_id else {}), **(meta or {})}
-            result = train(cfg, data, run_dir, resume=resume, callbacks=callbacks, progress_bar=progress_bar,
-                           meta=checkpoint_meta)
+            result = train(
+                cfg, data, run_dir, resume=resume, callbacks=callbacks, progress_bar=progress_bar, meta=checkpoint_meta
+            )
             if tracker:
                 tracker.finish()
         except Exception as error:
             if tracker:
                 tracker.fail(f"{type(error).__name__}: {error}")
             raise
-    return TrainedRun(result.run_dir, result.final_checkpoint, tracker.final_checkpoint_id if tracker else None,
-                      result.epochs, result.steps, result.resumed_from_epoch,
-                      result.loss_history[-1] if result.loss_history else None, result.samples_per_s)
+    return TrainedRun(
+        result.run_dir,
+        result.final_checkpoint,
+        tracker.final_checkpoint_id if tracker else None,
+        result.epochs,
+        result.steps,
+        result.resumed_from_epoch,
+        result.loss_history[-1] if result.loss_history else None,
+        result.samples_per_s,
+    )

@@ -11,6 +11,7 @@ Revision ID: 0003
 Revises: 0002
 Create Date: 2026-12-20
 """
+
 import json
 from pathlib import Path
 
@@ -54,15 +55,20 @@ def _stored_extra(data_dir: Path, episode_id: str, store_path: str | None) -> di
 def upgrade() -> None:
     bind = op.get_bind()
     episodes = sa.table("episodes", sa.column("id"), sa.column("store_path"), *map(sa.column, CATALOG))
-    known = {column: set(bind.execute(sa.text(f"SELECT id FROM {table}")).scalars())  # noqa: S608 - constants
-             for column, table in CATALOG.items()}
+    known = {
+        column: set(bind.execute(sa.text(f"SELECT id FROM {table}")).scalars())  # noqa: S608 - constants
+        for column, table in CATALOG.items()
+    }
     incomplete = sa.or_(*(episodes.c[column].is_(None) for column in CATALOG))
     rows = bind.execute(sa.select(episodes).where(incomplete)).mappings().all()
     data_dir = _data_dir()
     for row in rows:
         extra = _stored_extra(data_dir, row["id"], row["store_path"])
-        values = {column: extra[column] for column in CATALOG
-                  if row[column] is None and isinstance(extra.get(column), str) and extra[column] in known[column]}
+        values = {
+            column: extra[column]
+            for column in CATALOG
+            if row[column] is None and isinstance(extra.get(column), str) and extra[column] in known[column]
+        }
         if values:
             bind.execute(episodes.update().where(episodes.c.id == row["id"]).values(**values))
 
