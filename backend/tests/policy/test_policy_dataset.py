@@ -62,3 +62,33 @@ def test_rgb_mode_needs_images():
     ds = EpisodeDataset(reach_episodes(3, images=True), DiffusionConfig.preset("tiny", obs_mode="rgb"))
     assert ds.shapes.cameras == ("front",) and ds.shapes.image_size == (24, 24)
     assert ds.batch(torch.arange(2))["image.front"].dtype == torch.uint8
+
+
+def test_a_train_mask_learns_only_the_marked_actions_with_the_history_before_them():
+    """A correction: 3 policy steps of history, then the human segment; only human actions are learnt."""
+    cfg = DiffusionConfig.preset("tiny")
+    episodes = reach_episodes(cfg.min_episodes, length=12)
+    mask = np.zeros(12, dtype=bool)
+    mask[3:] = True
+    episodes[0] = {**episodes[0], "train_mask": mask}
+    ds = EpisodeDataset(episodes, cfg)
+    assert len(ds) == sum(ds.lengths) - 3  # no window is current on a history step
+    first = ds.batch(torch.tensor([0]))
+    to = cfg.n_obs_steps
+    # its observations reach back into the history; its actions start at the first human step, edge-padded
+    expected_obs = torch.from_numpy(np.asarray(episodes[0]["proprio"][3 - to + 1:4], dtype=np.float32))
+    assert torch.equal(first["proprio"][0], expected_obs)
+    actions = np.asarray(episodes[0]["action"], dtype=np.float32)
+    steps = np.clip(np.arange(3 - to + 1, 3 - to + 1 + cfg.horizon), 3, 11)
+    assert torch.equal(first["action"][0], torch.from_numpy(actions[steps]))
+    assert len(ds.normalizer_data()["action"]) == sum(ds.lengths) - 3
+
+
+@pytest.mark.parametrize("mask", [np.zeros(12, dtype=bool), np.r_[np.ones(6), np.zeros(6)].astype(bool),
+                                  np.ones(11, dtype=bool)])
+def test_a_bad_train_mask_is_refused(mask):
+    cfg = DiffusionConfig.preset("tiny")
+    episodes = reach_episodes(cfg.min_episodes, length=12)
+    episodes[0] = {**episodes[0], "train_mask": mask}
+    with pytest.raises(DatasetError, match="train_mask"):
+        EpisodeDataset(episodes, cfg)

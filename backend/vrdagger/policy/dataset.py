@@ -13,6 +13,10 @@ repeat at the edges (Diffusion Policy pads the same way, but also drops the last
 steps; we keep them, so the policy also learns what to do at the end of a demonstration). A window's observations
 are its first To steps, its action chunk all H.
 
+An episode may also carry "train_mask" (T,) bool: only the steps it marks are current steps of training windows,
+and their action chunks are edge-clamped into the marked stretch. A correction is stored that way: the policy's
+steps before the takeover give the observation history, and only the human segment's actions are learnt.
+
 `EpisodeDataset` validates the episodes (refusing with the reason), concatenates every field into one tensor and
 stores the (windows x H) index table, so a batch is one `index_select` per field: no DataLoader, no per-sample
 Python.
@@ -96,16 +100,35 @@ def validate_episodes(episodes: Sequence[Episode], config: DiffusionConfig) -> P
     )  # type: ignore[arg-type]
 
 
-def window_index(lengths: Sequence[int], horizon: int, n_obs_steps: int) -> np.ndarray:
-    """(windows, horizon) int64 indices into the concatenated episodes, edge-clamped per episode.
+def window_index(lengths: Sequence[int], horizon: int, n_obs_steps: int, first: Sequence[int] | None = None
+                 ) -> np.ndarray:
+    """(windows, horizon) int64 indices into the concatenated episodes, edge-clamped per episode into
+    [first[i], length - 1] (first: 0 by default).
 
     One window per step t of each episode: it starts at s = t - To + 1."""
     rows, offset = [], 0
-    for length in lengths:
+    for i, length in enumerate(lengths):
         starts = np.arange(length) - (n_obs_steps - 1)
-        rows.append(np.clip(starts[:, None] + np.arange(horizon)[None, :], 0, length - 1) + offset)
+        low = 0 if first is None else first[i]
+        rows.append(np.clip(starts[:, None] + np.arange(horizon)[None, :], low, length - 1) + offset)
         offset += length
     return np.concatenate(rows).astype(np.int64)
+
+
+def train_masks(episodes: Sequence[Episode]) -> list[np.ndarray]:
+    """Each episode's "train_mask" (all steps when absent), checked: (T,) bool, one marked step at least, and
+    the marked steps one stretch to the end (a history prefix, then what is learnt)."""
+    masks = []
+    for i, ep in enumerate(episodes):
+        length = len(ep["action"])
+        mask = np.asarray(ep.get("train_mask", np.ones(length, dtype=bool)))
+        if mask.shape != (length,) or mask.dtype != bool:
+            raise DatasetError(f"episode {i}: train_mask must be (T,) bool, got {mask.dtype} {mask.shape}")
+        marked = np.flatnonzero(mask)
+        if not len(marked) or not mask[marked[0]:].all():
+            raise DatasetError(f"episode {i}: train_mask must mark one stretch of steps that runs to the end")
+        masks.append(mask)
+    return masks
 
 
 def observation_windows(
@@ -127,7 +150,13 @@ class EpisodeDataset:
         for key in self.keys:
             arr = np.concatenate([np.asarray(ep[key]) for ep in episodes])
             self.fields[key] = torch.from_numpy(arr if key.startswith("image.") else arr.astype(np.float32))
-        self.index = torch.from_numpy(window_index(self.lengths, config.horizon, config.n_obs_steps))
+        masks = train_masks(episodes)
+        self._learnt = np.concatenate(masks)  # the steps whose actions are learnt
+        windows = np.flatnonzero(self._learnt)
+        first = [int(np.argmax(m)) for m in masks]
+        to, horizon = config.n_obs_steps, config.horizon
+        self.index = torch.from_numpy(window_index(self.lengths, horizon, to)[windows])
+        self.action_index = torch.from_numpy(window_index(self.lengths, horizon, to, first)[windows])
 
     def __len__(self) -> int:
         return int(self.index.shape[0])
@@ -137,7 +166,9 @@ class EpisodeDataset:
         return sum(self.lengths)
 
     def normalizer_data(self) -> dict[str, np.ndarray]:
-        return {k: v.numpy() for k, v in self.fields.items() if not k.startswith("image.")}
+        out = {k: v.numpy() for k, v in self.fields.items() if not k.startswith("image.")}
+        out["action"] = out["action"][self._learnt]
+        return out
 
     def batch(self, window_ids: torch.Tensor) -> dict[str, torch.Tensor]:
         """Windows -> {'action': (B, H, A), obs keys: (B, To, ...)}."""
@@ -145,6 +176,6 @@ class EpisodeDataset:
         to = self.config.n_obs_steps
         out = {}
         for key, tensor in self.fields.items():
-            sel = idx if key == "action" else idx[:, :to]
+            sel = self.action_index[window_ids] if key == "action" else idx[:, :to]
             out[key] = tensor[sel.reshape(-1)].reshape(*sel.shape, *tensor.shape[1:])
         return out
