@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from vrdagger.api.catalog import sync_catalog
+from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.database import Database
 from vrdagger.data.migrate import upgrade
 from vrdagger.data.models import Embodiment, Scene, Task

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vrdagger.api.catalog import sync_catalog
+from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.database import Database
 from vrdagger.data.episodes import ExportFilter
 from vrdagger.data.migrate import upgrade

@@ -59,7 +59,7 @@ def test_cli_and_celery_train_through_the_same_job(tmp_path: Path):
     sys.path.insert(0, str(Path(__file__).parents[2] / "backend" / "tests" / "policy"))
     from store_episodes import record_expert_episodes
 
-    from vrdagger.api.catalog import sync_catalog
+    from vrdagger.sim.catalog import sync_catalog
     from vrdagger.cli import app as cli
     from vrdagger.data.migrate import upgrade
     from vrdagger.data.models import Evaluation, TrainingRun

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from vrdagger.active.rollouts import rollout_episode_id, store_rollout
-from vrdagger.api.catalog import sync_catalog
+from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.models import Episode, Round
 from vrdagger.data.store import EpisodeStore
 from vrdagger.policy.recorded_rollouts import record_rollouts

@@ -9,7 +9,7 @@ import numpy as np
 from vrdagger.active.rollouts import store_rollout
 from vrdagger.active.scoring import score_rollout
 from vrdagger.active.snippet_media import REVIEW_SIZE, write_rollout_media, write_snippet_media
-from vrdagger.api.catalog import sync_catalog
+from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.media import decode_mp4
 from vrdagger.data.models import Round, Snippet
 from vrdagger.data.store import EpisodeStore

@@ -24,7 +24,7 @@ def make_actor():
 @pytest.fixture
 def store_database(tmp_path, sqlite_template):
     """A migrated SQLite database with the catalog synced, as the backend leaves it at its start."""
-    from vrdagger.api.catalog import sync_catalog
+    from vrdagger.sim.catalog import sync_catalog
     from vrdagger.data.database import Database
 
     path = tmp_path / "db.sqlite"

@@ -9,7 +9,7 @@ import pytest
 import torch
 from store_episodes import record_expert_episodes
 
-from vrdagger.api.catalog import sync_catalog
+from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.migrate import upgrade
 from vrdagger.data.models import Checkpoint, Evaluation, TrainingRun
 from vrdagger.policy.checkpoint import load_checkpoint

@@ -9,7 +9,7 @@ from fastapi.responses import HTMLResponse
 from fastapi.staticfiles import StaticFiles
 
 import vrdagger
-from vrdagger.api.catalog import sync_catalog
+from vrdagger.sim.catalog import sync_catalog
 from vrdagger.api.live_hub import LiveHub
 from vrdagger.api.routes import episodes, exports, health, scenes, session_socket, sessions
 from vrdagger.data.database import Database

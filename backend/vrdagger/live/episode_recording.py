@@ -11,7 +11,7 @@
   and recording is disarmed: the session goes on, visibly not recording.
 
 The episode rows reference the catalog (task, embodiment), the operator and the session by id: whoever records
-into the store syncs the catalog first (`vrdagger.api.catalog.sync_catalog`), and the session id is the
+into the store syncs the catalog first (`vrdagger.sim.catalog.sync_catalog`), and the session id is the
 `operator_sessions` row the socket was opened for.
 """
 

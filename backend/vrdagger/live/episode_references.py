@@ -1,6 +1,6 @@
 """The rows a session's episodes reference, and which of them a database lacks.
 
-An episode row references its task and embodiment (the catalog: `vrdagger.api.catalog.sync_catalog`, which the
+An episode row references its task and embodiment (the catalog: `vrdagger.sim.catalog.sync_catalog`, which the
 backend runs at its start), its operator (a `users` row, or None) and its session (the `operator_sessions` row
 created with the session, for which the socket was opened). A process that records into a database it did not
 set up (the `live` worker) checks them before the session starts: one whose rows are missing streams without
