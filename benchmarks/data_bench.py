@@ -50,8 +50,13 @@ def cpu_seconds() -> float:
 
 def percentiles(values) -> dict[str, float]:
     values = np.asarray(values, dtype=np.float64)
-    return {"p50": float(np.percentile(values, 50)), "p95": float(np.percentile(values, 95)),
-            "p99": float(np.percentile(values, 99)), "max": float(values.max()), "mean": float(values.mean())}
+    return {
+        "p50": float(np.percentile(values, 50)),
+        "p95": float(np.percentile(values, 95)),
+        "p99": float(np.percentile(values, 99)),
+        "max": float(values.max()),
+        "mean": float(values.mean()),
+    }
 
 
 def frames(n: int, seed: int, noise: bool) -> np.ndarray:
@@ -62,15 +67,28 @@ def frames(n: int, seed: int, noise: bool) -> np.ndarray:
     y, x = np.mgrid[0:SIZE, 0:SIZE].astype(np.float32)
     out = np.empty((n, SIZE, SIZE, 3), np.uint8)
     for k in range(n):
-        base = np.stack([128 + 90 * np.sin((x + 2 * k) / 9 + seed), 128 + 90 * np.cos((y - k) / 13),
-                         100 + 50 * np.sin((x + y + k) / 17)], axis=-1)
+        base = np.stack(
+            [
+                128 + 90 * np.sin((x + 2 * k) / 9 + seed),
+                128 + 90 * np.cos((y - k) / 13),
+                100 + 50 * np.sin((x + y + k) / 17),
+            ],
+            axis=-1,
+        )
         out[k] = np.clip(base + rng.normal(0, 4, base.shape), 0, 255)
     return out
 
 
 def meta(kind: str = "demo") -> EpisodeMeta:
-    return EpisodeMeta(kind=kind, task_id=None, control_hz=HZ, sim_state_spec=8191, sim_signature="bench",
-                       joint_names=[f"j{i}" for i in range(12)], cameras={"wrist": (SIZE, SIZE), "external": (SIZE, SIZE)})
+    return EpisodeMeta(
+        kind=kind,
+        task_id=None,
+        control_hz=HZ,
+        sim_state_spec=8191,
+        sim_signature="bench",
+        joint_names=[f"j{i}" for i in range(12)],
+        cameras={"wrist": (SIZE, SIZE), "external": (SIZE, SIZE)},
+    )
 
 
 def make_steps(n_steps: int, wrist: np.ndarray, external: np.ndarray, rng) -> list[StepRecord]:
@@ -79,14 +97,31 @@ def make_steps(n_steps: int, wrist: np.ndarray, external: np.ndarray, rng) -> li
     proprio = rng.standard_normal((n_steps, 21)).astype(np.float32)
     targets = rng.standard_normal((n_steps, 12)).astype(np.float32)
     ee = rng.standard_normal((n_steps, 9)).astype(np.float32)
-    return [StepRecord(sim_time=k / HZ, proprio=proprio[k], joint_targets=targets[k], ee_delta=ee[k],
-                       sim_state=states[k], keypoints=keypoints[k], mode="human", alignment_error=0.01,
-                       cameras={"wrist": wrist[k % len(wrist)], "external": external[k % len(external)]})
-            for k in range(n_steps)]
+    return [
+        StepRecord(
+            sim_time=k / HZ,
+            proprio=proprio[k],
+            joint_targets=targets[k],
+            ee_delta=ee[k],
+            sim_state=states[k],
+            keypoints=keypoints[k],
+            mode="human",
+            alignment_error=0.01,
+            cameras={"wrist": wrist[k % len(wrist)], "external": external[k % len(external)]},
+        )
+        for k in range(n_steps)
+    ]
 
 
-def record_episode(store, database, steps: list[StepRecord], rng, timings: list | None = None,
-                   kind: str = "demo", background: bool = True) -> dict:
+def record_episode(
+    store,
+    database,
+    steps: list[StepRecord],
+    rng,
+    timings: list | None = None,
+    kind: str = "demo",
+    background: bool = True,
+) -> dict:
     """Record one episode from prepared steps. CPU is the whole process's (every thread, the background chunk
     writer included) from the first append until every chunk is on disk; finish (fsync, rename, commit) is
     measured on its own."""
@@ -104,8 +139,12 @@ def record_episode(store, database, steps: list[StepRecord], rng, timings: list 
     cpu = cpu_seconds() - c0
     c1, w1 = cpu_seconds(), time.perf_counter()
     recorder.finish(success=bool(rng.integers(0, 2)), completion_time_s=len(steps) / HZ)
-    return {"id": recorder.id, "cpu_s": cpu, "finish_cpu_s": cpu_seconds() - c1,
-            "finish_wall_s": time.perf_counter() - w1}
+    return {
+        "id": recorder.id,
+        "cpu_s": cpu,
+        "finish_cpu_s": cpu_seconds() - c1,
+        "finish_wall_s": time.perf_counter() - w1,
+    }
 
 
 def bench_recording(work: Path, seconds: float, noise: bool, background: bool = True) -> dict:
@@ -122,12 +161,19 @@ def bench_recording(work: Path, seconds: float, noise: bool, background: bool = 
     size = store.open(result["id"]).size_bytes()
     database.dispose()
     fraction = result["cpu_s"] / (n / HZ)
-    return {"frames": "uniform noise (incompressible, worst case)" if noise else "smooth shading + sensor noise",
-            "chunk_writes": "background thread" if background else "in the append call",
-            "episode_seconds": seconds, "steps": n, "cpu_seconds": result["cpu_s"], "core_fraction": fraction,
-            "append_ms": {k: v * 1000 for k, v in percentiles(timings).items()},
-            "finish_ms": result["finish_wall_s"] * 1000, "finish_cpu_ms": result["finish_cpu_s"] * 1000,
-            "bytes_per_second_of_episode": size / seconds, "meets_target": fraction <= TARGET_CORE_FRACTION}
+    return {
+        "frames": "uniform noise (incompressible, worst case)" if noise else "smooth shading + sensor noise",
+        "chunk_writes": "background thread" if background else "in the append call",
+        "episode_seconds": seconds,
+        "steps": n,
+        "cpu_seconds": result["cpu_s"],
+        "core_fraction": fraction,
+        "append_ms": {k: v * 1000 for k, v in percentiles(timings).items()},
+        "finish_ms": result["finish_wall_s"] * 1000,
+        "finish_cpu_ms": result["finish_cpu_s"] * 1000,
+        "bytes_per_second_of_episode": size / seconds,
+        "meets_target": fraction <= TARGET_CORE_FRACTION,
+    }
 
 
 def bench_export(work: Path, n_episodes: int, seconds: float) -> dict:
@@ -142,16 +188,25 @@ def bench_export(work: Path, n_episodes: int, seconds: float) -> dict:
     for k in range(n_episodes):
         record_episode(store, database, make_steps(n, np.roll(wrist, k, axis=0), external, rng), rng)
     record_s = time.perf_counter() - t0
-    results = {"episodes": n_episodes, "episode_seconds": seconds, "steps": n_episodes * n,
-               "recording_wall_s": record_s}
+    results = {
+        "episodes": n_episodes,
+        "episode_seconds": seconds,
+        "steps": n_episodes * n,
+        "recording_wall_s": record_s,
+    }
     for format in ("lerobot", "diffusion_zarr", "robomimic"):
         out = work / f"out-{format}"
         c0, w0 = cpu_seconds(), time.perf_counter()
         path = export(store, database, format, ExportFilter(), out, name="bench")
         wall = time.perf_counter() - w0
         size = sum(p.stat().st_size for p in path.rglob("*") if p.is_file()) if path.is_dir() else path.stat().st_size
-        results[format] = {"wall_s": wall, "cpu_s": cpu_seconds() - c0, "bytes": size,
-                           "frames_per_s": n_episodes * n / wall, "meets_target": wall <= TARGET_EXPORT_S}
+        results[format] = {
+            "wall_s": wall,
+            "cpu_s": cpu_seconds() - c0,
+            "bytes": size,
+            "frames_per_s": n_episodes * n / wall,
+            "meets_target": wall <= TARGET_EXPORT_S,
+        }
         shutil.rmtree(out, ignore_errors=True)
     database.dispose()
     return results
@@ -164,22 +219,26 @@ def main() -> None:
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="vrdagger-data-bench-"))
     try:
-        recording = [bench_recording(work, 20.0 if args.quick else 120.0, noise=False),
-                     bench_recording(work, 10.0 if args.quick else 60.0, noise=True),
-                     bench_recording(work, 10.0 if args.quick else 60.0, noise=False, background=False)]
+        recording = [
+            bench_recording(work, 20.0 if args.quick else 120.0, noise=False),
+            bench_recording(work, 10.0 if args.quick else 60.0, noise=True),
+            bench_recording(work, 10.0 if args.quick else 60.0, noise=False, background=False),
+        ]
         exporting = bench_export(work, 10 if args.quick else 100, 8.0)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     report = {
-        "benchmark": "data", "quick": args.quick, "when": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "benchmark": "data",
+        "quick": args.quick,
+        "when": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "machine": {"cpus": os.cpu_count(), "platform": platform.platform(), "python": platform.python_version()},
         "targets": {"recording_core_fraction_max": TARGET_CORE_FRACTION, "export_100x8s_wall_s_max": TARGET_EXPORT_S},
         "recording_30hz_two_96px_cameras": recording,
         "export": exporting,
     }
-    report["all_targets_met"] = (all(r["meets_target"] for r in recording)
-                                 and all(exporting[f]["meets_target"] for f in ("lerobot", "diffusion_zarr",
-                                                                                 "robomimic")))
+    report["all_targets_met"] = all(r["meets_target"] for r in recording) and all(
+        exporting[f]["meets_target"] for f in ("lerobot", "diffusion_zarr", "robomimic")
+    )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(report, indent=2))
     print(json.dumps(report, indent=2))

@@ -9,7 +9,8 @@ def cpu_model() -> str:
     """The CPU's model name from /proc/cpuinfo (the architecture name where there is none)."""
     try:
         with open("/proc/cpuinfo") as handle:
-            return next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")),
-                        platform.machine())
+            return next(
+                (line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")), platform.machine()
+            )
     except OSError:
         return platform.machine()

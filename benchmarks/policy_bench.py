@@ -54,8 +54,12 @@ def timeit(fn, reps: int, warmup: int = 3) -> dict:
         fn()
         ts.append(time.perf_counter() - t)
     ts.sort()
-    return {"median_ms": 1000 * statistics.median(ts), "min_ms": 1000 * ts[0],
-            "p90_ms": 1000 * ts[int(0.9 * (len(ts) - 1))], "reps": reps}
+    return {
+        "median_ms": 1000 * statistics.median(ts),
+        "min_ms": 1000 * ts[0],
+        "p90_ms": 1000 * ts[int(0.9 * (len(ts) - 1))],
+        "reps": reps,
+    }
 
 
 def long_episode(episode: dict, steps: int = EPISODE_STEPS) -> dict:
@@ -78,19 +82,24 @@ def calibration(policy, obs1: dict) -> dict:
     start, reps = time.perf_counter(), 20
     for _ in range(reps):
         a @ b
-    gflops = 2 * 1024 ** 3 * reps / (time.perf_counter() - start) / 1e9
+    gflops = 2 * 1024**3 * reps / (time.perf_counter() - start) / 1e9
     counter = FlopCounterMode(display=False)
     with counter:
         policy.predict_action_chunk(obs1, num_steps=10)
     chunk_gflop = counter.get_total_flops() / 1e9
     score_gflop = chunk_gflop * 10 * EPISODE_STEPS
-    return {"sgemm_1024_gflops_1_thread": gflops, "cpu": cpu_model(),
-            "chunk_10_ddim_gflop": chunk_gflop, "score_8s_episode_gflop": score_gflop,
-            "score_8s_episode_s_at_sgemm_rate": score_gflop / gflops}
+    return {
+        "sgemm_1024_gflops_1_thread": gflops,
+        "cpu": cpu_model(),
+        "chunk_10_ddim_gflop": chunk_gflop,
+        "score_8s_episode_gflop": score_gflop,
+        "score_8s_episode_s_at_sgemm_rate": score_gflop / gflops,
+    }
 
 
-def speed(policy, episode: dict, train_episodes, config: DiffusionConfig, eval_episodes: int,
-          eval_time_limit: float | None) -> dict:
+def speed(
+    policy, episode: dict, train_episodes, config: DiffusionConfig, eval_episodes: int, eval_time_limit: float | None
+) -> dict:
     out: dict = {}
     torch.set_num_threads(1)
     policy.eval()
@@ -136,12 +145,24 @@ def speed(policy, episode: dict, train_episodes, config: DiffusionConfig, eval_e
     out["train_batch_size"] = config.batch_size
     # evaluation, 2 cores
     torch.set_num_threads(2)
-    ev = evaluate(policy, "valve", n_episodes=eval_episodes, num_envs=min(256, eval_episodes), nthread=2,
-                  time_limit=eval_time_limit)
+    ev = evaluate(
+        policy,
+        "valve",
+        n_episodes=eval_episodes,
+        num_envs=min(256, eval_episodes),
+        nthread=2,
+        time_limit=eval_time_limit,
+    )
     r = ev.results["default"]
-    out["evaluation"] = {"episodes": eval_episodes, "wall_s": ev.wall_s, "env_steps": r.env_steps,
-                         "policy_calls": r.policy_calls, "success_rate": r.success_rate,
-                         "time_limit_s": eval_time_limit or 8.0, "threads": 2}
+    out["evaluation"] = {
+        "episodes": eval_episodes,
+        "wall_s": ev.wall_s,
+        "env_steps": r.env_steps,
+        "policy_calls": r.policy_calls,
+        "success_rate": r.success_rate,
+        "time_limit_s": eval_time_limit or 8.0,
+        "threads": 2,
+    }
     return out
 
 
@@ -184,8 +205,13 @@ def plot(report: dict, loss: list, in_traces: list, out_traces: list) -> None:
     means = [[float(t.mean()) for t in in_traces], [float(t.mean()) for t in out_traces]]
     ax.boxplot(means, showfliers=False)
     for x, values in enumerate(means, start=1):
-        ax.scatter(np.full(len(values), x) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
-                   color=("tab:blue", "tab:red")[x - 1], zorder=3)
+        ax.scatter(
+            np.full(len(values), x) + np.linspace(-0.15, 0.15, len(values)),
+            values,
+            s=10,
+            color=("tab:blue", "tab:red")[x - 1],
+            zorder=3,
+        )
     ax.set_xticks([1, 2], ["demonstration states", "mount moved 15 / 10 cm"])
     ax.set_yscale("log")
     ax.set_ylabel("mean u_t over an episode")
@@ -194,23 +220,31 @@ def plot(report: dict, loss: list, in_traces: list, out_traces: list) -> None:
     evaluation = quality["evaluation"]
     names = [d for d in ("default", "hard") if d in evaluation]
     rates = [100 * evaluation[d]["success_rate"] for d in names]
-    ax.bar(names, rates, color=["tab:green", "tab:olive"][:len(names)])
+    ax.bar(names, rates, color=["tab:green", "tab:olive"][: len(names)])
     ax.axhline(60, color="grey", lw=0.8, ls="--", label="target (Default)")
     for x, r in enumerate(rates):
         ax.text(x + 0.25, r + 1, f"{r:.0f} %", ha="center")
     sweep = report.get("quality_seed_sweep", {}).get("runs", [])
     if sweep:  # every seed of the sweep (seed 0 is the bar)
         for x, key in enumerate(("default_success", "hard_success")):
-            ax.scatter([x] * len(sweep), [100 * run[key] for run in sweep], color="black", s=14, zorder=3,
-                       label=f"seeds {', '.join(str(run['seed']) for run in sweep)}" if x == 0 else None)
+            ax.scatter(
+                [x] * len(sweep),
+                [100 * run[key] for run in sweep],
+                color="black",
+                s=14,
+                zorder=3,
+                label=f"seeds {', '.join(str(run['seed']) for run in sweep)}" if x == 0 else None,
+            )
     ax.set_ylim(0, 105)
     ax.set_ylabel("success over 100 episodes (%)")
     ax.set_title(f"Policy success, state mode, cpu-small (bars: seed {quality['seed']})")
     ax.legend(fontsize=8)
     ax = axes[1, 1]
-    lines = [("chunk, 10 DDIM\n(ms, <= 30)", speed["chunk_10_ddim_steps"]["median_ms"], 30),
-             ("MC N = 10 / single\n(<= 3x)", speed["mc_ratio_batched_vs_single"], 3),
-             ("score 8 s episode\n(s, <= 10)", speed["score_8s_episode_s"], 10)]
+    lines = [
+        ("chunk, 10 DDIM\n(ms, <= 30)", speed["chunk_10_ddim_steps"]["median_ms"], 30),
+        ("MC N = 10 / single\n(<= 3x)", speed["mc_ratio_batched_vs_single"], 3),
+        ("score 8 s episode\n(s, <= 10)", speed["score_8s_episode_s"], 10),
+    ]
     ax.bar([n for n, _, _ in lines], [v / t for _, v, t in lines], color="tab:blue")
     for x, (_, v, t) in enumerate(lines):
         ax.text(x, v / t + 0.02, f"{v:.3g}", ha="center")
@@ -231,12 +265,20 @@ def quality(args, checkpoint: Path | None) -> tuple[dict, object, list, tuple[li
     run_dir = ROOT / "var" / "bench" / "policy" / f"state-s{args.seed}"
     if checkpoint is None:
         # a fresh run: the figures are for a whole training, not the continuation of an earlier run's checkpoint
-        result = train(config, demos.episodes, run_dir, resume=False, progress_bar=True,
-                       meta={"task": "valve", "seed": args.seed})
-        checkpoint, train_info = result.final_checkpoint, {
-            "epochs": result.epochs, "steps": result.steps, "wall_s": result.wall_s,
-            "samples_per_s": result.samples_per_s, "final_loss": result.loss_history[-1],
-            "resumed_from_epoch": result.resumed_from_epoch}
+        result = train(
+            config, demos.episodes, run_dir, resume=False, progress_bar=True, meta={"task": "valve", "seed": args.seed}
+        )
+        checkpoint, train_info = (
+            result.final_checkpoint,
+            {
+                "epochs": result.epochs,
+                "steps": result.steps,
+                "wall_s": result.wall_s,
+                "samples_per_s": result.samples_per_s,
+                "final_loss": result.loss_history[-1],
+                "resumed_from_epoch": result.resumed_from_epoch,
+            },
+        )
     else:
         train_info = {"checkpoint_reused": str(checkpoint)}
     policy = load_policy(checkpoint)
@@ -244,19 +286,35 @@ def quality(args, checkpoint: Path | None) -> tuple[dict, object, list, tuple[li
     in_traces, out_traces = ood_traces(policy, demos.episodes, args.seed)
     in_u, out_u = [t.mean() for t in in_traces], [t.mean() for t in out_traces]
     summary = ev.summary()["difficulties"]
-    return {
-        "task": "valve", "obs_mode": "state", "preset": "cpu-small", "seed": args.seed,
-        "demonstrations": {"n": len(demos.episodes), "seeds": [demos.seeds[0], demos.seeds[-1]],
-                           "attempts": demos.attempts, "steps": int(sum(len(e["action"]) for e in demos.episodes)),
-                           "collect_s": collect_s},
-        "training": train_info, "checkpoint": str(checkpoint),
-        "evaluation": {"episodes_per_difficulty": 100, "seeds": "1000000 + i", **summary},
-        "default_success_rate": summary["default"]["success_rate"],
-        "acceptance_default_success_ge_0_6": summary["default"]["success_rate"] >= 0.6,
-        "uncertainty_ood": {"mean_u_demo_states": float(np.mean(in_u)),
-                            "mean_u_mount_moved_15cm_y_10cm_z": float(np.mean(out_u)),
-                            "ratio": float(np.mean(out_u) / np.mean(in_u)), "episodes": len(in_u)},
-    }, policy, demos.episodes, (in_traces, out_traces)
+    return (
+        {
+            "task": "valve",
+            "obs_mode": "state",
+            "preset": "cpu-small",
+            "seed": args.seed,
+            "demonstrations": {
+                "n": len(demos.episodes),
+                "seeds": [demos.seeds[0], demos.seeds[-1]],
+                "attempts": demos.attempts,
+                "steps": int(sum(len(e["action"]) for e in demos.episodes)),
+                "collect_s": collect_s,
+            },
+            "training": train_info,
+            "checkpoint": str(checkpoint),
+            "evaluation": {"episodes_per_difficulty": 100, "seeds": "1000000 + i", **summary},
+            "default_success_rate": summary["default"]["success_rate"],
+            "acceptance_default_success_ge_0_6": summary["default"]["success_rate"] >= 0.6,
+            "uncertainty_ood": {
+                "mean_u_demo_states": float(np.mean(in_u)),
+                "mean_u_mount_moved_15cm_y_10cm_z": float(np.mean(out_u)),
+                "ratio": float(np.mean(out_u) / np.mean(in_u)),
+                "episodes": len(in_u),
+            },
+        },
+        policy,
+        demos.episodes,
+        (in_traces, out_traces),
+    )
 
 
 def main() -> None:
@@ -268,8 +326,12 @@ def main() -> None:
     parser.add_argument("--checkpoint", type=Path, default=None)
     parser.add_argument("--rgb-eval-episodes", type=int, default=16)
     parser.add_argument("--plot-only", action="store_true", help="redraw policy.png from policy.json")
-    parser.add_argument("--seed-sweep", default=None, metavar="1,2",
-                        help="only the quality run (demos, training, evaluation) for more seeds, added to policy.json")
+    parser.add_argument(
+        "--seed-sweep",
+        default=None,
+        metavar="1,2",
+        help="only the quality run (demos, training, evaluation) for more seeds, added to policy.json",
+    )
     args = parser.parse_args()
     if args.plot_only:
         replot()
@@ -277,16 +339,23 @@ def main() -> None:
     if args.seed_sweep:
         seed_sweep(args, [int(seed) for seed in args.seed_sweep.split(",")])
         return
-    report: dict = {"machine": {"cpus": os.cpu_count(), "cpu": cpu_model(), "platform": platform.platform(),
-                                "torch": torch.__version__,
-                                "load_average_at_start": os.getloadavg()},
-                    "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    report: dict = {
+        "machine": {
+            "cpus": os.cpu_count(),
+            "cpu": cpu_model(),
+            "platform": platform.platform(),
+            "torch": torch.__version__,
+            "load_average_at_start": os.getloadavg(),
+        },
+        "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    }
     previous = json.loads(OUT.read_text()) if OUT.exists() else {}
     if args.skip_quality:
         report["quality_state_valve"] = previous.get("quality_state_valve")
         demos = collect_expert_demos("valve", 50, seed=args.seed, num_envs=32, nthread=2).episodes
-        ckpt = args.checkpoint or (Path(report["quality_state_valve"]["checkpoint"])
-                                   if report["quality_state_valve"] else None)
+        ckpt = args.checkpoint or (
+            Path(report["quality_state_valve"]["checkpoint"]) if report["quality_state_valve"] else None
+        )
         policy = load_policy(ckpt) if ckpt and Path(ckpt).exists() else None
         if policy is None:
             ds = EpisodeDataset(demos, DiffusionConfig.preset("cpu-small"))
@@ -295,9 +364,11 @@ def main() -> None:
         report["quality_state_valve"], policy, demos, traces = quality(args, args.checkpoint)
         print(json.dumps(report["quality_state_valve"], indent=1))
     if previous.get("speed_state_cpu_small"):  # kept for comparison: machines (and code) differ between runs
-        report["speed_state_cpu_small_previous_run"] = {"date": previous.get("date"),
-                                                        "machine": previous.get("machine"),
-                                                        **previous["speed_state_cpu_small"]}
+        report["speed_state_cpu_small_previous_run"] = {
+            "date": previous.get("date"),
+            "machine": previous.get("machine"),
+            **previous["speed_state_cpu_small"],
+        }
     state_cfg = DiffusionConfig.preset("cpu-small")
     report["speed_state_cpu_small"] = speed(policy, demos[0], demos, state_cfg, 256, None)
     print(json.dumps(report["speed_state_cpu_small"], indent=1))
@@ -305,14 +376,17 @@ def main() -> None:
         report["speed_rgb96_cpu_small"] = previous.get("speed_rgb96_cpu_small")
     else:
         rgb_cfg = DiffusionConfig.preset("cpu-small-rgb")
-        rgb_demos = collect_expert_demos("valve", 4, seed=args.seed, cameras=("wrist", "external"),
-                                         image_size=(96, 96)).episodes
+        rgb_demos = collect_expert_demos(
+            "valve", 4, seed=args.seed, cameras=("wrist", "external"), image_size=(96, 96)
+        ).episodes
         ds = EpisodeDataset(rgb_demos, rgb_cfg)
         rgb_policy = build_policy(rgb_cfg, ds)
         rgb = speed(rgb_policy, rgb_demos[0], rgb_demos, rgb_cfg, args.rgb_eval_episodes, None)
         per_episode = rgb["evaluation"]["wall_s"] / args.rgb_eval_episodes
-        rgb["evaluation"]["note"] = (f"untrained policy (runs every episode to the 8 s limit); measured on "
-                                     f"{args.rgb_eval_episodes} episodes, 256 extrapolated linearly")
+        rgb["evaluation"]["note"] = (
+            f"untrained policy (runs every episode to the 8 s limit); measured on "
+            f"{args.rgb_eval_episodes} episodes, 256 extrapolated linearly"
+        )
         rgb["evaluation"]["wall_s_256_extrapolated"] = per_episode * 256
         rgb["image_size"] = [96, 96]
         rgb["cameras"] = ["external", "wrist"]
@@ -325,8 +399,10 @@ def main() -> None:
         "score_8s_episode_le_10s": s["score_8s_episode_s"] <= 10,
         "default_success_ge_60pct": (report["quality_state_valve"] or {}).get("acceptance_default_success_ge_0_6"),
     }
-    report["runs"] = {"quality": "this run" if not args.skip_quality else "previous run (kept)",
-                      "rgb": "this run" if not args.skip_rgb else "previous run (kept)"}
+    report["runs"] = {
+        "quality": "this run" if not args.skip_quality else "previous run (kept)",
+        "rgb": "this run" if not args.skip_rgb else "previous run (kept)",
+    }
     report["gpu_paper_preset_train_step"] = "not measured: no GPU machine was lent to this task"
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(report, indent=1) + "\n")
@@ -337,11 +413,16 @@ def main() -> None:
 
 def seed_sweep(args, seeds: list[int]) -> None:
     """The quality figures for other seeds (demonstrations and training both follow the seed), beside seed 0's."""
+
     def summary(result: dict) -> dict:
-        return {"seed": result["seed"], "default_success": result["evaluation"]["default"]["success_rate"],
-                "hard_success": result["evaluation"]["hard"]["success_rate"],
-                "final_loss": result["training"]["final_loss"], "train_wall_s": result["training"]["wall_s"],
-                "ood_ratio": result["uncertainty_ood"]["ratio"]}
+        return {
+            "seed": result["seed"],
+            "default_success": result["evaluation"]["default"]["success_rate"],
+            "hard_success": result["evaluation"]["hard"]["success_rate"],
+            "final_loss": result["training"]["final_loss"],
+            "train_wall_s": result["training"]["wall_s"],
+            "ood_ratio": result["uncertainty_ood"]["ratio"],
+        }
 
     report = json.loads(OUT.read_text())
     runs = [summary(report["quality_state_valve"])]
@@ -351,9 +432,13 @@ def seed_sweep(args, seeds: list[int]) -> None:
         print(json.dumps(runs[-1]))
     default = [run["default_success"] for run in runs]
     report["quality_seed_sweep"] = {
-        "preset": "cpu-small", "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), "runs": runs,
-        "default_success_mean": float(np.mean(default)), "default_success_min": float(np.min(default)),
-        "all_default_ge_0_6": all(d >= 0.6 for d in default)}
+        "preset": "cpu-small",
+        "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "runs": runs,
+        "default_success_mean": float(np.mean(default)),
+        "default_success_min": float(np.min(default)),
+        "all_default_ge_0_6": all(d >= 0.6 for d in default),
+    }
     OUT.write_text(json.dumps(report, indent=1) + "\n")
     print(f"wrote {OUT}")
 

@@ -55,8 +55,12 @@ def core_speed() -> dict:
     loop = min(timeit.repeat("sum(range(1000))", number=2000, repeat=5)) / 2000
     matmul = min(timeit.repeat(lambda: a @ a, number=2000, repeat=5)) / 2000
     small = min(timeit.repeat(lambda: np.add(a[0], a[1]), number=20000, repeat=5)) / 20000
-    return {"cpu": cpu_model(), "python_sum_range_1000_us": loop * 1e6, "numpy_matmul_64_us": matmul * 1e6,
-            "numpy_small_ufunc_us": small * 1e6}
+    return {
+        "cpu": cpu_model(),
+        "python_sum_range_1000_us": loop * 1e6,
+        "numpy_matmul_64_us": matmul * 1e6,
+        "numpy_small_ufunc_us": small * 1e6,
+    }
 
 
 def expert_streams(tasks: list[str], seeds: int, control_hz: float, hand_scale: float) -> dict[str, list[dict]]:
@@ -71,17 +75,24 @@ def expert_streams(tasks: list[str], seeds: int, control_hz: float, hand_scale: 
     out = {}
     for task in tasks:
         driver = KeypointDriver(
-            LiveConfig(task=task, embodiment=EMBODIMENT, seed=0, control_hz=control_hz, time_limit=8.0,
-                       record=False),
+            LiveConfig(task=task, embodiment=EMBODIMENT, seed=0, control_hz=control_hz, time_limit=8.0, record=False),
             controller_factory=lambda env, seed: make_expert(env, seed=seed),
             keypoints=lambda q, p, rot: keypoints_for_command(EMBODIMENT, q, p, rot, hand),
-            open_hand_q=posture(EMBODIMENT, "open"))
+            open_hand_q=posture(EMBODIMENT, "open"),
+        )
         segments = []
         for seed in range(seeds):
             outcome = driver.run_episode(seed, keep_keypoints=True)
             joints = np.stack(driver.keypoints_sent).astype(np.float64)
-            segments.append({"seed": seed, "success": outcome.success, "clean": joints, "joints": joints,
-                             "tracked": np.ones(len(joints), bool)})
+            segments.append(
+                {
+                    "seed": seed,
+                    "success": outcome.success,
+                    "clean": joints,
+                    "joints": joints,
+                    "tracked": np.ones(len(joints), bool),
+                }
+            )
         driver.close()
         out[f"expert_{task}"] = segments
     return out
@@ -91,8 +102,9 @@ def open_hand(hand_scale: float) -> np.ndarray:
     from vrdagger.operators.experts.postures import posture
     from vrdagger.operators.human_hand import HumanHandModel, keypoints_for_command
 
-    return keypoints_for_command(EMBODIMENT, posture(EMBODIMENT, "open"), np.zeros(3), np.eye(3),
-                                 HumanHandModel(scale=hand_scale))[:, :3]
+    return keypoints_for_command(
+        EMBODIMENT, posture(EMBODIMENT, "open"), np.zeros(3), np.eye(3), HumanHandModel(scale=hand_scale)
+    )[:, :3]
 
 
 def usable(joints: np.ndarray, tracked: bool) -> bool:
@@ -133,13 +145,19 @@ def run_dex(rt, segments: list[dict], cal, urdf: Path) -> dict:
     site = {k: rt.spec.keypoints[k] for k in rt.keypoint_names}
     names = rt.keypoint_names
     vec = rt.vectors  # the same vector pairs as ours (wrist -> keypoints, thumb tip -> fingertips)
-    cfg = RetargetingConfig.from_dict({
-        "type": "vector", "urdf_path": str(urdf), "wrist_link_name": rt.spec.root_body,
-        "target_joint_names": list(rt.spec.joint_names),
-        "target_origin_link_names": [site[names[i]] for i in vec.ro],
-        "target_task_link_names": [site[names[i]] for i in vec.rt],
-        "target_link_human_indices": [list(map(int, vec.ho)), list(map(int, vec.ht))],
-        "scaling_factor": 1.0, "low_pass_alpha": 1.0})
+    cfg = RetargetingConfig.from_dict(
+        {
+            "type": "vector",
+            "urdf_path": str(urdf),
+            "wrist_link_name": rt.spec.root_body,
+            "target_joint_names": list(rt.spec.joint_names),
+            "target_origin_link_names": [site[names[i]] for i in vec.ro],
+            "target_task_link_names": [site[names[i]] for i in vec.rt],
+            "target_link_human_indices": [list(map(int, vec.ho)), list(map(int, vec.ht))],
+            "scaling_factor": 1.0,
+            "low_pass_alpha": 1.0,
+        }
+    )
     retargeting = cfg.build()
     robot = retargeting.optimizer.robot
     tip_links = [robot.get_link_index(site[k]) for k in FINGERTIPS]
@@ -178,10 +196,16 @@ def describe(run: dict) -> dict:
     t, c = np.asarray(run["times"]) * 1e3, np.asarray(run["cpu"]) * 1e3
     e = np.asarray(run["errors"], float)
     e = e[np.isfinite(e)]
-    return {"time_ms_p50": float(np.percentile(t, 50)), "time_ms_p99": float(np.percentile(t, 99)),
-            "time_ms_mean": float(t.mean()), "cpu_ms_p50": float(np.percentile(c, 50)),
-            "cpu_ms_p99": float(np.percentile(c, 99)), "solved_frames": len(t),
-            "fingertip_error_m_mean": float(e.mean()), "fingertip_error_m_p95": float(np.percentile(e, 95))}
+    return {
+        "time_ms_p50": float(np.percentile(t, 50)),
+        "time_ms_p99": float(np.percentile(t, 99)),
+        "time_ms_mean": float(t.mean()),
+        "cpu_ms_p50": float(np.percentile(c, 50)),
+        "cpu_ms_p99": float(np.percentile(c, 99)),
+        "solved_frames": len(t),
+        "fingertip_error_m_mean": float(e.mean()),
+        "fingertip_error_m_p95": float(np.percentile(e, 95)),
+    }
 
 
 def plot(curves: dict[str, dict[str, list[float]]], dt: float) -> None:
@@ -239,22 +263,39 @@ def main() -> None:
         urdf = Path(tempfile.mkdtemp()) / f"{EMBODIMENT}.urdf"
         export_urdf(rt.spec, urdf)
     dt = 1.0 / args.control_hz
-    result = {"benchmark": "retarget", "hand": EMBODIMENT, "stream_hz": args.control_hz,
-              "operator_hand_scale": args.hand_scale, "calibrated_scale": cal.scale,
-              "machine": {"cpus": os.cpu_count(), "pinned_to_cpu": cpus[-1] if cpus else None,
-                          "loadavg_at_start": load_start},
-              "ours": {"iterations": rt.config.iterations, "wrist": "solved jointly from keypoint positions"},
-              "dex_retargeting": {"optimizer": "vector (nlopt SLSQP)", "vectors": "the same pairs as ours",
-                                  "wrist": "the tracked wrist joint's pose, held while lost"},
-              "targets": TARGETS, "streams": {}}
+    result = {
+        "benchmark": "retarget",
+        "hand": EMBODIMENT,
+        "stream_hz": args.control_hz,
+        "operator_hand_scale": args.hand_scale,
+        "calibrated_scale": cal.scale,
+        "machine": {
+            "cpus": os.cpu_count(),
+            "pinned_to_cpu": cpus[-1] if cpus else None,
+            "loadavg_at_start": load_start,
+        },
+        "ours": {"iterations": rt.config.iterations, "wrist": "solved jointly from keypoint positions"},
+        "dex_retargeting": {
+            "optimizer": "vector (nlopt SLSQP)",
+            "vectors": "the same pairs as ours",
+            "wrist": "the tracked wrist joint's pose, held while lost",
+        },
+        "targets": TARGETS,
+        "streams": {},
+    }
     curves: dict[str, dict[str, list[float]]] = {}
-    pooled: dict[str, dict[str, list]] = {"ours": {"times": [], "cpu": [], "errors": []},
-                                          "dex": {"times": [], "cpu": [], "errors": []}}
+    pooled: dict[str, dict[str, list]] = {
+        "ours": {"times": [], "cpu": [], "errors": []},
+        "dex": {"times": [], "cpu": [], "errors": []},
+    }
     for name, segments in streams.items():
         frames = int(sum(len(s["joints"]) for s in segments))
-        entry = {"frames": frames, "episodes": len(segments),
-                 "expert_success": [bool(s["success"]) for s in segments],
-                 "lost_frames": int(sum((~s["tracked"]).sum() for s in segments))}
+        entry = {
+            "frames": frames,
+            "episodes": len(segments),
+            "expert_success": [bool(s["success"]) for s in segments],
+            "lost_frames": int(sum((~s["tracked"]).sum() for s in segments)),
+        }
         ours = run_ours(rt, segments, cal, dt)
         entry["ours"] = describe(ours)
         curves[name] = {"ours": ours["errors"]}
@@ -272,20 +313,27 @@ def main() -> None:
         result["streams"][name] = entry
         print(name, json.dumps(entry), file=sys.stderr)
     result["all_streams"] = {"ours": describe(pooled["ours"])}
-    met = {"p50<=0.3ms": result["all_streams"]["ours"]["time_ms_p50"] <= TARGETS["time_ms_p50"],
-           "p99<=1ms": result["all_streams"]["ours"]["time_ms_p99"] <= TARGETS["time_ms_p99"]}
+    met = {
+        "p50<=0.3ms": result["all_streams"]["ours"]["time_ms_p50"] <= TARGETS["time_ms_p50"],
+        "p99<=1ms": result["all_streams"]["ours"]["time_ms_p99"] <= TARGETS["time_ms_p99"],
+    }
     if pooled["dex"]["times"]:
         result["all_streams"]["dex_retargeting_vector"] = describe(pooled["dex"])
         met["error_mean<=dex"] = all(
             e["ours"]["fingertip_error_m_mean"] <= e["dex_retargeting_vector"]["fingertip_error_m_mean"]
-            for e in result["streams"].values() if "fingertip_error_m_mean" in e.get("dex_retargeting_vector", {}))
+            for e in result["streams"].values()
+            if "fingertip_error_m_mean" in e.get("dex_retargeting_vector", {})
+        )
     result["targets_met"] = met
     result["machine"]["loadavg_at_end"] = os.getloadavg()
     result["machine"].update(core_speed())
     if OUT.exists():  # kept for comparison: the same code runs 3x slower on some 2-core hosts than on others
         previous = json.loads(OUT.read_text())
-        result["previous_run"] = {"machine": previous.get("machine"), "all_streams": previous.get("all_streams"),
-                                  "targets_met": previous.get("targets_met")}
+        result["previous_run"] = {
+            "machine": previous.get("machine"),
+            "all_streams": previous.get("all_streams"),
+            "targets_met": previous.get("targets_met"),
+        }
     result["wall_s"] = time.perf_counter() - started
     OUT.write_text(json.dumps(result, indent=1) + "\n")
     plot(curves, dt)

@@ -59,8 +59,9 @@ def serve(settings):
 
     app = create_app(settings)
     port = free_port()
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", ws="websockets",
-                                           ws_max_size=1 << 20))
+    server = uvicorn.Server(
+        uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", ws="websockets", ws_max_size=1 << 20)
+    )
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
     deadline = time.monotonic() + 60
@@ -77,8 +78,9 @@ def serve(settings):
 
 def create_session(port: int, task: str = "valve") -> str:
     body = json.dumps({"task": task, "control_hz": CONTROL_HZ, "time_limit": 600.0}).encode()
-    req = urllib.request.Request(f"http://127.0.0.1:{port}/api/sessions", method="POST", data=body,
-                                 headers={"content-type": "application/json"})
+    req = urllib.request.Request(
+        f"http://127.0.0.1:{port}/api/sessions", method="POST", data=body, headers={"content-type": "application/json"}
+    )
     with urllib.request.urlopen(req) as response:
         return json.loads(response.read())["id"]
 
@@ -96,8 +98,9 @@ def client_main(port: int, ids: list[str], seconds: float) -> None:
     from vrdagger.live.client import stream
 
     async def all_clients():
-        return await asyncio.gather(*[stream(f"ws://127.0.0.1:{port}/ws/sessions/{i}", "expert", seconds, INPUT_HZ)
-                                      for i in ids])
+        return await asyncio.gather(
+            *[stream(f"ws://127.0.0.1:{port}/ws/sessions/{i}", "expert", seconds, INPUT_HZ) for i in ids]
+        )
 
     print(json.dumps(asyncio.run(all_clients())))
 
@@ -108,18 +111,26 @@ def summarise(clients: list[dict], servers: list[dict]) -> dict:
 
     return {
         "sessions": len(clients),
-        "server_frame_ms": {"p50": float(np.median(values(servers, "frame_ms_p50"))),
-                            "p99": float(max(values(servers, "frame_ms_p99"))),
-                            "max": float(max(values(servers, "frame_ms_max"))),
-                            "frames": int(sum(values(servers, "frames_applied")))},
+        "server_frame_ms": {
+            "p50": float(np.median(values(servers, "frame_ms_p50"))),
+            "p99": float(max(values(servers, "frame_ms_p99"))),
+            "max": float(max(values(servers, "frame_ms_max"))),
+            "frames": int(sum(values(servers, "frames_applied"))),
+        },
         # the actor thread's CPU time for the same work: the cost without the time others held the 2 cores
         # per quantile, the worst session's value: the curve the plot draws
-        "server_frame_ms_quantiles": {q: float(max(s["frame_ms_quantiles"][q] for s in servers))
-                                      for q in servers[0]["frame_ms_quantiles"]},
-        "server_frame_cpu_ms": {"p50": float(np.median(values(servers, "frame_cpu_ms_p50"))),
-                                "p99": float(max(values(servers, "frame_cpu_ms_p99")))},
-        "server_tick_ms": {"p50": float(np.median(values(servers, "tick_ms_p50"))),
-                           "p99": float(max(values(servers, "tick_ms_p99"))), "ticks": int(sum(values(servers, "ticks")))},
+        "server_frame_ms_quantiles": {
+            q: float(max(s["frame_ms_quantiles"][q] for s in servers)) for q in servers[0]["frame_ms_quantiles"]
+        },
+        "server_frame_cpu_ms": {
+            "p50": float(np.median(values(servers, "frame_cpu_ms_p50"))),
+            "p99": float(max(values(servers, "frame_cpu_ms_p99"))),
+        },
+        "server_tick_ms": {
+            "p50": float(np.median(values(servers, "tick_ms_p50"))),
+            "p99": float(max(values(servers, "tick_ms_p99"))),
+            "ticks": int(sum(values(servers, "ticks"))),
+        },
         "rtt_ms_p50": float(np.median(values(clients, "rtt_ms_p50"))),
         "rtt_ms_p99": float(max(values(clients, "rtt_ms_p99"))),
         "input_rate_hz": float(np.mean(values(clients, "rate_hz"))),
@@ -135,9 +146,11 @@ def summarise(clients: list[dict], servers: list[dict]) -> dict:
 
 
 def targets(entry: dict) -> dict:
-    return {"server_frame_ms_p99<=5": entry["server_frame_ms"]["p99"] <= TARGETS["server_frame_ms_p99"],
-            "rtt_ms_p50<=5": entry["rtt_ms_p50"] <= TARGETS["rtt_ms_p50"],
-            "sim_over_wall>=0.98": entry["sim_over_wall_min"] >= TARGETS["sim_over_wall_min"]}
+    return {
+        "server_frame_ms_p99<=5": entry["server_frame_ms"]["p99"] <= TARGETS["server_frame_ms_p99"],
+        "rtt_ms_p50<=5": entry["rtt_ms_p50"] <= TARGETS["rtt_ms_p50"],
+        "sim_over_wall>=0.98": entry["sim_over_wall_min"] >= TARGETS["sim_over_wall_min"],
+    }
 
 
 def acceptance(result: dict) -> dict:
@@ -147,9 +160,11 @@ def acceptance(result: dict) -> dict:
     out = {}
     for path in ("embedded", "redis"):
         one, four = result.get(path, {}).get("sessions_1"), result.get(path, {}).get("sessions_4")
-        out[path] = {"1 session: server_frame_ms_p99<=5": one and one["targets_met"]["server_frame_ms_p99<=5"],
-                     "1 session: rtt_ms_p50<=5": one and one["targets_met"]["rtt_ms_p50<=5"],
-                     "4 sessions: sim_over_wall>=0.98": four and four["targets_met"]["sim_over_wall>=0.98"]}
+        out[path] = {
+            "1 session: server_frame_ms_p99<=5": one and one["targets_met"]["server_frame_ms_p99<=5"],
+            "1 session: rtt_ms_p50<=5": one and one["targets_met"]["rtt_ms_p50<=5"],
+            "4 sessions: sim_over_wall>=0.98": four and four["targets_met"]["sim_over_wall>=0.98"],
+        }
     out["all_met"] = all(v is True for path in ("embedded", "redis") for v in out[path].values())
     return out
 
@@ -190,9 +205,20 @@ def embedded(seconds: float, sessions: list[int]) -> dict:
 @contextlib.contextmanager
 def live_worker(env: dict, concurrency: int):
     """A Celery worker process on the `live` queue (prefork, as deployed)."""
-    cmd = [sys.executable, "-m", "celery", "-A", "vrdagger_worker.app", "worker", "--pool=prefork",
-           f"--concurrency={concurrency}", "--queues=live", "--without-gossip", "--without-mingle",
-           "--loglevel=WARNING"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "celery",
+        "-A",
+        "vrdagger_worker.app",
+        "worker",
+        "--pool=prefork",
+        f"--concurrency={concurrency}",
+        "--queues=live",
+        "--without-gossip",
+        "--without-mingle",
+        "--loglevel=WARNING",
+    ]
     with tempfile.TemporaryFile() as log:
         process = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         try:
@@ -256,8 +282,14 @@ def plot(result: dict) -> None:
             if not entry or "server_frame_ms_quantiles" not in entry:
                 continue
             quantiles = entry["server_frame_ms_quantiles"]
-            ax.plot([nines(float(q)) for q in quantiles], list(quantiles.values()), style, color=colour, marker=".",
-                    label=f"{path}, {entry['sessions']} session{'s' if entry['sessions'] > 1 else ''}")
+            ax.plot(
+                [nines(float(q)) for q in quantiles],
+                list(quantiles.values()),
+                style,
+                color=colour,
+                marker=".",
+                label=f"{path}, {entry['sessions']} session{'s' if entry['sessions'] > 1 else ''}",
+            )
     ax.axhline(TARGETS["server_frame_ms_p99"], color="grey", lw=0.8)
     ax.axvline(nines(99), color="grey", lw=0.8, ls=":")
     ticks = [10, 50, 90, 99, 99.9, 100]
@@ -284,10 +316,16 @@ def main() -> None:
         client_main(args.client, args.ids, args.seconds)
         return
     sessions = [int(n) for n in args.sessions.split(",")]
-    result = {"benchmark": "teleop",
-              "machine": {"cpus": os.cpu_count(), "loadavg_at_start": os.getloadavg()},
-              "control_hz": CONTROL_HZ, "input_hz": INPUT_HZ, "seconds": args.seconds, "task": "valve",
-              "embodiment": "xhand_right", "targets": TARGETS}
+    result = {
+        "benchmark": "teleop",
+        "machine": {"cpus": os.cpu_count(), "loadavg_at_start": os.getloadavg()},
+        "control_hz": CONTROL_HZ,
+        "input_hz": INPUT_HZ,
+        "seconds": args.seconds,
+        "task": "valve",
+        "embodiment": "xhand_right",
+        "targets": TARGETS,
+    }
     if OUT.exists():  # keep the other path's numbers when only one path is run
         previous = json.loads(OUT.read_text())
         result.update({k: previous[k] for k in ("embedded", "redis") if k in previous})
@@ -296,8 +334,11 @@ def main() -> None:
             print(f"{path}:", file=sys.stderr)
             result[path] = {**run(args.seconds, sessions), "measured_at": time.strftime("%Y-%m-%dT%H:%M:%S")}
     result["machine"]["loadavg_at_end"] = os.getloadavg()
-    result["targets_met"] = {path: {k: v["targets_met"] for k, v in result[path].items() if k.startswith("sessions_")}
-                             for path in ("embedded", "redis") if path in result}
+    result["targets_met"] = {
+        path: {k: v["targets_met"] for k, v in result[path].items() if k.startswith("sessions_")}
+        for path in ("embedded", "redis")
+        if path in result
+    }
     result["acceptance"] = acceptance(result)
     OUT.write_text(json.dumps(result, indent=1) + "\n")
     plot(result)

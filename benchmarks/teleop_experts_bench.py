@@ -35,8 +35,9 @@ TARGETS = {"default": 0.95, "hard": 0.85}
 EMBODIMENT = "xhand_right"
 
 
-def through_keypoints(task: str, difficulty: str, seeds: list[int], control_hz: float, time_limit: float,
-                      hand_scale: float) -> list[dict]:
+def through_keypoints(
+    task: str, difficulty: str, seeds: list[int], control_hz: float, time_limit: float, hand_scale: float
+) -> list[dict]:
     from vrdagger.live.config import LiveConfig
     from vrdagger.live.keypoint_driver import KeypointDriver
     from vrdagger.operators.experts import make_expert
@@ -45,11 +46,19 @@ def through_keypoints(task: str, difficulty: str, seeds: list[int], control_hz: 
 
     hand = HumanHandModel(scale=hand_scale)
     driver = KeypointDriver(
-        LiveConfig(task=task, embodiment=EMBODIMENT, difficulty=difficulty, seed=seeds[0], control_hz=control_hz,
-                   time_limit=time_limit, record=False),
+        LiveConfig(
+            task=task,
+            embodiment=EMBODIMENT,
+            difficulty=difficulty,
+            seed=seeds[0],
+            control_hz=control_hz,
+            time_limit=time_limit,
+            record=False,
+        ),
         controller_factory=lambda env, seed: make_expert(env, seed=seed),
         keypoints=lambda q, p, rot: keypoints_for_command(EMBODIMENT, q, p, rot, hand),
-        open_hand_q=posture(EMBODIMENT, "open"))
+        open_hand_q=posture(EMBODIMENT, "open"),
+    )
     try:
         return [{**driver.run_episode(seed).to_dict(), "hand_scale_calibrated": driver.hand_scale} for seed in seeds]
     finally:
@@ -69,8 +78,15 @@ def direct(task: str, difficulty: str, seeds: list[int], control_hz: float, time
         terminated = truncated = False
         while not (terminated or truncated):
             obs, _, terminated, truncated, info = env.step(expert.act(obs))
-        out.append({"seed": seed, "success": bool(info["success"]), "subtask_success": bool(info["subtask_success"]),
-                    "completion_time": info["completion_time"], "wall_s": time.perf_counter() - start})
+        out.append(
+            {
+                "seed": seed,
+                "success": bool(info["success"]),
+                "subtask_success": bool(info["subtask_success"]),
+                "completion_time": info["completion_time"],
+                "wall_s": time.perf_counter() - start,
+            }
+        )
     env.close()
     return out
 
@@ -88,13 +104,16 @@ def summarise(rows: list[dict], target: float) -> dict:
     rows = sorted(rows, key=lambda r: r["seed"])
     success = np.array([r["success"] for r in rows])
     times = [r["completion_time"] for r in rows if r["completion_time"] is not None]
-    entry = {"episodes": len(rows), "success_rate": float(success.mean()),
-             "subtask_rate": float(np.mean([r["subtask_success"] for r in rows])),
-             "target": target, "meets_target": bool(success.mean() >= target),
-             "failed_seeds": [r["seed"] for r in rows if not r["success"]],
-             "completion_time_s": {"p50": float(np.percentile(times, 50)), "mean": float(np.mean(times))}
-             if times else None,
-             "wall_s_per_episode": float(np.mean([r["wall_s"] for r in rows]))}
+    entry = {
+        "episodes": len(rows),
+        "success_rate": float(success.mean()),
+        "subtask_rate": float(np.mean([r["subtask_success"] for r in rows])),
+        "target": target,
+        "meets_target": bool(success.mean() >= target),
+        "failed_seeds": [r["seed"] for r in rows if not r["success"]],
+        "completion_time_s": {"p50": float(np.percentile(times, 50)), "mean": float(np.mean(times))} if times else None,
+        "wall_s_per_episode": float(np.mean([r["wall_s"] for r in rows])),
+    }
     if rows and "alignment_error_mean" in rows[0]:
         errors = [r["alignment_error_mean"] for r in rows if np.isfinite(r["alignment_error_mean"])]
         entry["alignment_error_m_mean"] = float(np.mean(errors)) if errors else None
@@ -122,10 +141,15 @@ def main() -> None:
         parser.error(f"no scripted expert for {unknown}; experts exist for {sorted(EXPERTS)}")
     difficulties = args.difficulties.split(",")
     seeds = list(range(args.seeds))
-    chunks = [seeds[i::args.jobs] for i in range(args.jobs) if seeds[i::args.jobs]]
+    chunks = [seeds[i :: args.jobs] for i in range(args.jobs) if seeds[i :: args.jobs]]
     paths = ["keypoints"] + ([] if args.no_baseline else ["direct"])
-    jobs = [(path, task, diff, chunk, args.control_hz, args.time_limit, args.hand_scale)
-            for path in paths for task in tasks for diff in difficulties for chunk in chunks]
+    jobs = [
+        (path, task, diff, chunk, args.control_hz, args.time_limit, args.hand_scale)
+        for path in paths
+        for task in tasks
+        for diff in difficulties
+        for chunk in chunks
+    ]
     start = time.perf_counter()
     load_start = os.getloadavg()
     results: dict[tuple[str, str, str], list[dict]] = {}
@@ -133,12 +157,18 @@ def main() -> None:
         for path, task, diff, rows in pool.map(_job, jobs):
             results.setdefault((path, task, diff), []).extend(rows)
             print(f"{path} {task}/{diff}: {len(results[(path, task, diff)])} episodes", file=sys.stderr)
-    out = {"benchmark": "teleop_experts", "embodiment": EMBODIMENT, "seeds": [0, args.seeds - 1],
-           "control_hz": args.control_hz, "time_limit_s": args.time_limit, "hand_scale": args.hand_scale,
-           "path": "expert -> human keypoints (25 WebXR joints) -> HAND_FRAME -> LiveSessionActor: calibrate -> "
-                   "retarget -> env.step (absolute wrist)",
-           "machine": {"cpus": os.cpu_count(), "jobs": args.jobs, "loadavg_at_start": load_start},
-           "results": {}}
+    out = {
+        "benchmark": "teleop_experts",
+        "embodiment": EMBODIMENT,
+        "seeds": [0, args.seeds - 1],
+        "control_hz": args.control_hz,
+        "time_limit_s": args.time_limit,
+        "hand_scale": args.hand_scale,
+        "path": "expert -> human keypoints (25 WebXR joints) -> HAND_FRAME -> LiveSessionActor: calibrate -> "
+        "retarget -> env.step (absolute wrist)",
+        "machine": {"cpus": os.cpu_count(), "jobs": args.jobs, "loadavg_at_start": load_start},
+        "results": {},
+    }
     for task in tasks:
         for diff in difficulties:
             key = f"{task}/{diff}"

@@ -34,7 +34,9 @@ BUDGET_KB = 500
 
 def bundle_sizes() -> dict:
     html = (DIST / "index.html").read_text()
-    initial = re.findall(r'<script[^>]+src="([^"]+\.js)"', html) + re.findall(r'<link rel="modulepreload"[^>]+href="([^"]+)"', html)
+    initial = re.findall(r'<script[^>]+src="([^"]+\.js)"', html) + re.findall(
+        r'<link rel="modulepreload"[^>]+href="([^"]+)"', html
+    )
     files = {p.relative_to(DIST).as_posix(): p for p in (DIST / "assets").glob("*.js")}
 
     def gz(path: Path) -> float:
@@ -43,9 +45,13 @@ def bundle_sizes() -> dict:
     initial_files = [f.lstrip("/") for f in initial]
     lazy = sorted(set(files) - set(initial_files))
     initial_kb = sum(gz(DIST / f) for f in initial_files)
-    return {"initial_js_gzip_kb": round(initial_kb, 1), "budget_kb": BUDGET_KB, "within_budget": initial_kb <= BUDGET_KB,
-            "initial_files": {f: round(gz(DIST / f), 1) for f in initial_files},
-            "lazy_files": {f: round(gz(files[f]), 1) for f in lazy}}
+    return {
+        "initial_js_gzip_kb": round(initial_kb, 1),
+        "budget_kb": BUDGET_KB,
+        "within_budget": initial_kb <= BUDGET_KB,
+        "initial_files": {f: round(gz(DIST / f), 1) for f in initial_files},
+        "lazy_files": {f: round(gz(files[f]), 1) for f in lazy},
+    }
 
 
 def free_port() -> int:
@@ -61,8 +67,12 @@ def load_times(runs: int, scene_query: str) -> list[float]:
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "DATA_DIR": f"{tmp}/data", "DATABASE_URL": f"sqlite:///{tmp}/web.db"}
         env.pop("REDIS_URL", None)
-        server = subprocess.Popen([str(ROOT / ".venv" / "bin" / "vrdagger"), "up", "--no-worker", "--port", str(port)],
-                                  env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        server = subprocess.Popen(
+            [str(ROOT / ".venv" / "bin" / "vrdagger"), "up", "--no-worker", "--port", str(port)],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         try:
             deadline = time.monotonic() + 60
             while True:
@@ -73,9 +83,19 @@ def load_times(runs: int, scene_query: str) -> list[float]:
                     if time.monotonic() > deadline:
                         raise RuntimeError("the server did not start") from None
                     time.sleep(0.3)
-            out = subprocess.run(["node", str(ROOT / "e2e" / "tools" / "scene_visible.mjs"),
-                                  f"http://127.0.0.1:{port}/?{scene_query}", str(runs)],
-                                 cwd=ROOT / "e2e", capture_output=True, text=True, timeout=600, check=True)
+            out = subprocess.run(
+                [
+                    "node",
+                    str(ROOT / "e2e" / "tools" / "scene_visible.mjs"),
+                    f"http://127.0.0.1:{port}/?{scene_query}",
+                    str(runs),
+                ],
+                cwd=ROOT / "e2e",
+                capture_output=True,
+                text=True,
+                timeout=600,
+                check=True,
+            )
             return json.loads(out.stdout.strip().splitlines()[-1])
         finally:
             server.terminate()
@@ -93,12 +113,22 @@ def main() -> int:
     sizes = bundle_sizes()
     times = load_times(args.runs, args.query)
     ms = np.array(times)
-    result = {**sizes, "scene_visible_ms": {"page": f"/?{args.query}", "runs": len(times),
-                                            "p50": round(float(np.percentile(ms, 50)), 1),
-                                            "p90": round(float(np.percentile(ms, 90)), 1),
-                                            "max": round(float(ms.max()), 1), "all": [round(t, 1) for t in times]},
-              "machine": {"cpus": os.cpu_count(), "platform": platform.platform(),
-                          "browser": "Debian chromium, headless, SwiftShader WebGL"}}
+    result = {
+        **sizes,
+        "scene_visible_ms": {
+            "page": f"/?{args.query}",
+            "runs": len(times),
+            "p50": round(float(np.percentile(ms, 50)), 1),
+            "p90": round(float(np.percentile(ms, 90)), 1),
+            "max": round(float(ms.max()), 1),
+            "all": [round(t, 1) for t in times],
+        },
+        "machine": {
+            "cpus": os.cpu_count(),
+            "platform": platform.platform(),
+            "browser": "Debian chromium, headless, SwiftShader WebGL",
+        },
+    }
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(result, indent=2) + "\n")
     print(json.dumps({k: result[k] for k in ("initial_js_gzip_kb", "within_budget", "scene_visible_ms")}, indent=2))

@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import pytest
 
-from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.database import Database
 from vrdagger.data.migrate import upgrade
 from vrdagger.data.models import Embodiment, Scene, Task
+from vrdagger.sim.catalog import sync_catalog
 
 
 @pytest.fixture(params=["sqlite", "postgresql"])
 def database(request, tmp_path):
-    url = f"sqlite:///{tmp_path / 'catalog.db'}" if request.param == "sqlite" else request.getfixturevalue(
-        "postgres_url")
+    url = (
+        f"sqlite:///{tmp_path / 'catalog.db'}" if request.param == "sqlite" else request.getfixturevalue("postgres_url")
+    )
     upgrade(url)
     db = Database(url)
     yield db

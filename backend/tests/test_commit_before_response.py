@@ -33,9 +33,12 @@ def server_url(settings):
 
 def test_socket_opened_right_after_create_sees_the_session(server_url):
     for _ in range(30):
-        request = urllib.request.Request(f"http://{server_url}/api/sessions", method="POST",
-                                         data=json.dumps({"scene_id": "tabletop"}).encode(),
-                                         headers={"content-type": "application/json"})
+        request = urllib.request.Request(
+            f"http://{server_url}/api/sessions",
+            method="POST",
+            data=json.dumps({"scene_id": "tabletop"}).encode(),
+            headers={"content-type": "application/json"},
+        )
         with urllib.request.urlopen(request, timeout=10) as response:
             session = json.load(response)
         with connect(f"ws://{server_url}{session['websocket']}", open_timeout=10) as ws:

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.database import Database
 from vrdagger.data.episodes import ExportFilter
 from vrdagger.data.migrate import upgrade
@@ -15,6 +14,7 @@ from vrdagger.data.retarget_job import derived_episodes, resolve_retargeter, ret
 from vrdagger.data.store import EpisodeStore, StepRecord
 from vrdagger.operators.human_hand import keypoints_for_command
 from vrdagger.retarget.retargeter import Retargeter
+from vrdagger.sim.catalog import sync_catalog
 
 FRAMES = 90
 
@@ -28,17 +28,31 @@ def recorded_demo(tmp_path):
     store = EpisodeStore(tmp_path / "data")
     # a person pinching open and closed over 3 s, from the parametric human hand model
     widths = 0.0225 + 0.02 * np.sin(np.linspace(0, 2 * np.pi, FRAMES))
-    stream = [keypoints_for_command("parallel_gripper", np.array([w]), np.array([0.3, 0.0, 1.0]), np.eye(3))
-              for w in widths]
-    meta = EpisodeMeta(kind="demo", task_id="valve", embodiment_id="xhand_right", control_hz=30.0,
-                       joint_names=[f"q{i}" for i in range(12)])
+    stream = [
+        keypoints_for_command("parallel_gripper", np.array([w]), np.array([0.3, 0.0, 1.0]), np.eye(3)) for w in widths
+    ]
+    meta = EpisodeMeta(
+        kind="demo",
+        task_id="valve",
+        embodiment_id="xhand_right",
+        control_hz=30.0,
+        joint_names=[f"q{i}" for i in range(12)],
+    )
     recorder = EpisodeRecorder(store, database, meta)
     recorder.add_segment("human", "attempt")
     for step, keypoints in enumerate(stream):
-        recorder.append(StepRecord(sim_time=step / 30.0, proprio=np.zeros(12, np.float32),
-                                   joint_targets=np.zeros(12, np.float32), ee_delta=np.zeros(9, np.float32),
-                                   sim_state=np.zeros(4), keypoints=keypoints.astype(np.float32), mode="human",
-                                   alignment_error=0.01))
+        recorder.append(
+            StepRecord(
+                sim_time=step / 30.0,
+                proprio=np.zeros(12, np.float32),
+                joint_targets=np.zeros(12, np.float32),
+                ee_delta=np.zeros(9, np.float32),
+                sim_state=np.zeros(4),
+                keypoints=keypoints.astype(np.float32),
+                mode="human",
+                alignment_error=0.01,
+            )
+        )
     recorder.finish(success=True)
     yield store, database, widths
     database.dispose()
@@ -52,8 +66,14 @@ def test_default_retargeter_path_resolves_to_the_teleop_retargeter():
 def test_xhand_demo_retargeted_to_the_gripper(recorded_demo):
     store, database, widths = recorded_demo
     retarget = resolve_retargeter("vrdagger.retarget.offline:retargeter_for", "parallel_gripper")
-    dataset_id = retarget_dataset(store, database, source=ExportFilter(), embodiment_id="parallel_gripper",
-                                  retarget=retarget, name="gripper from xhand demos")
+    dataset_id = retarget_dataset(
+        store,
+        database,
+        source=ExportFilter(),
+        embodiment_id="parallel_gripper",
+        retarget=retarget,
+        name="gripper from xhand demos",
+    )
     (derived,) = derived_episodes(database, dataset_id)
     jaw = store.open(derived).read("joint_targets")[:, 0]
     assert jaw.shape == (FRAMES,) and np.isfinite(jaw).all()

@@ -39,13 +39,15 @@ def _operator_frame(actor, seq: int, buttons: int = 0) -> bytes:
 
 def test_the_live_policy_plays_the_chunks_evaluation_would(checkpoint):
     live = LivePolicy(checkpoint, seed=3)
-    actor = LiveSessionActor("s", LiveConfig(task="valve", mode="intervention", checkpoint=str(checkpoint),
-                                             control_hz=live.control_hz))
+    actor = LiveSessionActor(
+        "s", LiveConfig(task="valve", mode="intervention", checkpoint=str(checkpoint), control_hz=live.control_hz)
+    )
     obs = actor.env.observe()
     first = live(obs)
     fields = policy_fields(obs)
-    batch = {key: torch.from_numpy(np.stack([fields[key]] * live.config.n_obs_steps)[None])
-             for key in live.policy.obs_keys()}
+    batch = {
+        key: torch.from_numpy(np.stack([fields[key]] * live.config.n_obs_steps)[None]) for key in live.policy.obs_keys()
+    }
     expected = live.policy.select_actions(batch, generator=torch.Generator().manual_seed(3))[0, 0].double().numpy()
     np.testing.assert_allclose(first[: len(obs["hand_qpos"]) + 3], expected[: len(obs["hand_qpos"]) + 3], atol=1e-6)
     for _ in range(live.config.n_action_steps - 1):
@@ -58,9 +60,12 @@ def test_the_live_policy_plays_the_chunks_evaluation_would(checkpoint):
 def test_policy_drives_then_the_operator_takes_over(checkpoint):
     episodes = []
     policy = LivePolicy(checkpoint)
-    actor = LiveSessionActor("s", LiveConfig(task="valve", mode="intervention", checkpoint=str(checkpoint),
-                                             control_hz=policy.control_hz),
-                             recorder_factory=memory_recorder_factory(episodes), policy=policy)
+    actor = LiveSessionActor(
+        "s",
+        LiveConfig(task="valve", mode="intervention", checkpoint=str(checkpoint), control_hz=policy.control_hz),
+        recorder_factory=memory_recorder_factory(episodes),
+        policy=policy,
+    )
     start = actor.env.observe()["ee_pose"][:3].copy()
     actor.on_message(_operator_frame(actor, 0))
     for _ in range(16):

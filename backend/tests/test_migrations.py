@@ -60,10 +60,10 @@ def _old_recording(store, database, extra: dict, *, finish: bool = True, **colum
 def _check_backfill(url: str, data_dir) -> None:
     from alembic import command
 
-    from vrdagger.sim.catalog import sync_catalog
     from vrdagger.data.migrate import alembic_config
     from vrdagger.data.models import Episode
     from vrdagger.data.store import EpisodeStore
+    from vrdagger.sim.catalog import sync_catalog
 
     upgrade(url, "0002")
     store, database = EpisodeStore(data_dir), Database(url)

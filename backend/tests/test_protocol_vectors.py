@@ -37,17 +37,32 @@ def test_vectors_cover_every_frame_type_and_command():
 
 def test_enum_table_matches_the_codec():
     enums = FILE["enums"]
-    for name, cls in (("FrameType", frames.FrameType), ("ErrorCode", frames.ErrorCode),
-                      ("InputKind", frames.InputKind), ("Buttons", frames.Button), ("StateFlag", frames.StateFlag),
-                      ("Mode", frames.Mode), ("Phase", frames.Phase), ("Command", frames.Command)):
+    for name, cls in (
+        ("FrameType", frames.FrameType),
+        ("ErrorCode", frames.ErrorCode),
+        ("InputKind", frames.InputKind),
+        ("Buttons", frames.Button),
+        ("StateFlag", frames.StateFlag),
+        ("Mode", frames.Mode),
+        ("Phase", frames.Phase),
+        ("Command", frames.Command),
+    ):
         assert enums[name] == {m.name: int(m.value) for m in cls}, name
 
 
 def _state(f: dict) -> frames.StateFrame:
     return frames.StateFrame(
-        ack=f["ack"], alignment_error=_num(f["alignment_error"]), tau=f["tau"], latency_ms=_num(f["latency_ms"]),
-        flags=f["flags"], mode=frames.Mode(f["mode"]), phase=frames.Phase(f["phase"]), errors=f["errors"],
-        recorded=f["recorded"], haptics=np.array(f["haptics"], np.float32))
+        ack=f["ack"],
+        alignment_error=_num(f["alignment_error"]),
+        tau=f["tau"],
+        latency_ms=_num(f["latency_ms"]),
+        flags=f["flags"],
+        mode=frames.Mode(f["mode"]),
+        phase=frames.Phase(f["phase"]),
+        errors=f["errors"],
+        recorded=f["recorded"],
+        haptics=np.array(f["haptics"], np.float32),
+    )
 
 
 def _encode(vector: dict) -> bytes:
@@ -68,11 +83,20 @@ def _encode(vector: dict) -> bytes:
         case "CONTROL":
             return frames.encode_control(f["seq"], f["time"], frames.Command(f["command"]), f["argument"])
         case "HAND_FRAME":
-            return frames.encode_hand_frame(frames.HandFrame(
-                seq=f["seq"], time=f["time"], left_tracked=f["left_tracked"], right_tracked=f["right_tracked"],
-                head_tracked=f["head_tracked"], input_kind=frames.InputKind(f["input_kind"]),
-                buttons=f["buttons"], head=np.array(f["head"], np.float32),
-                left=np.array(f["left"], np.float32), right=np.array(f["right"], np.float32)))
+            return frames.encode_hand_frame(
+                frames.HandFrame(
+                    seq=f["seq"],
+                    time=f["time"],
+                    left_tracked=f["left_tracked"],
+                    right_tracked=f["right_tracked"],
+                    head_tracked=f["head_tracked"],
+                    input_kind=frames.InputKind(f["input_kind"]),
+                    buttons=f["buttons"],
+                    head=np.array(f["head"], np.float32),
+                    left=np.array(f["left"], np.float32),
+                    right=np.array(f["right"], np.float32),
+                )
+            )
     raise AssertionError(vector["type"])
 
 
@@ -97,10 +121,17 @@ def test_decode_matches_fields(vector):
             assert body is None
         elif vector["type"] == "CONTROL":
             assert (body.seq, body.time, int(body.command), body.argument) == (
-                f["seq"], f["time"], f["command"], f["argument"])
+                f["seq"],
+                f["time"],
+                f["command"],
+                f["argument"],
+            )
         else:
             assert (body.left_tracked, body.right_tracked, body.head_tracked) == (
-                f["left_tracked"], f["right_tracked"], f["head_tracked"])
+                f["left_tracked"],
+                f["right_tracked"],
+                f["head_tracked"],
+            )
             assert body.buttons == f["buttons"] and int(body.input_kind) == f["input_kind"]
             np.testing.assert_array_equal(body.left, np.array(f["left"], np.float32))
             np.testing.assert_array_equal(body.right, np.array(f["right"], np.float32))
@@ -113,8 +144,14 @@ def test_decode_matches_fields(vector):
     elif vector["type"] == "POSES":
         np.testing.assert_array_equal(payload, np.array(f["poses"], np.float32).reshape(-1, 7))
     elif vector["type"] == "STATE":
-        assert (payload.ack, payload.flags, int(payload.mode), int(payload.phase), payload.errors,
-                payload.recorded) == (f["ack"], f["flags"], f["mode"], f["phase"], f["errors"], f["recorded"])
+        assert (
+            payload.ack,
+            payload.flags,
+            int(payload.mode),
+            int(payload.phase),
+            payload.errors,
+            payload.recorded,
+        ) == (f["ack"], f["flags"], f["mode"], f["phase"], f["errors"], f["recorded"])
         for name in ("alignment_error", "tau", "latency_ms"):
             assert _same_f32(getattr(payload, name), f[name]), name
         np.testing.assert_array_equal(payload.haptics, np.array(f["haptics"], np.float32))
@@ -137,17 +174,20 @@ def _valid_hand() -> bytearray:
     return bytearray(bytes.fromhex(next(v["hex"] for v in VECTORS if v["name"] == "hand_frame")))
 
 
-@pytest.mark.parametrize("mutate, code", [
-    (lambda b: b[:100], frames.ErrorCode.MALFORMED),
-    (lambda b: b[:8], frames.ErrorCode.MALFORMED),
-    (lambda b: b + bytes(70_000), frames.ErrorCode.TOO_LARGE),
-    (lambda b: bytes([0x00]) + b[1:], frames.ErrorCode.MALFORMED),
-    (lambda b: b[:2] + bytes([9]) + b[3:], frames.ErrorCode.UNSUPPORTED_VERSION),
-    (lambda b: b[:3] + bytes([0x55]) + b[4:], frames.ErrorCode.UNKNOWN_TYPE),
-    (lambda b: b[:3] + bytes([int(frames.FrameType.POSES)]) + b[4:], frames.ErrorCode.UNKNOWN_TYPE),
-    (lambda b: b[:60] + np.float32(np.nan).tobytes() + b[64:], frames.ErrorCode.MALFORMED),
-    (lambda b: b[:60] + np.float32(np.inf).tobytes() + b[64:], frames.ErrorCode.MALFORMED),
-])
+@pytest.mark.parametrize(
+    "mutate, code",
+    [
+        (lambda b: b[:100], frames.ErrorCode.MALFORMED),
+        (lambda b: b[:8], frames.ErrorCode.MALFORMED),
+        (lambda b: b + bytes(70_000), frames.ErrorCode.TOO_LARGE),
+        (lambda b: bytes([0x00]) + b[1:], frames.ErrorCode.MALFORMED),
+        (lambda b: b[:2] + bytes([9]) + b[3:], frames.ErrorCode.UNSUPPORTED_VERSION),
+        (lambda b: b[:3] + bytes([0x55]) + b[4:], frames.ErrorCode.UNKNOWN_TYPE),
+        (lambda b: b[:3] + bytes([int(frames.FrameType.POSES)]) + b[4:], frames.ErrorCode.UNKNOWN_TYPE),
+        (lambda b: b[:60] + np.float32(np.nan).tobytes() + b[64:], frames.ErrorCode.MALFORMED),
+        (lambda b: b[:60] + np.float32(np.inf).tobytes() + b[64:], frames.ErrorCode.MALFORMED),
+    ],
+)
 def test_bad_client_frames_are_refused_with_a_code(mutate, code):
     with pytest.raises(frames.FrameError) as caught:
         frames.decode_client_frame(bytes(mutate(_valid_hand())))
@@ -156,7 +196,8 @@ def test_bad_client_frames_are_refused_with_a_code(mutate, code):
 
 
 def test_state_encoder_refuses_more_than_255_haptic_channels():
-    state = frames.StateFrame(0, 0.0, 0.15, 0.0, 0, frames.Mode.TELEOP, frames.Phase.ACTIVE, 0, 0,
-                              np.zeros(256, np.float32))
+    state = frames.StateFrame(
+        0, 0.0, 0.15, 0.0, 0, frames.Mode.TELEOP, frames.Phase.ACTIVE, 0, 0, np.zeros(256, np.float32)
+    )
     with pytest.raises(ValueError, match="255|u8"):
         frames.encode_state(0, 0.0, state)

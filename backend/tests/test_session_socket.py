@@ -50,14 +50,17 @@ def test_unknown_session_closes_with_4404(client):
     assert "unknown session 'nope'" in closed.value.reason
 
 
-@pytest.mark.parametrize("bad, code", [
-    (b"\x00\x01\x02", frames.ErrorCode.MALFORMED),
-    (b"VD\x07\x10" + bytes(12), frames.ErrorCode.UNSUPPORTED_VERSION),
-    (b"VD\x01\x66" + bytes(12), frames.ErrorCode.UNKNOWN_TYPE),
-    (b"VD\x01\x10" + bytes(100), frames.ErrorCode.MALFORMED),
-    (bytes(70_000), frames.ErrorCode.TOO_LARGE),
-    ("hello as text", frames.ErrorCode.MALFORMED),
-])
+@pytest.mark.parametrize(
+    "bad, code",
+    [
+        (b"\x00\x01\x02", frames.ErrorCode.MALFORMED),
+        (b"VD\x07\x10" + bytes(12), frames.ErrorCode.UNSUPPORTED_VERSION),
+        (b"VD\x01\x66" + bytes(12), frames.ErrorCode.UNKNOWN_TYPE),
+        (b"VD\x01\x10" + bytes(100), frames.ErrorCode.MALFORMED),
+        (bytes(70_000), frames.ErrorCode.TOO_LARGE),
+        ("hello as text", frames.ErrorCode.MALFORMED),
+    ],
+)
 def test_malformed_frame_gets_an_error_frame_and_the_stream_goes_on(client, bad, code):
     _, connection = _open(client)
     with connection as ws:
@@ -74,8 +77,11 @@ def test_ping_pong_and_hand_frames_are_accepted(client):
     _, connection = _open(client)
     with connection as ws:
         ws.receive_bytes()
-        ws.send_bytes(frames.encode_hand_frame(frames.HandFrame(seq=0, time=1.0, left_tracked=False,
-                                                                right_tracked=True, head_tracked=True)))
+        ws.send_bytes(
+            frames.encode_hand_frame(
+                frames.HandFrame(seq=0, time=1.0, left_tracked=False, right_tracked=True, head_tracked=True)
+            )
+        )
         ws.send_bytes(frames.encode_ping(0, 123.5))
         _, (echoed, wall) = _next_of(ws, frames.FrameType.PONG)
         assert echoed == 123.5 and wall > 1e9

@@ -24,8 +24,13 @@ def test_up_tls_serves_https_that_verifies_against_the_generated_certificate(tmp
     env = {**os.environ, "DATA_DIR": str(tmp_path / "var" / "data")}
     env.pop("REDIS_URL", None)
     env.pop("DATABASE_URL", None)
-    process = subprocess.Popen([sys.executable, "-m", "vrdagger.cli", "up", "--tls", "--no-worker", "--port",
-                                str(port)], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vrdagger.cli", "up", "--tls", "--no-worker", "--port", str(port)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     cert = tmp_path / "var" / "tls" / CERT_NAME
     try:
         deadline, health = time.monotonic() + 60, None
@@ -35,8 +40,9 @@ def test_up_tls_serves_https_that_verifies_against_the_generated_certificate(tmp
                 continue
             context = ssl.create_default_context(cafile=str(cert))  # verification on, against our certificate
             try:
-                with urllib.request.urlopen(f"https://localhost:{port}/api/health", timeout=2,
-                                            context=context) as response:
+                with urllib.request.urlopen(
+                    f"https://localhost:{port}/api/health", timeout=2, context=context
+                ) as response:
                     health = json.load(response)
             except OSError:
                 time.sleep(0.3)
@@ -67,7 +73,10 @@ def test_certificate_is_reused_and_names_the_bind_address(tmp_path: Path):
     assert cert.read_bytes() != first, "a new bind address gets a certificate that names it"
     from cryptography import x509
 
-    san = x509.load_pem_x509_certificate(cert.read_bytes()).extensions.get_extension_for_class(
-        x509.SubjectAlternativeName).value
+    san = (
+        x509.load_pem_x509_certificate(cert.read_bytes())
+        .extensions.get_extension_for_class(x509.SubjectAlternativeName)
+        .value
+    )
     assert "10.1.2.3" in {str(ip) for ip in san.get_values_for_type(x509.IPAddress)}
     assert "localhost" in san.get_values_for_type(x509.DNSName)

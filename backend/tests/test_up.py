@@ -43,8 +43,13 @@ def test_up_serves_health_and_ctrl_c_stops_everything(tmp_path: Path):
     env = {**os.environ, "DATA_DIR": str(tmp_path / "var" / "data")}
     env.pop("REDIS_URL", None)
     env.pop("DATABASE_URL", None)
-    process = subprocess.Popen([sys.executable, "-m", "vrdagger.cli", "up", "--port", str(port)], env=env,
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vrdagger.cli", "up", "--port", str(port)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     try:
         deadline, health = time.monotonic() + 60, None
         while time.monotonic() < deadline and health is None:

@@ -32,11 +32,10 @@ def expert_stream(task: str, seed: int, difficulty: str, control_hz: float, extr
     while True:
         ee_pos, ee_rot = obs["ee_pose"][:3], r6_to_mat(obs["ee_pose"][3:9])
         action = expert.act(obs)
-        dp = action[n:n + 3]
-        d_rot = r6_to_mat(action[n + 3:n + 9])
+        dp = action[n : n + 3]
+        d_rot = r6_to_mat(action[n + 3 : n + 9])
         # the absolute wrist pose the delta action commands, and the commanded fingers
-        frames.append(keypoints_for_command(env.embodiment.name, expert.hand_cmd, ee_pos + ee_rot @ dp,
-                                            ee_rot @ d_rot))
+        frames.append(keypoints_for_command(env.embodiment.name, expert.hand_cmd, ee_pos + ee_rot @ dp, ee_rot @ d_rot))
         obs, _, _terminated, truncated, info = env.step(action)
         steps += 1
         if info.get("success"):
@@ -46,8 +45,15 @@ def expert_stream(task: str, seed: int, difficulty: str, control_hz: float, extr
         if success:
             hold_after -= 1
     joints = np.asarray(frames, dtype=np.float32)
-    return {"task": task, "seed": seed, "difficulty": difficulty, "control_hz": control_hz, "steps": steps,
-            "expert_success": success, "joints": joints.round(5).tolist()}
+    return {
+        "task": task,
+        "seed": seed,
+        "difficulty": difficulty,
+        "control_hz": control_hz,
+        "steps": steps,
+        "expert_success": success,
+        "joints": joints.round(5).tolist(),
+    }
 
 
 def main(argv: list[str] | None = None) -> int:

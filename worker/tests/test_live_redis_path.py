@@ -30,8 +30,9 @@ def deployment(tmp_path_factory, redis_url: str):
     tmp = tmp_path_factory.mktemp("deployed")
     settings = Settings(data_dir=tmp / "var" / "data", frontend_dist=tmp / "none", redis_url=redis_url)
     celery_app = make_celery(settings)
-    with start_worker(celery_app, pool="threads", concurrency=2, perform_ping_check=False, queues=["live"],
-                      shutdown_timeout=30):
+    with start_worker(
+        celery_app, pool="threads", concurrency=2, perform_ping_check=False, queues=["live"], shutdown_timeout=30
+    ):
         yield settings
 
 
@@ -73,9 +74,19 @@ def test_hand_frames_through_redis_to_a_celery_worker_and_state_back(deployed):
         joints, _ = expert_stream(hello, poses, 60, 90.0)
         states, acks = [], set()
         for k, j in enumerate(joints):
-            ws.send_bytes(frames.encode_hand_frame(frames.HandFrame(
-                seq=k, time=k / 90, left_tracked=False, right_tracked=True, head_tracked=True,
-                head=np.array([0, 0, 1.5, 1, 0, 0, 0], np.float32), right=j)))
+            ws.send_bytes(
+                frames.encode_hand_frame(
+                    frames.HandFrame(
+                        seq=k,
+                        time=k / 90,
+                        left_tracked=False,
+                        right_tracked=True,
+                        head_tracked=True,
+                        head=np.array([0, 0, 1.5, 1, 0, 0, 0], np.float32),
+                        right=j,
+                    )
+                )
+            )
             if k % 3 == 2:  # the actor ticks at 50 Hz; read what came back meanwhile
                 _, state = _receive(ws, {FrameType.STATE})
                 states.append(state)
@@ -99,8 +110,13 @@ def test_the_worker_records_into_the_shared_store(deployment):
             _, poses = _receive(ws, {FrameType.POSES})
             joints, _ = expert_stream(hello, poses, 30, 90.0)
             for k, j in enumerate(joints):
-                ws.send_bytes(frames.encode_hand_frame(frames.HandFrame(
-                    seq=k, time=k / 90, left_tracked=False, right_tracked=True, head_tracked=True, right=j)))
+                ws.send_bytes(
+                    frames.encode_hand_frame(
+                        frames.HandFrame(
+                            seq=k, time=k / 90, left_tracked=False, right_tracked=True, head_tracked=True, right=j
+                        )
+                    )
+                )
             recorded = 0
             for _ in range(40):
                 recorded = _receive(ws, {FrameType.STATE})[1].recorded
@@ -122,13 +138,16 @@ def test_the_worker_records_into_the_shared_store(deployment):
     assert items and items[0]["status"] != "recording" and items[0]["n_steps"] >= recorded, items
 
 
-@pytest.mark.parametrize("bad, code", [
-    (b"VD\x01\x10" + bytes(100), frames.ErrorCode.MALFORMED),
-    (b"VD\x02\x10" + bytes(1436), frames.ErrorCode.UNSUPPORTED_VERSION),
-    (b"VD\x01\x03" + bytes(40), frames.ErrorCode.UNKNOWN_TYPE),  # a server frame sent by the client
-    (bytes(70_000), frames.ErrorCode.TOO_LARGE),
-    ("text", frames.ErrorCode.MALFORMED),
-])
+@pytest.mark.parametrize(
+    "bad, code",
+    [
+        (b"VD\x01\x10" + bytes(100), frames.ErrorCode.MALFORMED),
+        (b"VD\x02\x10" + bytes(1436), frames.ErrorCode.UNSUPPORTED_VERSION),
+        (b"VD\x01\x03" + bytes(40), frames.ErrorCode.UNKNOWN_TYPE),  # a server frame sent by the client
+        (bytes(70_000), frames.ErrorCode.TOO_LARGE),
+        ("text", frames.ErrorCode.MALFORMED),
+    ],
+)
 def test_bad_input_through_redis_gets_an_error_frame_and_the_session_goes_on(deployed, bad, code):
     client = deployed
     session = client.post("/api/sessions", json={"task": "valve"}).json()

@@ -59,12 +59,12 @@ def test_cli_and_celery_train_through_the_same_job(tmp_path: Path):
     sys.path.insert(0, str(Path(__file__).parents[2] / "backend" / "tests" / "policy"))
     from store_episodes import record_expert_episodes
 
-    from vrdagger.sim.catalog import sync_catalog
     from vrdagger.cli import app as cli
     from vrdagger.data.migrate import upgrade
     from vrdagger.data.models import Evaluation, TrainingRun
     from vrdagger.policy.checkpoint import load_checkpoint
     from vrdagger.policy.jobs.place import DataPlace
+    from vrdagger.sim.catalog import sync_catalog
 
     torch.set_num_threads(1)  # the same thread count for both runs: the weights are compared bit for bit
     place = DataPlace(tmp_path / "var" / "data", f"sqlite:///{tmp_path / 'var' / 'vrdagger.db'}")

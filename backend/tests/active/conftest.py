@@ -47,6 +47,7 @@ def valve_policy(tmp_path_factory):
 
     torch.set_num_threads(1)
     demos = collect_expert_demos("valve", 4, seed=0, num_envs=4, nthread=1)
-    result = train(DiffusionConfig.preset("tiny", epochs=2), demos.episodes, tmp_path_factory.mktemp("valve"),
-                   resume=False)
+    result = train(
+        DiffusionConfig.preset("tiny", epochs=2), demos.episodes, tmp_path_factory.mktemp("valve"), resume=False
+    )
     return load_policy(result.final_checkpoint), result.final_checkpoint

@@ -78,8 +78,10 @@ def test_a_pick_is_recorded_once(database, scored, round_id):
     episode, snippets = scored
     with database.session() as session:
         row = decide(session, round_id=round_id, episode_id=episode, decision="picked", snippet_id=snippets[1])
-        assert decide(session, round_id=round_id, episode_id=episode, decision="picked",
-                      snippet_id=snippets[1]).id == row.id  # a retry
+        assert (
+            decide(session, round_id=round_id, episode_id=episode, decision="picked", snippet_id=snippets[1]).id
+            == row.id
+        )  # a retry
         with pytest.raises(AlreadyDecided, match="already decided in this round: picked"):
             decide(session, round_id=round_id, episode_id=episode, decision="picked", snippet_id=snippets[0])
         with pytest.raises(AlreadyDecided):
@@ -146,8 +148,10 @@ def test_the_correction_is_linked_to_its_pick_once(database, add_episode, scored
             link_correction(session, round_id=round_id, episode_id=episode, correction_episode_id=stranger)
         row = link_correction(session, round_id=round_id, episode_id=episode, correction_episode_id=correction)
         assert row.correction_episode_id == correction
-        assert link_correction(session, round_id=round_id, episode_id=episode,
-                               correction_episode_id=correction).id == row.id
+        assert (
+            link_correction(session, round_id=round_id, episode_id=episode, correction_episode_id=correction).id
+            == row.id
+        )
         with pytest.raises(AlreadyDecided, match="already led to correction"):
             link_correction(session, round_id=round_id, episode_id=episode, correction_episode_id=second)
 
@@ -157,8 +161,9 @@ def test_collection_time_is_one_row_per_episode(database, add_episode, round_id)
     parts = {"review_s": 6.5, "alignment_s": 1.4, "correction_s": 7.0, "wall_clock_s": 14.9}
     with database.session() as session:
         first = save_collection_time(session, correction, parts, operator_id=None, round_id=round_id)
-        again = save_collection_time(session, correction, parts | {"alignment_s": 2.0, "wall_clock_s": 15.5},
-                                     round_id=round_id)
+        again = save_collection_time(
+            session, correction, parts | {"alignment_s": 2.0, "wall_clock_s": 15.5}, round_id=round_id
+        )
         assert again.id == first.id and again.alignment_s == 2.0
         assert session.scalar(select(func.count(CollectionTime.id))) == 1
         with pytest.raises(ValueError, match="exactly"):

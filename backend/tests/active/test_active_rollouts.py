@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from vrdagger.active.rollouts import rollout_episode_id, store_rollout
-from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.models import Episode, Round
 from vrdagger.data.store import EpisodeStore
 from vrdagger.policy.recorded_rollouts import record_rollouts
+from vrdagger.sim.catalog import sync_catalog
 
 
 def test_rollouts_are_stored_once_with_their_exact_states(tmp_path, database, valve_policy):
@@ -20,8 +20,7 @@ def test_rollouts_are_stored_once_with_their_exact_states(tmp_path, database, va
     rollouts = record_rollouts(policy, "valve", [21, 22], num_envs=2, nthread=1, time_limit=0.4)
     ids = [store_rollout(store, database, r, task="valve", embodiment="xhand_right", round_id="r1") for r in rollouts]
     assert ids == [rollout_episode_id("r1", 21), rollout_episode_id("r1", 22)]
-    again = [store_rollout(store, database, r, task="valve", embodiment="xhand_right", round_id="r1")
-             for r in rollouts]
+    again = [store_rollout(store, database, r, task="valve", embodiment="xhand_right", round_id="r1") for r in rollouts]
     assert again == ids
     with database.session() as db:
         rows = db.query(Episode).filter(Episode.round_id == "r1").all()
@@ -31,7 +30,7 @@ def test_rollouts_are_stored_once_with_their_exact_states(tmp_path, database, va
     for episode_id, rollout in zip(ids, rollouts, strict=True):
         reader = store.open(episode_id)
         assert np.array_equal(reader.read("sim_state"), rollout.states)  # bit for bit
-        assert np.array_equal(reader.read("joint_targets"), rollout.actions[:, :rollout.n_joints])
+        assert np.array_equal(reader.read("joint_targets"), rollout.actions[:, : rollout.n_joints])
 
 
 def test_a_half_written_rollout_is_written_anew(tmp_path, database, valve_policy):

@@ -15,8 +15,12 @@ BUDGETS = RoundBudgets(corrections_per_round=3, reviews_per_batch=5, retrain_aft
 
 
 def times(review: float, alignment: float = 0.0, correction: float = 0.0) -> dict[str, float]:
-    return {"review_s": review, "alignment_s": alignment, "correction_s": correction,
-            "wall_clock_s": review + alignment + correction}
+    return {
+        "review_s": review,
+        "alignment_s": alignment,
+        "correction_s": correction,
+        "wall_clock_s": review + alignment + correction,
+    }
 
 
 def test_open_round_writes_its_budgets_and_is_idempotent(database):

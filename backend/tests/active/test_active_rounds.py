@@ -13,16 +13,30 @@ from vrdagger.active.rounds import RoundUsage, is_sample, reviews_to_offer, roun
 
 def test_defaults_are_the_papers_protocol():
     budgets = RoundBudgets()
-    assert (budgets.corrections_per_round, budgets.reviews_per_batch, budgets.retrain_after_samples,
-            budgets.operator_time_s) == (50, 25, 50, None)
+    assert (
+        budgets.corrections_per_round,
+        budgets.reviews_per_batch,
+        budgets.retrain_after_samples,
+        budgets.operator_time_s,
+    ) == (50, 25, 50, None)
     assert budgets.limits() == {"episodes": 50.0, "samples": 50.0}  # no operator-time row without a limit
 
 
-@pytest.mark.parametrize(("field", "value"), [
-    ("corrections_per_round", 0), ("corrections_per_round", -3), ("reviews_per_batch", 0),
-    ("retrain_after_samples", -1), ("retrain_after_samples", 2.5), ("reviews_per_batch", True),
-    ("operator_time_s", 0.0), ("operator_time_s", -60.0), ("operator_time_s", math.inf), ("operator_time_s", "1h"),
-])
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("corrections_per_round", 0),
+        ("corrections_per_round", -3),
+        ("reviews_per_batch", 0),
+        ("retrain_after_samples", -1),
+        ("retrain_after_samples", 2.5),
+        ("reviews_per_batch", True),
+        ("operator_time_s", 0.0),
+        ("operator_time_s", -60.0),
+        ("operator_time_s", math.inf),
+        ("operator_time_s", "1h"),
+    ],
+)
 def test_zero_negative_or_odd_budgets_are_refused_with_the_field_named(field, value):
     with pytest.raises(InvalidBudget, match=f"{field} must be a positive") as error:
         RoundBudgets(**{field: value})
@@ -30,8 +44,9 @@ def test_zero_negative_or_odd_budgets_are_refused_with_the_field_named(field, va
 
 
 def test_budgets_round_trip_through_their_rows():
-    budgets = RoundBudgets(corrections_per_round=30, reviews_per_batch=10, retrain_after_samples=20,
-                           operator_time_s=900.0)
+    budgets = RoundBudgets(
+        corrections_per_round=30, reviews_per_batch=10, retrain_after_samples=20, operator_time_s=900.0
+    )
     assert set(budgets.limits()) == set(BUDGET_RESOURCES.values())
     assert RoundBudgets.from_limits(budgets.limits(), reviews_per_batch=10) == budgets
     with pytest.raises(InvalidBudget, match="unknown budget resources \\['reviews'\\]"):

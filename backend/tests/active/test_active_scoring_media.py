@@ -9,12 +9,12 @@ import numpy as np
 from vrdagger.active.rollouts import store_rollout
 from vrdagger.active.scoring import score_rollout
 from vrdagger.active.snippet_media import REVIEW_SIZE, write_rollout_media, write_snippet_media
-from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.media import decode_mp4
 from vrdagger.data.models import Round, Snippet
 from vrdagger.data.store import EpisodeStore
 from vrdagger.policy.mc_dropout import MCDropoutScorer
 from vrdagger.policy.recorded_rollouts import record_rollouts
+from vrdagger.sim.catalog import sync_catalog
 from vrdagger.sim.replay import replay_body_poses
 
 
@@ -32,7 +32,7 @@ def test_score_then_media(tmp_path, database, valve_policy):
     assert scored.trace.shape == (160,) and np.all(scored.trace >= 0)
     assert len(scored.windows) == 3 and all(w.n_steps == 40 for w in scored.windows)  # 2 s windows
     peaks = [w.peak_step for w in scored.windows]
-    assert all(abs(a - b) >= 40 for i, a in enumerate(peaks) for b in peaks[i + 1:])
+    assert all(abs(a - b) >= 40 for i, a in enumerate(peaks) for b in peaks[i + 1 :])
     assert json.loads(scored.trace_path.read_text())["windows"] == [[w.start, w.stop] for w in scored.windows]
     again = score_rollout(MCDropoutScorer(policy, 10), store, database, episode_id, rollout.control_hz)
     assert again.snippet_ids == scored.snippet_ids  # the same rows, updated in place
@@ -46,7 +46,7 @@ def test_score_then_media(tmp_path, database, valve_policy):
     frames = decode_mp4(first.video)
     assert frames.shape == (40, *REVIEW_SIZE, 3) and frames.std() > 1  # a rendered scene, not a blank
     track = json.loads(first.poses.read_text())
-    expected = replay_body_poses("valve", rollout.states[first.start:first.stop])
+    expected = replay_body_poses("valve", rollout.states[first.start : first.stop])
     assert track["bodies"] == expected.bodies and (track["start_step"], track["stop_step"]) == (first.start, first.stop)
     assert np.allclose(track["poses"], expected.poses, atol=1e-5)
 

@@ -47,10 +47,10 @@ def test_windows_properties_over_random_traces(seed):
             if w.peak_step - window // 2 >= 0 and w.peak_step - window // 2 + window <= n_steps:
                 assert w.start == w.peak_step - window // 2  # centred unless an edge is in the way
         peaks = [w.peak_step for w in windows]
-        assert all(abs(a - b) >= window for i, a in enumerate(peaks) for b in peaks[i + 1:])
+        assert all(abs(a - b) >= window for i, a in enumerate(peaks) for b in peaks[i + 1 :])
         assert all(a.peak_u >= b.peak_u for a, b in zip(windows, windows[1:], strict=False))
         for w in windows:  # non-maximum suppression: each peak is the highest step outside the earlier ones' reach
-            free = np.array([all(abs(t - p) >= window for p in peaks[:w.rank - 1]) for t in range(n_steps)])
+            free = np.array([all(abs(t - p) >= window for p in peaks[: w.rank - 1]) for t in range(n_steps)])
             assert w.peak_u == trace[free].max()
         # fewer than 3 only where 3 peaks a window apart cannot fit (greedy NMS finds 3 from 4 windows - 1 on)
         assert len(windows) <= min(3, (n_steps - 1) // window + 1)
@@ -93,10 +93,13 @@ def test_takeover_leads_the_peak_and_stops_at_zero():
         takeover_step(Window(rank=1, start=0, stop=40, peak_step=4, peak_u=1.0), lead_steps=-1)
 
 
-@pytest.mark.parametrize(("trace", "message"), [
-    (np.zeros((4, 2)), "one value per step"),
-    (np.array([0.1, np.nan, 0.3]), "non-finite values, first at steps \\[1\\]"),
-])
+@pytest.mark.parametrize(
+    ("trace", "message"),
+    [
+        (np.zeros((4, 2)), "one value per step"),
+        (np.array([0.1, np.nan, 0.3]), "non-finite values, first at steps \\[1\\]"),
+    ],
+)
 def test_bad_traces_are_refused(trace, message):
     with pytest.raises(ValueError, match=message):
         select_windows(trace, window_steps=40)

@@ -31,8 +31,18 @@ def main() -> None:
             recorder_box.append(self)
 
     simdata.EpisodeRecorder = Boxed
-    simdata.record(store, database, 10**6, human_from=20, chunk_steps=chunk, finish=False, on_step=report,
-                   task_id=None, kind="demo", chunk_process=chunk_process)
+    simdata.record(
+        store,
+        database,
+        10**6,
+        human_from=20,
+        chunk_steps=chunk,
+        finish=False,
+        on_step=report,
+        task_id=None,
+        kind="demo",
+        chunk_process=chunk_process,
+    )
 
 
 if __name__ == "__main__":

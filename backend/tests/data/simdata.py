@@ -76,10 +76,17 @@ def image_at(step: int, camera: int, size: int = 96) -> np.ndarray:
 
 
 def sim_meta(kind: str = "demo", cameras: bool = True, **overrides) -> EpisodeMeta:
-    meta = EpisodeMeta(kind=kind, task_id=overrides.pop("task_id", None), control_hz=CONTROL_HZ,
-                       sim_state_spec=STATE_SPEC, sim_signature="finger_and_box", model_xml=MJCF,
-                       joint_names=["j0", "j1"],
-                       cameras={"wrist": (96, 96), "external": (96, 96)} if cameras else {}, **overrides)
+    meta = EpisodeMeta(
+        kind=kind,
+        task_id=overrides.pop("task_id", None),
+        control_hz=CONTROL_HZ,
+        sim_state_spec=STATE_SPEC,
+        sim_signature="finger_and_box",
+        model_xml=MJCF,
+        joint_names=["j0", "j1"],
+        cameras={"wrist": (96, 96), "external": (96, 96)} if cameras else {},
+        **overrides,
+    )
     return meta
 
 
@@ -93,18 +100,49 @@ class FakeClock:
         return self.now
 
 
-def record(store, database, n_steps: int, *, kind: str = "demo", cameras: bool = True, human_from: int | None = None,
-           success: bool | None = True, finish: bool = True, chunk_steps: int = 32, on_step=None,
-           chunk_process: bool = False, **meta):
+def record(
+    store,
+    database,
+    n_steps: int,
+    *,
+    kind: str = "demo",
+    cameras: bool = True,
+    human_from: int | None = None,
+    success: bool | None = True,
+    finish: bool = True,
+    chunk_steps: int = 32,
+    on_step=None,
+    chunk_process: bool = False,
+    **meta,
+):
     """Record one real episode: policy (or human) acting on the MuJoCo model, every field filled.
 
     Returns (recorder, expected) where expected holds the arrays as given to the recorder."""
     sim = Sim()
     clock = FakeClock()
-    recorder = EpisodeRecorder(store, database, sim_meta(kind, cameras, **meta), clock=clock, chunk_steps=chunk_steps,
-                               chunk_process=chunk_process)
-    expected: dict[str, list] = {key: [] for key in ("sim_state", "joint_targets", "ee_delta", "proprio", "keypoints",
-                                                     "sim_time", "t", "wrist", "external", "mode")}
+    recorder = EpisodeRecorder(
+        store,
+        database,
+        sim_meta(kind, cameras, **meta),
+        clock=clock,
+        chunk_steps=chunk_steps,
+        chunk_process=chunk_process,
+    )
+    expected: dict[str, list] = {
+        key: []
+        for key in (
+            "sim_state",
+            "joint_targets",
+            "ee_delta",
+            "proprio",
+            "keypoints",
+            "sim_time",
+            "t",
+            "wrist",
+            "external",
+            "mode",
+        )
+    }
     recorder.add_segment("policy" if human_from != 0 else "human", "attempt")
     for step in range(n_steps):
         if human_from is not None and step == human_from and step > 0:
@@ -114,15 +152,26 @@ def record(store, database, n_steps: int, *, kind: str = "demo", cameras: bool =
         targets = np.array([0.8 * math.sin(t), 0.9 + 0.5 * math.cos(t)], np.float32)
         state = sim.state()
         record_step = StepRecord(
-            sim_time=float(sim.data.time), proprio=np.concatenate([sim.data.qpos[:2], sim.data.qvel[:2]]),
-            joint_targets=targets, ee_delta=np.full(9, step * 0.001, np.float32), sim_state=state,
-            keypoints=keypoints_at(t) if human else None, mode="human" if human else "policy",
+            sim_time=float(sim.data.time),
+            proprio=np.concatenate([sim.data.qpos[:2], sim.data.qvel[:2]]),
+            joint_targets=targets,
+            ee_delta=np.full(9, step * 0.001, np.float32),
+            sim_state=state,
+            keypoints=keypoints_at(t) if human else None,
+            mode="human" if human else "policy",
             alignment_error=0.01 if human else float("nan"),
-            cameras={"wrist": image_at(step, 0), "external": image_at(step, 1)} if cameras else {})
-        for key, value in (("sim_state", state), ("joint_targets", targets), ("ee_delta", record_step.ee_delta),
-                           ("proprio", record_step.proprio.astype(np.float32)), ("sim_time", sim.data.time),
-                           ("t", t), ("mode", 1 if human else 0),
-                           ("keypoints", record_step.keypoints if human else np.full((25, 7), np.nan, np.float32))):
+            cameras={"wrist": image_at(step, 0), "external": image_at(step, 1)} if cameras else {},
+        )
+        for key, value in (
+            ("sim_state", state),
+            ("joint_targets", targets),
+            ("ee_delta", record_step.ee_delta),
+            ("proprio", record_step.proprio.astype(np.float32)),
+            ("sim_time", sim.data.time),
+            ("t", t),
+            ("mode", 1 if human else 0),
+            ("keypoints", record_step.keypoints if human else np.full((25, 7), np.nan, np.float32)),
+        ):
             expected[key].append(np.array(value))
         if cameras:
             expected["wrist"].append(record_step.cameras["wrist"])

@@ -21,8 +21,11 @@ def test_export_stats_verify(store, database, database_url, tmp_path):
     simdata.record(store, database, 20, kind="demo", human_from=0, cameras=False)
     simdata.record(store, database, 15, kind="rollout", cameras=False, success=False)
     env = _env(store, database_url)
-    result = runner.invoke(dataset_app, ["export", "diffusion_zarr", "--out", str(tmp_path / "out"), "--kind",
-                                         "demo", "--name", "demos"], env=env)
+    result = runner.invoke(
+        dataset_app,
+        ["export", "diffusion_zarr", "--out", str(tmp_path / "out"), "--kind", "demo", "--name", "demos"],
+        env=env,
+    )
     assert result.exit_code == 0, result.output
     assert zarr.open_group(str(tmp_path / "out" / "demos.zarr"), mode="r")["meta/episode_ends"][:].tolist() == [20]
     result = runner.invoke(dataset_app, ["stats", "--group-by", "kind"], env=env)

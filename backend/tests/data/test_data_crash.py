@@ -22,12 +22,23 @@ HERE = Path(__file__).parent
 CHUNK = 16
 
 
-def _record_then_kill(database_url: str, data_dir: Path, kill_after_step: int,
-                      chunk_process: bool = False) -> tuple[str, int, int]:
-    process = subprocess.Popen([sys.executable, str(HERE / "crash_recorder.py"), database_url, str(data_dir),
-                                str(CHUNK), *(["process"] if chunk_process else [])], stdout=subprocess.PIPE,
-                               text=True, cwd=HERE,
-                               env={**os.environ, "PYTHONPATH": str(HERE)})
+def _record_then_kill(
+    database_url: str, data_dir: Path, kill_after_step: int, chunk_process: bool = False
+) -> tuple[str, int, int]:
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            str(HERE / "crash_recorder.py"),
+            database_url,
+            str(data_dir),
+            str(CHUNK),
+            *(["process"] if chunk_process else []),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+        cwd=HERE,
+        env={**os.environ, "PYTHONPATH": str(HERE)},
+    )
     try:
         for line in process.stdout:
             episode_id, step, committed = line.split()
@@ -42,8 +53,9 @@ def _record_then_kill(database_url: str, data_dir: Path, kill_after_step: int,
 
 @pytest.mark.parametrize("chunk_process", [False, True], ids=["chunk-thread", "chunk-process"])
 def test_kill_9_mid_episode_then_restart(tmp_path: Path, database_url: str, database, store, chunk_process):
-    episode_id, last_step, committed = _record_then_kill(database_url, store.data_dir, kill_after_step=75,
-                                                         chunk_process=chunk_process)
+    episode_id, last_step, committed = _record_then_kill(
+        database_url, store.data_dir, kill_after_step=75, chunk_process=chunk_process
+    )
     assert store.recording_ids() == [episode_id]
     with database.session() as db:
         assert db.get(Episode, episode_id).status == "recording"

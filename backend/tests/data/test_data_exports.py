@@ -24,8 +24,9 @@ def recorded(store, database):
     """Three episodes: a demo, a rollout, and a correction whose second correction segment was discarded."""
     demo, demo_values = simdata.record(store, database, 20, kind="demo", human_from=0, task_id=None)
     rollout, rollout_values = simdata.record(store, database, 12, kind="rollout", success=False)
-    correction, correction_values = simdata.record(store, database, 24, kind="correction", human_from=10,
-                                                   parent_episode_id=rollout.id, takeover_step=10)
+    correction, correction_values = simdata.record(
+        store, database, 24, kind="correction", human_from=10, parent_episode_id=rollout.id, takeover_step=10
+    )
     with database.session() as db:
         service.discard_segment(db, correction.id, 1, reason="bad correction")
     keep = np.arange(24) < 10
@@ -54,21 +55,24 @@ def test_lerobot_v3_read_back_with_pyarrow(store, database, recorded, tmp_path):
     assert stats["action"]["count"] == [42] and len(stats["observation.images.wrist"]["mean"]) == 3
     for row, (episode_id, values) in zip(episodes, recorded, strict=True):
         assert row["vrdagger/episode_id"] == episode_id and row["length"] == len(values["t"])
-        data_path = out / info["data_path"].format(chunk_index=row["data/chunk_index"],
-                                                   file_index=row["data/file_index"])
+        data_path = out / info["data_path"].format(
+            chunk_index=row["data/chunk_index"], file_index=row["data/file_index"]
+        )
         table = pq.read_table(data_path)
         frames = table.slice(row["dataset_from_index"], row["length"]).to_pydict()
         assert frames["episode_index"] == [row["episode_index"]] * row["length"]
         np.testing.assert_array_equal(np.array(frames["action"], np.float32), _expected_action(values))
         np.testing.assert_array_equal(np.array(frames["observation.state"], np.float32), values["proprio"])
         np.testing.assert_array_equal(np.array(frames["observation.sim_state"]), values["sim_state"])
-        np.testing.assert_array_equal(np.array(frames["observation.human_keypoints"], np.float32).reshape(-1, 25, 7),
-                                      values["keypoints"])
+        np.testing.assert_array_equal(
+            np.array(frames["observation.human_keypoints"], np.float32).reshape(-1, 25, 7), values["keypoints"]
+        )
         np.testing.assert_allclose(frames["timestamp"], np.arange(row["length"]) / 30.0, atol=1e-6)
         for camera in ("wrist", "external"):
             key = f"observation.images.{camera}"
-            video = out / info["video_path"].format(video_key=key, chunk_index=row[f"videos/{key}/chunk_index"],
-                                                    file_index=row[f"videos/{key}/file_index"])
+            video = out / info["video_path"].format(
+                video_key=key, chunk_index=row[f"videos/{key}/chunk_index"], file_index=row[f"videos/{key}/file_index"]
+            )
             decoded = _decode(video)
             first = round(row[f"videos/{key}/from_timestamp"] * 30)
             last = round(row[f"videos/{key}/to_timestamp"] * 30)
@@ -79,10 +83,13 @@ def test_lerobot_v3_read_back_with_pyarrow(store, database, recorded, tmp_path):
     assert b"huggingface" in schema.metadata
 
 
-@pytest.mark.skipif(importlib.util.find_spec("lerobot") is None,
-                    reason="lerobot 0.4.4 needs torch 2.10 (and numpy 2.2): not installable beside torch 2.13")
+@pytest.mark.skipif(
+    importlib.util.find_spec("lerobot") is None,
+    reason="lerobot 0.4.4 needs torch 2.10 (and numpy 2.2): not installable beside torch 2.13",
+)
 def test_lerobot_package_if_installed(store, database, recorded, tmp_path):
     from lerobot.datasets import lerobot_dataset as lerobot
+
     out = export(store, database, "lerobot", ExportFilter(), tmp_path / "out", name="ds")
     dataset = lerobot.LeRobotDataset("local/ds", root=out)
     assert len(dataset) == 42

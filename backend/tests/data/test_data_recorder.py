@@ -54,13 +54,22 @@ def test_sim_state_restores_the_simulation_exactly(store, database):
 
 def test_bad_steps_are_refused_and_lose_nothing(store, database):
     recorder, _ = simdata.record(store, database, 5, cameras=False, finish=False)
-    step = simdata.StepRecord(sim_time=0.0, proprio=np.zeros(4), joint_targets=np.zeros(3), ee_delta=np.zeros(9),
-                              sim_state=np.zeros(10))
+    step = simdata.StepRecord(
+        sim_time=0.0, proprio=np.zeros(4), joint_targets=np.zeros(3), ee_delta=np.zeros(9), sim_state=np.zeros(10)
+    )
     with pytest.raises(Exception, match="shape"):
         recorder.append(step)
     with pytest.raises(Exception, match="unknown mode"):
-        recorder.append(simdata.StepRecord(sim_time=0.0, proprio=np.zeros(4), joint_targets=np.zeros(2),
-                                           ee_delta=np.zeros(9), sim_state=np.zeros(10), mode="dancing"))
+        recorder.append(
+            simdata.StepRecord(
+                sim_time=0.0,
+                proprio=np.zeros(4),
+                joint_targets=np.zeros(2),
+                ee_delta=np.zeros(9),
+                sim_state=np.zeros(10),
+                mode="dancing",
+            )
+        )
     with pytest.raises(ValueError, match="unknown actor"):
         recorder.add_segment("robot")
     recorder.finish(success=False)
@@ -95,8 +104,16 @@ def test_shared_clock_lines_up_streams_recorded_at_different_rates(store, databa
             frame = np.full((8, 8, 3), int(when * 50) % 256, np.uint8)
             recorder.observe(stream, frame)
         else:
-            recorder.append(simdata.StepRecord(sim_time=when, proprio=np.zeros(4), joint_targets=np.zeros(2),
-                                               ee_delta=np.zeros(9), sim_state=np.zeros(3), mode="human"))
+            recorder.append(
+                simdata.StepRecord(
+                    sim_time=when,
+                    proprio=np.zeros(4),
+                    joint_targets=np.zeros(2),
+                    ee_delta=np.zeros(9),
+                    sim_state=np.zeros(3),
+                    mode="human",
+                )
+            )
     recorder.finish()
     reader = store.open(recorder.id)
     t = reader.read("t")
@@ -160,8 +177,9 @@ def test_the_chunk_writer_process_refuses_a_recording_that_recovery_holds(store,
     with store.abandoned(recorder.id) as abandoned:
         assert abandoned
         with pytest.raises(StoreError, match="recovery holds the recording"):
-            chunk_process.shared().write(writer.directory, buffers, committed, committed + 16,
-                                         {"committed_steps": committed + 16}, False)
+            chunk_process.shared().write(
+                writer.directory, buffers, committed, committed + 16, {"committed_steps": committed + 16}, False
+            )
     progress = json.loads((writer.directory / "progress.json").read_text())
     assert progress["committed_steps"] == committed
     with open(writer.directory / "lock", "a+") as lock:  # and it let go of the lock again

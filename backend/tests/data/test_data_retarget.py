@@ -30,8 +30,9 @@ def three_joint_hand(database):
 def test_retarget_writes_a_linked_derived_dataset(store, database, three_joint_hand):
     correction, values = simdata.record(store, database, 40, kind="demo", human_from=10, cameras=False)
     simdata.record(store, database, 20, kind="rollout", cameras=False)  # no keypoints: skipped
-    dataset_id = retarget_dataset(store, database, source=ExportFilter(), embodiment_id="tips3",
-                                  retarget=tip_distances, name="tips3 from demos")
+    dataset_id = retarget_dataset(
+        store, database, source=ExportFilter(), embodiment_id="tips3", retarget=tip_distances, name="tips3 from demos"
+    )
     derived = derived_episodes(database, dataset_id)
     assert len(derived) == 1
     reader = store.open(derived[0])
@@ -40,8 +41,11 @@ def test_retarget_writes_a_linked_derived_dataset(store, database, three_joint_h
     np.testing.assert_allclose(reader.read("joint_targets"), tip_distances(held), rtol=1e-6)
     np.testing.assert_array_equal(reader.read("keypoints"), values["keypoints"])
     np.testing.assert_array_equal(reader.read("t"), store.open(correction.id).read("t"))
-    assert reader.meta["derived_from_id"] == correction.id and reader.meta["joint_names"] == ["thumb", "index",
-                                                                                             "middle"]
+    assert reader.meta["derived_from_id"] == correction.id and reader.meta["joint_names"] == [
+        "thumb",
+        "index",
+        "middle",
+    ]
     with database.session() as db:
         row = db.get(Episode, derived[0])
         assert (row.derived_from_id, row.embodiment_id, row.status) == (correction.id, "tips3", "finalised")
@@ -54,16 +58,22 @@ def test_retarget_writes_a_linked_derived_dataset(store, database, three_joint_h
 def test_retarget_refuses_a_wrong_shape_and_says_so(store, database, three_joint_hand):
     simdata.record(store, database, 12, human_from=0, cameras=False)
     with pytest.raises(RetargetError, match=r"expected \(12, 3\)"):
-        retarget_dataset(store, database, source=ExportFilter(), embodiment_id="tips3",
-                         retarget=lambda k: np.zeros((len(k), 2)), name="bad")
+        retarget_dataset(
+            store,
+            database,
+            source=ExportFilter(),
+            embodiment_id="tips3",
+            retarget=lambda k: np.zeros((len(k), 2)),
+            name="bad",
+        )
     with pytest.raises(RetargetError, match="unknown embodiment"):
-        retarget_dataset(store, database, source=ExportFilter(), embodiment_id="nope", retarget=tip_distances,
-                         name="bad")
+        retarget_dataset(
+            store, database, source=ExportFilter(), embodiment_id="nope", retarget=tip_distances, name="bad"
+        )
     assert verify(store, database).ok
 
 
-def test_retarget_through_a_real_celery_worker(store, database, database_url, three_joint_hand, tmp_path,
-                                              redis_url):
+def test_retarget_through_a_real_celery_worker(store, database, database_url, three_joint_hand, tmp_path, redis_url):
     from celery.contrib.testing.worker import start_worker
 
     from vrdagger.settings import Settings
@@ -73,14 +83,30 @@ def test_retarget_through_a_real_celery_worker(store, database, database_url, th
     register_retargeter("tip-distances", lambda embodiment_id: tip_distances)
     app = make_celery(Settings(data_dir=tmp_path / "var" / "data", redis_url=redis_url))
     with start_worker(app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20):
-        result = app.send_task("vrdagger.datasets.retarget", kwargs={
-            "source_filter": {"episode_ids": [source.id]}, "embodiment_id": "tips3", "name": "via celery",
-            "retargeter": "tip-distances", "database_url": database_url, "data_dir": str(store.data_dir)})
+        result = app.send_task(
+            "vrdagger.datasets.retarget",
+            kwargs={
+                "source_filter": {"episode_ids": [source.id]},
+                "embodiment_id": "tips3",
+                "name": "via celery",
+                "retargeter": "tip-distances",
+                "database_url": database_url,
+                "data_dir": str(store.data_dir),
+            },
+        )
         out = result.get(timeout=60)
         assert len(out["episodes"]) == 1
-        bad = app.send_task("vrdagger.datasets.retarget", kwargs={
-            "source_filter": {"episode_ids": [source.id]}, "embodiment_id": "tips3", "name": "x",
-            "retargeter": "os:system", "database_url": database_url, "data_dir": str(store.data_dir)})
+        bad = app.send_task(
+            "vrdagger.datasets.retarget",
+            kwargs={
+                "source_filter": {"episode_ids": [source.id]},
+                "embodiment_id": "tips3",
+                "name": "x",
+                "retargeter": "os:system",
+                "database_url": database_url,
+                "data_dir": str(store.data_dir),
+            },
+        )
         with pytest.raises(Exception, match="unknown retargeter"):
             bad.get(timeout=60)
     assert store.open(out["episodes"][0]).read("joint_targets").shape == (20, 3)

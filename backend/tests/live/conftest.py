@@ -15,17 +15,19 @@ def make_actor():
     def make(**overrides):
         episodes = []
         clock = FakeClock()
-        actor = LiveSessionActor("test", LiveConfig(**overrides), recorder_factory=memory_recorder_factory(episodes),
-                                 clock=clock)
+        actor = LiveSessionActor(
+            "test", LiveConfig(**overrides), recorder_factory=memory_recorder_factory(episodes), clock=clock
+        )
         return actor, episodes, clock
+
     return make
 
 
 @pytest.fixture
 def store_database(tmp_path, sqlite_template):
     """A migrated SQLite database with the catalog synced, as the backend leaves it at its start."""
-    from vrdagger.sim.catalog import sync_catalog
     from vrdagger.data.database import Database
+    from vrdagger.sim.catalog import sync_catalog
 
     path = tmp_path / "db.sqlite"
     shutil.copy(sqlite_template, path)

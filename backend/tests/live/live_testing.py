@@ -49,4 +49,5 @@ def frozen_frame(actor):
         trans = p + np.asarray(offset, float)
         sample = StreamSample(0.0, human_keypoints(actor.retargeter, q, rot, trans), tracked, q, rot, trans)
         return frames.encode_hand_frame(hand_frame(sample, seq, seq / 90, buttons=buttons))
+
     return make

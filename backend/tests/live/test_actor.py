@@ -11,12 +11,15 @@ from vrdagger.protocol import frames
 from vrdagger.protocol.frames import Command, StateFlag
 
 
-@pytest.mark.parametrize("bad, code", [
-    (b"VD\x01\x10" + bytes(100), frames.ErrorCode.MALFORMED),  # wrong size
-    (b"VD\x09\x10" + bytes(1436), frames.ErrorCode.UNSUPPORTED_VERSION),
-    (b"VD\x01\x55" + bytes(12), frames.ErrorCode.UNKNOWN_TYPE),
-    (bytes(70_000), frames.ErrorCode.TOO_LARGE),
-])
+@pytest.mark.parametrize(
+    "bad, code",
+    [
+        (b"VD\x01\x10" + bytes(100), frames.ErrorCode.MALFORMED),  # wrong size
+        (b"VD\x09\x10" + bytes(1436), frames.ErrorCode.UNSUPPORTED_VERSION),
+        (b"VD\x01\x55" + bytes(12), frames.ErrorCode.UNKNOWN_TYPE),
+        (bytes(70_000), frames.ErrorCode.TOO_LARGE),
+    ],
+)
 def test_bad_frames_get_an_error_frame_and_a_count_and_the_session_goes_on(make_actor, bad, code):
     actor, episodes, clock = make_actor(task="valve")
     make = frozen_frame(actor)

@@ -24,8 +24,12 @@ def test_store_recording_runs_off_the_control_step_and_discard_marks_the_episode
     database = store_database
     clock = FakeClock()
     session_id = operator_session(database)
-    actor = LiveSessionActor(session_id, LiveConfig(task="valve"), clock=clock,
-                             recorder_factory=store_recorder_factory(tmp_path / "data", database))
+    actor = LiveSessionActor(
+        session_id,
+        LiveConfig(task="valve"),
+        clock=clock,
+        recorder_factory=store_recorder_factory(tmp_path / "data", database),
+    )
     make = frozen_frame(actor)
     for k in range(5):
         actor.on_message(make(k))
@@ -54,8 +58,12 @@ def test_an_episode_whose_rows_are_missing_fails_visibly_and_the_session_goes_on
     """A session id with no `operator_sessions` row: the episode row cannot be written. The recorder fails, the
     failure is counted and recording disarmed; nothing is written with its references moved elsewhere."""
     clock = FakeClock()
-    actor = LiveSessionActor("no-such-session", LiveConfig(task="valve"), clock=clock,
-                             recorder_factory=store_recorder_factory(tmp_path / "data", store_database))
+    actor = LiveSessionActor(
+        "no-such-session",
+        LiveConfig(task="valve"),
+        clock=clock,
+        recorder_factory=store_recorder_factory(tmp_path / "data", store_database),
+    )
     make = frozen_frame(actor)
     states = []
     for k in range(40):

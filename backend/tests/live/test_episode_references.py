@@ -18,7 +18,11 @@ def test_missing_rows_are_named_until_the_catalog_and_the_session_exist(tmp_path
     try:
         config = LiveConfig(task="valve", operator_id="nobody")
         assert missing_references(database, "s-1", config) == [
-            "task 'valve'", "embodiment 'xhand_right'", "operator 'nobody'", "session 's-1'"]
+            "task 'valve'",
+            "embodiment 'xhand_right'",
+            "operator 'nobody'",
+            "session 's-1'",
+        ]
         from vrdagger.sim.catalog import sync_catalog
 
         sync_catalog(database)

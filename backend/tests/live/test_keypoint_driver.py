@@ -17,7 +17,8 @@ def test_valve_expert_succeeds_through_keypoints_and_the_retargeter():
         LiveConfig(task="valve", difficulty="default", seed=0, control_hz=50.0, time_limit=8.0, record=False),
         controller_factory=lambda env, seed: make_expert(env, seed=seed),
         keypoints=lambda q, p, rot: keypoints_for_command("xhand_right", q, p, rot, hand),
-        open_hand_q=posture("xhand_right", "open"))
+        open_hand_q=posture("xhand_right", "open"),
+    )
     try:
         assert 0.8 < driver.hand_scale < 0.92, "calibrated from the open hand"
         outcomes = [driver.run_episode(seed) for seed in (0, 1, 5)]

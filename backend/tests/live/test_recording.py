@@ -10,20 +10,36 @@ from vrdagger.data.models import Episode
 from vrdagger.data.store import StepRecord
 from vrdagger.live.recording import MemoryEpisode, MemoryRecorder, store_recorder_factory
 
-META = {"kind": "demo", "task_id": "valve", "embodiment_id": "xhand_right", "scene_id": "valve/xhand_right",
-        "control_hz": 50.0, "joint_names": ["j0", "j1"]}
+META = {
+    "kind": "demo",
+    "task_id": "valve",
+    "embodiment_id": "xhand_right",
+    "scene_id": "valve/xhand_right",
+    "control_hz": 50.0,
+    "joint_names": ["j0", "j1"],
+}
 
 
 def _step(k: int) -> StepRecord:
-    return StepRecord(sim_time=0.02 * k, proprio=np.zeros(11), joint_targets=np.zeros(2), ee_delta=np.zeros(9),
-                      sim_state=np.zeros(5), mode="human", keypoints=np.zeros((25, 7), np.float32))
+    return StepRecord(
+        sim_time=0.02 * k,
+        proprio=np.zeros(11),
+        joint_targets=np.zeros(2),
+        ee_delta=np.zeros(9),
+        sim_state=np.zeros(5),
+        mode="human",
+        keypoints=np.zeros((25, 7), np.float32),
+    )
 
 
 @pytest.mark.parametrize("kind", ["memory", "store", "background"])
 def test_a_recorder_records_reports_no_failure_and_is_joined_once_written(kind, tmp_path, store_database):
     sink: list[MemoryEpisode] = []
-    recorder = (MemoryRecorder(META, sink) if kind == "memory" else
-                store_recorder_factory(tmp_path / "data", store_database, background=kind == "background")(META))
+    recorder = (
+        MemoryRecorder(META, sink)
+        if kind == "memory"
+        else store_recorder_factory(tmp_path / "data", store_database, background=kind == "background")(META)
+    )
     recorder.add_segment("human", "demonstration")
     for k in range(3):
         recorder.append(_step(k))

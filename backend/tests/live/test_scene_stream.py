@@ -31,8 +31,14 @@ def test_hello_then_poses_one_control_period_apart_and_hand_frames_counted():
         positions.append(cast(np.ndarray, poses)[hand, :3].copy())
     np.testing.assert_allclose(np.diff(times), 1 / stream.rate_hz, atol=stream.model.opt.timestep)
     assert np.linalg.norm(positions[-1] - positions[0]) > 0, "the scene's scripted motion moves the hand"
-    assert stream.on_message(frames.encode_hand_frame(frames.HandFrame(seq=0, time=0.0, left_tracked=False,
-                                                                       right_tracked=True, head_tracked=True))) is None
+    assert (
+        stream.on_message(
+            frames.encode_hand_frame(
+                frames.HandFrame(seq=0, time=0.0, left_tracked=False, right_tracked=True, head_tracked=True)
+            )
+        )
+        is None
+    )
     assert stream.on_message(frames.encode_control(0, 0.0, frames.Command.RESET)) is None  # nothing to reset
     stats = stream.stats()
     assert stats["ticks"] == 10 and stats["hand_frames"] == 1 and stats["recorded_steps"] == 0

@@ -16,7 +16,8 @@ def test_the_failure_frame_names_the_error_without_server_directories():
     assert is_failure(frame)
     assert not is_failure(frames.encode_error(1, 0.0, frames.ErrorCode.MALFORMED, "bad frame"))
     assert frames.decode_server_frame(failure_frame(RuntimeError()))[1][1] == (
-        "the live session could not start: RuntimeError")
+        "the live session could not start: RuntimeError"
+    )
 
 
 def _bus_with(*messages: bytes) -> tuple[InProcessBus, list[bytes]]:

@@ -13,9 +13,17 @@ def run(env, expert, obs):
             return info
 
 
-@pytest.mark.parametrize("task,difficulty,seeds", [("valve", "default", (0, 1, 2)), ("valve", "hard", (3, 4)),
-                                                   ("drawer", "default", (0, 1)), ("drawer", "hard", (2,)),
-                                                   ("pan", "default", (0, 1)), ("pan", "hard", (2,))])
+@pytest.mark.parametrize(
+    "task,difficulty,seeds",
+    [
+        ("valve", "default", (0, 1, 2)),
+        ("valve", "hard", (3, 4)),
+        ("drawer", "default", (0, 1)),
+        ("drawer", "hard", (2,)),
+        ("pan", "default", (0, 1)),
+        ("pan", "hard", (2,)),
+    ],
+)
 def test_expert_solves_the_task(task, difficulty, seeds):
     env = VRDaggerEnv(task)
     for seed in seeds:

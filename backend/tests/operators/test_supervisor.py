@@ -72,8 +72,7 @@ def test_lapses_pick_at_random_at_the_documented_rate():
     lapses = [c for c in choices if c.reason == "lapse"]
     assert 0.17 < len(lapses) / len(choices) < 0.23
     assert {c.index for c in lapses} == {0, 1, 2}
-    assert SimulatedSupervisor(np.random.default_rng(0), lapse_p=1.0).choose_step(progress, HZ).reason \
-        == "lapse"
+    assert SimulatedSupervisor(np.random.default_rng(0), lapse_p=1.0).choose_step(progress, HZ).reason == "lapse"
 
 
 def test_same_seed_same_choices():

@@ -43,7 +43,8 @@ def test_takeover_is_the_measured_gate_plus_a_reaction_and_real_time_correction(
     assert time.correcting_s == pytest.approx(5.5)
     assert (time.watching_s, time.deciding_s) == (0.0, 0.0)
     assert TimeModel().demonstration(gate_open_s=0.8, steps=120, control_hz=20.0) == OperatorTime(
-        aligning_s=0.8 + tm.SIMPLE_REACTION_S, correcting_s=6.0)  # BC: no review
+        aligning_s=0.8 + tm.SIMPLE_REACTION_S, correcting_s=6.0
+    )  # BC: no review
 
 
 def test_parts_map_onto_the_collection_time_columns():
@@ -52,8 +53,11 @@ def test_parts_map_onto_the_collection_time_columns():
     columns = sample.collection_time_columns()
     assert set(columns) == {"review_s", "alignment_s", "correction_s", "wall_clock_s"}
     assert columns["review_s"] == pytest.approx(sample.watching_s + sample.deciding_s)
-    assert columns["wall_clock_s"] == pytest.approx(columns["review_s"] + columns["alignment_s"]
-                                                    + columns["correction_s"]) == pytest.approx(sample.total_s)
+    assert (
+        columns["wall_clock_s"]
+        == pytest.approx(columns["review_s"] + columns["alignment_s"] + columns["correction_s"])
+        == pytest.approx(sample.total_s)
+    )
 
 
 def test_the_same_model_charges_hil_more_to_watch_than_corrective_on_a_full_rollout():
@@ -61,15 +65,18 @@ def test_the_same_model_charges_hil_more_to_watch_than_corrective_on_a_full_roll
     assert model.rollout_review(8.0, took_over=True).review_s > model.snippet_review([2.0] * 3).review_s
 
 
-@pytest.mark.parametrize(("call", "message"), [
-    (lambda m: m.snippet_review([]), "at least one snippet"),
-    (lambda m: m.snippet_review([2.0, -1.0]), "snippet length must be a non-negative"),
-    (lambda m: m.rollout_review(math.nan, took_over=True), "rollout_s"),
-    (lambda m: m.takeover(-0.1, 10, 20.0), "gate_open_s"),
-    (lambda m: m.takeover(0.5, 10.5, 20.0), "correction_steps"),
-    (lambda m: m.takeover(0.5, 10, 0.0), "control_hz must be positive"),
-    (lambda m: m.choice_s(0), "at least one option"),
-])
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda m: m.snippet_review([]), "at least one snippet"),
+        (lambda m: m.snippet_review([2.0, -1.0]), "snippet length must be a non-negative"),
+        (lambda m: m.rollout_review(math.nan, took_over=True), "rollout_s"),
+        (lambda m: m.takeover(-0.1, 10, 20.0), "gate_open_s"),
+        (lambda m: m.takeover(0.5, 10.5, 20.0), "correction_steps"),
+        (lambda m: m.takeover(0.5, 10, 0.0), "control_hz must be positive"),
+        (lambda m: m.choice_s(0), "at least one option"),
+    ],
+)
 def test_bad_input_is_refused(call, message):
     with pytest.raises(ValueError, match=message):
         call(TimeModel())

@@ -76,7 +76,7 @@ def test_a_train_mask_learns_only_the_marked_actions_with_the_history_before_the
     first = ds.batch(torch.tensor([0]))
     to = cfg.n_obs_steps
     # its observations reach back into the history; its actions start at the first human step, edge-padded
-    expected_obs = torch.from_numpy(np.asarray(episodes[0]["proprio"][3 - to + 1:4], dtype=np.float32))
+    expected_obs = torch.from_numpy(np.asarray(episodes[0]["proprio"][3 - to + 1 : 4], dtype=np.float32))
     assert torch.equal(first["proprio"][0], expected_obs)
     actions = np.asarray(episodes[0]["action"], dtype=np.float32)
     steps = np.clip(np.arange(3 - to + 1, 3 - to + 1 + cfg.horizon), 3, 11)
@@ -84,8 +84,9 @@ def test_a_train_mask_learns_only_the_marked_actions_with_the_history_before_the
     assert len(ds.normalizer_data()["action"]) == sum(ds.lengths) - 3
 
 
-@pytest.mark.parametrize("mask", [np.zeros(12, dtype=bool), np.r_[np.ones(6), np.zeros(6)].astype(bool),
-                                  np.ones(11, dtype=bool)])
+@pytest.mark.parametrize(
+    "mask", [np.zeros(12, dtype=bool), np.r_[np.ones(6), np.zeros(6)].astype(bool), np.ones(11, dtype=bool)]
+)
 def test_a_bad_train_mask_is_refused(mask):
     cfg = DiffusionConfig.preset("tiny")
     episodes = reach_episodes(cfg.min_episodes, length=12)

@@ -9,7 +9,6 @@ import pytest
 import torch
 from store_episodes import record_expert_episodes
 
-from vrdagger.sim.catalog import sync_catalog
 from vrdagger.data.migrate import upgrade
 from vrdagger.data.models import Checkpoint, Evaluation, TrainingRun
 from vrdagger.policy.checkpoint import load_checkpoint
@@ -19,6 +18,7 @@ from vrdagger.policy.jobs.evaluate import evaluate_job
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.policy.jobs.score import score_job
 from vrdagger.policy.jobs.train import train_job
+from vrdagger.sim.catalog import sync_catalog
 
 
 @pytest.fixture(scope="module")

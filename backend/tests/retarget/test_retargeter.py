@@ -36,8 +36,11 @@ def test_kinematics_match_mujoco_sites_and_jacobians(rt):
 
 
 def _perturb(q, rot, trans, dx, n):
-    return q + dx[:n], gram_schmidt(np.concatenate([(rot @ lie.so3_exp(dx[n + 3:]))[:, 0],
-                                                    (rot @ lie.so3_exp(dx[n + 3:]))[:, 1]])), trans + dx[n:n + 3]
+    return (
+        q + dx[:n],
+        gram_schmidt(np.concatenate([(rot @ lie.so3_exp(dx[n + 3 :]))[:, 0], (rot @ lie.so3_exp(dx[n + 3 :]))[:, 1]])),
+        trans + dx[n : n + 3],
+    )
 
 
 def test_every_term_jacobian_matches_finite_differences(rt):
@@ -85,8 +88,11 @@ def test_tracks_a_stream_with_the_wrist_solved_jointly_and_holds_through_losses(
     for s in clean:
         result = rt.solve(cal.apply(s.joints[:, :3]), s.time)
         truth = rt.robot_keypoints_world(s.q, s.rot, s.trans)[rt.fingertip_sites]
-        errors.append(np.linalg.norm(rt.robot_keypoints_world(result.q, result.rot, result.trans)
-                                     [rt.fingertip_sites] - truth, axis=1).mean())
+        errors.append(
+            np.linalg.norm(
+                rt.robot_keypoints_world(result.q, result.rot, result.trans)[rt.fingertip_sites] - truth, axis=1
+            ).mean()
+        )
     assert np.mean(errors) < 0.002
     held = rt.solve(np.zeros((25, 3)), clean[-1].time + 0.01, tracked=False)
     assert held.held and np.allclose(held.q, result.q) and np.allclose(held.trans, result.trans)

@@ -78,9 +78,14 @@ def test_bad_actions_raise_and_leave_the_env_usable(envs):
     env.reset(seed=0)
     before = env.get_state()
     good = env.hold_action()
-    for bad, msg in [(np.full(21, np.nan), "NaN"), (np.r_[good[:-1], np.inf], "NaN or inf"),
-                     (np.zeros(20), "shape"), (np.zeros((2, 21)), "shape"), ("abc", "not numeric"),
-                     (np.r_[good[:12], 0, 0, 0, 1, 0, 0, 2, 0, 0], "degenerate")]:
+    for bad, msg in [
+        (np.full(21, np.nan), "NaN"),
+        (np.r_[good[:-1], np.inf], "NaN or inf"),
+        (np.zeros(20), "shape"),
+        (np.zeros((2, 21)), "shape"),
+        ("abc", "not numeric"),
+        (np.r_[good[:12], 0, 0, 0, 1, 0, 0, 2, 0, 0], "degenerate"),
+    ]:
         with pytest.raises(ActionError, match=msg):
             env.step(bad)
         assert env.get_state() == before

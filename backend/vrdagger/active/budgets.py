@@ -45,15 +45,20 @@ class RoundBudgets:
         _positive_int("reviews_per_batch", self.reviews_per_batch)
         _positive_int("retrain_after_samples", self.retrain_after_samples)
         seconds = self.operator_time_s
-        if seconds is not None and (isinstance(seconds, bool) or not isinstance(seconds, int | float)
-                                    or not math.isfinite(seconds) or seconds <= 0):
+        if seconds is not None and (
+            isinstance(seconds, bool)
+            or not isinstance(seconds, int | float)
+            or not math.isfinite(seconds)
+            or seconds <= 0
+        ):
             raise InvalidBudget(f"operator_time_s must be a positive number of seconds or None, got {seconds!r}")
 
     def limits(self) -> dict[str, float]:
         """Resource -> limit for the budgets that close a round (operator time only when it is set)."""
         values = asdict(self)
-        return {resource: float(values[name]) for name, resource in BUDGET_RESOURCES.items()
-                if values[name] is not None}
+        return {
+            resource: float(values[name]) for name, resource in BUDGET_RESOURCES.items() if values[name] is not None
+        }
 
     @classmethod
     def from_limits(cls, limits: dict[str, float], reviews_per_batch: int) -> RoundBudgets:

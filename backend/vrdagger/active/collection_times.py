@@ -19,8 +19,14 @@ from vrdagger.data.models import CollectionTime, Episode
 PARTS = ("review_s", "alignment_s", "correction_s", "wall_clock_s")
 
 
-def save_collection_time(session: Session, episode_id: str, parts: Mapping[str, float], *,
-                         operator_id: str | None = None, round_id: str | None = None) -> CollectionTime:
+def save_collection_time(
+    session: Session,
+    episode_id: str,
+    parts: Mapping[str, float],
+    *,
+    operator_id: str | None = None,
+    round_id: str | None = None,
+) -> CollectionTime:
     """Write (or replace) the episode's time; `parts` holds the four CollectionTime columns (PARTS)."""
     if set(parts) != set(PARTS):
         raise ValueError(f"collection time needs exactly {PARTS}, got {sorted(parts)}")

@@ -22,8 +22,9 @@ from vrdagger.active.snippets import Window
 from vrdagger.data.models import DECISIONS, Episode, ReviewDecision, Snippet
 
 
-def save_snippets(session: Session, episode_id: str, windows: Sequence[Window],
-                  media_paths: Sequence[str | None] | None = None) -> list[Snippet]:
+def save_snippets(
+    session: Session, episode_id: str, windows: Sequence[Window], media_paths: Sequence[str | None] | None = None
+) -> list[Snippet]:
     """Store the windows of one rollout as snippets (centre_step = the peak); the same ranks update in place."""
     if media_paths is not None and len(media_paths) != len(windows):
         raise ValueError(f"{len(media_paths)} media paths for {len(windows)} snippets")
@@ -52,17 +53,26 @@ def snippets_of(session: Session, episode_id: str) -> list[Snippet]:
 
 
 def _decision(session: Session, round_id: str, episode_id: str) -> ReviewDecision | None:
-    return session.scalar(select(ReviewDecision).where(ReviewDecision.episode_id == episode_id,
-                                                       ReviewDecision.round_id == round_id))
+    return session.scalar(
+        select(ReviewDecision).where(ReviewDecision.episode_id == episode_id, ReviewDecision.round_id == round_id)
+    )
 
 
 def review_queue(session: Session, round_id: str, limit: int | None = None) -> list[Episode]:
     """The round's failed rollouts waiting for a decision, oldest first (at most `limit`)."""
     decided = select(ReviewDecision.episode_id).where(ReviewDecision.round_id == round_id)
-    query = (select(Episode).where(Episode.round_id == round_id, Episode.kind == "rollout",
-                                   Episode.success.is_(False), Episode.status == "finalised",
-                                   Episode.discarded.is_(False), Episode.id.not_in(decided))
-             .order_by(Episode.created_at, Episode.id))
+    query = (
+        select(Episode)
+        .where(
+            Episode.round_id == round_id,
+            Episode.kind == "rollout",
+            Episode.success.is_(False),
+            Episode.status == "finalised",
+            Episode.discarded.is_(False),
+            Episode.id.not_in(decided),
+        )
+        .order_by(Episode.created_at, Episode.id)
+    )
     return list(session.scalars(query.limit(limit) if limit is not None else query))
 
 
@@ -75,8 +85,16 @@ def _failed_rollout(session: Session, round_id: str, episode_id: str) -> Episode
     return episode
 
 
-def decide(session: Session, *, round_id: str, episode_id: str, decision: str, snippet_id: str | None = None,
-           reviewer_id: str | None = None, notes: str = "") -> ReviewDecision:
+def decide(
+    session: Session,
+    *,
+    round_id: str,
+    episode_id: str,
+    decision: str,
+    snippet_id: str | None = None,
+    reviewer_id: str | None = None,
+    notes: str = "",
+) -> ReviewDecision:
     """Record the operator's decision on a failed rollout: "picked" (a snippet, or none for HIL), "rejected"
     (no snippet needs a correction) or "discarded" (the rollout is unusable)."""
     if decision not in DECISIONS:
@@ -88,15 +106,23 @@ def decide(session: Session, *, round_id: str, episode_id: str, decision: str, s
     if previous is not None:
         if (previous.decision, previous.snippet_id) == (decision, snippet_id):
             return previous
-        raise AlreadyDecided(f"rollout {episode_id!r} was already decided in this round: {previous.decision}"
-                             + (f" snippet {previous.snippet_id}" if previous.snippet_id else ""))
+        raise AlreadyDecided(
+            f"rollout {episode_id!r} was already decided in this round: {previous.decision}"
+            + (f" snippet {previous.snippet_id}" if previous.snippet_id else "")
+        )
     offered = {row.id for row in snippets_of(session, episode.id)}
     if snippet_id is not None and snippet_id not in offered:
         raise NotInQueue(f"snippet {snippet_id!r} is not one of rollout {episode_id!r}'s snippets")
     if decision == "picked" and snippet_id is None and offered:
         raise ValueError(f"rollout {episode_id!r} was offered as snippets: pick one of {sorted(offered)}")
-    row = ReviewDecision(episode_id=episode.id, round_id=round_id, decision=decision, snippet_id=snippet_id,
-                         reviewer_id=reviewer_id, notes=notes)
+    row = ReviewDecision(
+        episode_id=episode.id,
+        round_id=round_id,
+        decision=decision,
+        snippet_id=snippet_id,
+        reviewer_id=reviewer_id,
+        notes=notes,
+    )
     session.add(row)
     session.flush()
     return row
@@ -118,8 +144,9 @@ def link_correction(session: Session, *, round_id: str, episode_id: str, correct
     if correction is None or correction.parent_episode_id != episode_id:
         raise ValueError(f"episode {correction_episode_id!r} is not a correction of rollout {episode_id!r}")
     if decision.correction_episode_id not in (None, correction_episode_id):
-        raise AlreadyDecided(f"the pick on rollout {episode_id!r} already led to correction "
-                             f"{decision.correction_episode_id}")
+        raise AlreadyDecided(
+            f"the pick on rollout {episode_id!r} already led to correction {decision.correction_episode_id}"
+        )
     decision.correction_episode_id = correction_episode_id
     session.flush()
     return decision

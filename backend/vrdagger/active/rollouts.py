@@ -24,9 +24,17 @@ def rollout_episode_id(round_id: str, seed: int) -> str:
     return uuid.uuid5(_NAMESPACE, f"rollout/{round_id}/{int(seed)}").hex
 
 
-def store_rollout(store: EpisodeStore, database: Database, rollout: RecordedRollout, *, task: str,
-                  embodiment: str, round_id: str, checkpoint_id: str | None = None,
-                  joint_names: list[str] | None = None) -> str:
+def store_rollout(
+    store: EpisodeStore,
+    database: Database,
+    rollout: RecordedRollout,
+    *,
+    task: str,
+    embodiment: str,
+    round_id: str,
+    checkpoint_id: str | None = None,
+    joint_names: list[str] | None = None,
+) -> str:
     """Write `rollout` as episode `rollout_episode_id(round_id, seed)` unless it is already there; its id."""
     episode_id = rollout_episode_id(round_id, rollout.seed)
     with database.session() as db:
@@ -36,17 +44,35 @@ def store_rollout(store: EpisodeStore, database: Database, rollout: RecordedRoll
         if row is not None:  # a write that died: nothing refers to it yet
             db.delete(row)
     store.delete(episode_id)
-    meta = EpisodeMeta(kind="rollout", task_id=task, embodiment_id=embodiment, round_id=round_id,
-                       checkpoint_id=checkpoint_id, difficulty=rollout.difficulty, seed=rollout.seed,
-                       control_hz=rollout.control_hz, sim_signature=rollout.sim_signature,
-                       joint_names=list(joint_names or []))
-    recorder = EpisodeRecorder(store, database, meta, episode_id=episode_id, chunk_steps=128,
-                               background_writes=False)
+    meta = EpisodeMeta(
+        kind="rollout",
+        task_id=task,
+        embodiment_id=embodiment,
+        round_id=round_id,
+        checkpoint_id=checkpoint_id,
+        difficulty=rollout.difficulty,
+        seed=rollout.seed,
+        control_hz=rollout.control_hz,
+        sim_signature=rollout.sim_signature,
+        joint_names=list(joint_names or []),
+    )
+    recorder = EpisodeRecorder(store, database, meta, episode_id=episode_id, chunk_steps=128, background_writes=False)
     recorder.add_segment("policy", "rollout")
     n = rollout.n_joints
     for state, action, proprio in zip(rollout.states, rollout.actions, rollout.proprio, strict=True):
-        recorder.append(StepRecord(sim_time=float(state[0]), proprio=proprio, joint_targets=action[:n],
-                                   ee_delta=action[n:], sim_state=state, mode="policy"))
-    recorder.finish(success=rollout.success, subtask_success={"subtask": rollout.subtask_success},
-                    completion_time_s=rollout.completion_time)
+        recorder.append(
+            StepRecord(
+                sim_time=float(state[0]),
+                proprio=proprio,
+                joint_targets=action[:n],
+                ee_delta=action[n:],
+                sim_state=state,
+                mode="policy",
+            )
+        )
+    recorder.finish(
+        success=rollout.success,
+        subtask_success={"subtask": rollout.subtask_success},
+        completion_time_s=rollout.completion_time,
+    )
     return episode_id

@@ -25,12 +25,20 @@ def open_round(session: Session, task_id: str, budgets: RoundBudgets, checkpoint
     current = session.scalar(select(Round).where(Round.task_id == task_id, Round.status == "open"))
     if current is not None:
         if budgets_of(session, current) != budgets or current.checkpoint_id != checkpoint_id:
-            raise RoundAlreadyOpen(f"task {task_id!r} already has open round {current.index} ({current.id}) "
-                                   f"with other budgets or checkpoint; close it first")
+            raise RoundAlreadyOpen(
+                f"task {task_id!r} already has open round {current.index} ({current.id}) "
+                f"with other budgets or checkpoint; close it first"
+            )
         return current
     last = session.scalar(select(func.max(Round.index)).where(Round.task_id == task_id)) or 0
-    row = Round(task_id=task_id, index=last + 1, status="open", target_samples=budgets.retrain_after_samples,
-                max_reviews=budgets.reviews_per_batch, checkpoint_id=checkpoint_id)
+    row = Round(
+        task_id=task_id,
+        index=last + 1,
+        status="open",
+        target_samples=budgets.retrain_after_samples,
+        max_reviews=budgets.reviews_per_batch,
+        checkpoint_id=checkpoint_id,
+    )
     session.add(row)
     session.flush()
     for resource, limit in budgets.limits().items():
@@ -55,11 +63,18 @@ def usage_of(session: Session, round_id: str) -> RoundUsage:
     """Corrections started, samples kept and operator seconds charged in the round, counted from its rows."""
     in_round = Episode.round_id == round_id
     corrections = session.scalar(select(func.count(Episode.id)).where(in_round, Episode.kind.in_(CORRECTION_KINDS)))
-    samples = session.scalar(select(func.count(Episode.id)).where(
-        in_round, Episode.kind.in_(SAMPLE_KINDS), Episode.status == "finalised", Episode.discarded.is_(False)))
-    seconds = session.scalar(select(func.coalesce(func.sum(
-        CollectionTime.review_s + CollectionTime.alignment_s + CollectionTime.correction_s), 0.0)).where(
-        CollectionTime.round_id == round_id))
+    samples = session.scalar(
+        select(func.count(Episode.id)).where(
+            in_round, Episode.kind.in_(SAMPLE_KINDS), Episode.status == "finalised", Episode.discarded.is_(False)
+        )
+    )
+    seconds = session.scalar(
+        select(
+            func.coalesce(
+                func.sum(CollectionTime.review_s + CollectionTime.alignment_s + CollectionTime.correction_s), 0.0
+            )
+        ).where(CollectionTime.round_id == round_id)
+    )
     return RoundUsage(corrections=int(corrections), samples=int(samples), operator_s=float(seconds))
 
 

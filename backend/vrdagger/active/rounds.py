@@ -54,8 +54,11 @@ class RoundUsage:
 
     def used(self) -> dict[str, float]:
         """Resource -> used, keyed like `RoundBudgets.limits`."""
-        return {"episodes": float(self.corrections), "samples": float(self.samples),
-                "operator_seconds": self.operator_s}
+        return {
+            "episodes": float(self.corrections),
+            "samples": float(self.samples),
+            "operator_seconds": self.operator_s,
+        }
 
 
 def _seconds(seconds: float) -> float:
@@ -90,6 +93,11 @@ def reviews_to_offer(budgets: RoundBudgets, usage: RoundUsage, reviewed_in_batch
         raise ValueError(f"reviewed_in_batch cannot be negative, got {reviewed_in_batch}")
     if round_closes(budgets, usage):
         return 0
-    return max(0, min(budgets.reviews_per_batch - reviewed_in_batch,
-                      budgets.corrections_per_round - usage.corrections,
-                      budgets.retrain_after_samples - usage.samples))
+    return max(
+        0,
+        min(
+            budgets.reviews_per_batch - reviewed_in_batch,
+            budgets.corrections_per_round - usage.corrections,
+            budgets.retrain_after_samples - usage.samples,
+        ),
+    )

@@ -30,15 +30,29 @@ class ScoredRollout:
     trace_path: Path
 
 
-def score_rollout(scorer: MCDropoutScorer, store: EpisodeStore, database: Database, episode_id: str,
-                  control_hz: float, checkpoint: str = "") -> ScoredRollout:
+def score_rollout(
+    scorer: MCDropoutScorer,
+    store: EpisodeStore,
+    database: Database,
+    episode_id: str,
+    control_hz: float,
+    checkpoint: str = "",
+) -> ScoredRollout:
     fields = episode_from_store(store, database, episode_id)
     trace = scorer.score_episode(fields)
     windows = snippet_windows(trace, control_hz)
-    path = write_trace(store.data_dir, episode_id, trace,
-                       {"checkpoint": checkpoint, "n_passes": scorer.n_passes, "over": scorer.over,
-                        "peaks": [{"step": w.peak_step, "u": w.peak_u} for w in windows],
-                        "windows": [[w.start, w.stop] for w in windows]})
+    path = write_trace(
+        store.data_dir,
+        episode_id,
+        trace,
+        {
+            "checkpoint": checkpoint,
+            "n_passes": scorer.n_passes,
+            "over": scorer.over,
+            "peaks": [{"step": w.peak_step, "u": w.peak_u} for w in windows],
+            "windows": [[w.start, w.stop] for w in windows],
+        },
+    )
     with database.session() as db:
         snippet_ids = [row.id for row in save_snippets(db, episode_id, windows)]
     return ScoredRollout(episode_id, trace, windows, snippet_ids, path)

@@ -44,8 +44,9 @@ def _atomic_write_json(path: Path, payload: dict) -> None:
     os.replace(tmp, path)
 
 
-def _write_clip(directory: Path, name: str, task: str, embodiment: str, states: np.ndarray, start: int,
-                stop: int, control_hz: float) -> ClipMedia:
+def _write_clip(
+    directory: Path, name: str, task: str, embodiment: str, states: np.ndarray, start: int, stop: int, control_hz: float
+) -> ClipMedia:
     directory.mkdir(parents=True, exist_ok=True)
     clip = states[start:stop]
     video, poses = directory / f"{name}.mp4", directory / f"{name}.poses.json"
@@ -53,9 +54,17 @@ def _write_clip(directory: Path, name: str, task: str, embodiment: str, states: 
     encode_mp4(replay_frames(task, clip, "external", REVIEW_SIZE, embodiment), tmp_video, control_hz)
     os.replace(tmp_video, video)
     track = replay_body_poses(task, clip, embodiment)
-    _atomic_write_json(poses, {"start_step": start, "stop_step": stop, "control_hz": control_hz,
-                               "bodies": track.bodies, "times": np.round(track.times, 6).tolist(),
-                               "poses": np.round(track.poses, 5).tolist()})
+    _atomic_write_json(
+        poses,
+        {
+            "start_step": start,
+            "stop_step": stop,
+            "control_hz": control_hz,
+            "bodies": track.bodies,
+            "times": np.round(track.times, 6).tolist(),
+            "poses": np.round(track.poses, 5).tolist(),
+        },
+    )
     return ClipMedia(start, stop, video, poses)
 
 
@@ -75,10 +84,14 @@ def write_snippet_media(store: EpisodeStore, database: Database, episode_id: str
     task, embodiment, control_hz, states = _episode(store, database, episode_id)
     directory = store.media_root / episode_id
     with database.session() as db:
-        snippets = [(s.id, s.rank, *window_bounds(s.centre_step, s.window_steps, len(states)))
-                    for s in snippets_of(db, episode_id)]
-    clips = {snippet_id: _write_clip(directory, f"snippet-{rank}", task, embodiment, states, start, stop, control_hz)
-             for snippet_id, rank, start, stop in snippets}
+        snippets = [
+            (s.id, s.rank, *window_bounds(s.centre_step, s.window_steps, len(states)))
+            for s in snippets_of(db, episode_id)
+        ]
+    clips = {
+        snippet_id: _write_clip(directory, f"snippet-{rank}", task, embodiment, states, start, stop, control_hz)
+        for snippet_id, rank, start, stop in snippets
+    }
     from vrdagger.data.models import Snippet
 
     with database.session() as db:

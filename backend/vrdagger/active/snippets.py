@@ -103,8 +103,9 @@ def select_windows(trace: np.ndarray, window_steps: int, k: int = N_SNIPPETS) ->
     return windows
 
 
-def snippet_windows(trace: np.ndarray, control_hz: float, seconds: float = SNIPPET_SECONDS,
-                    k: int = N_SNIPPETS) -> list[Window]:
+def snippet_windows(
+    trace: np.ndarray, control_hz: float, seconds: float = SNIPPET_SECONDS, k: int = N_SNIPPETS
+) -> list[Window]:
     """`select_windows` with the window given in seconds (paper: 3 windows of 2 s)."""
     return select_windows(trace, window_steps_for(control_hz, seconds), k)
 

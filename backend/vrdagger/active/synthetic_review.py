@@ -26,14 +26,16 @@ class ReviewOutcome:
     reason: str  # the supervisor's: "stall", "lapse" or "no_stall"
 
 
-def review_synthetically(method: Method, rollout: FailedRollout, progress: np.ndarray,
-                         supervisor: SimulatedSupervisor, time_model: TimeModel) -> ReviewOutcome:
+def review_synthetically(
+    method: Method, rollout: FailedRollout, progress: np.ndarray, supervisor: SimulatedSupervisor, time_model: TimeModel
+) -> ReviewOutcome:
     """Show `rollout` the way `method` does, let `supervisor` choose from `progress`, and time it."""
     if not method.reviews:
         raise ValueError(f"{method.name} reviews no rollouts")
     if np.shape(progress) != (rollout.n_steps,):
-        raise ValueError(f"progress has shape {np.shape(progress)}; rollout {rollout.episode_id} has "
-                         f"{rollout.n_steps} steps")
+        raise ValueError(
+            f"progress has shape {np.shape(progress)}; rollout {rollout.episode_id} has {rollout.n_steps} steps"
+        )
     options = method.review_options(rollout)
     if method.scrubs:
         scrub = supervisor.choose_step(progress, rollout.control_hz)
@@ -41,8 +43,7 @@ def review_synthetically(method: Method, rollout: FailedRollout, progress: np.nd
         if scrub.step is None:
             return ReviewOutcome("rejected", None, None, time, scrub.reason)
         window = options[0]
-        return ReviewOutcome("picked", window, method.takeover_step(rollout, window, scrub.step), time,
-                             scrub.reason)
+        return ReviewOutcome("picked", window, method.takeover_step(rollout, window, scrub.step), time, scrub.reason)
     pick = supervisor.choose_snippet(progress, [window.span for window in options], rollout.control_hz)
     time = time_model.snippet_review([window.n_steps / rollout.control_hz for window in options])
     if pick.index is None:

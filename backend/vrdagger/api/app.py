@@ -9,7 +9,6 @@ from fastapi.responses import HTMLResponse
 from fastapi.staticfiles import StaticFiles
 
 import vrdagger
-from vrdagger.sim.catalog import sync_catalog
 from vrdagger.api.live_hub import LiveHub
 from vrdagger.api.routes import episodes, exports, health, scenes, session_socket, sessions
 from vrdagger.data.database import Database
@@ -17,6 +16,7 @@ from vrdagger.data.migrate import upgrade
 from vrdagger.data.recovery import recover_interrupted
 from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import Settings, get_settings
+from vrdagger.sim.catalog import sync_catalog
 
 NOT_BUILT = """<!doctype html><title>vrdagger</title><h1>vrdagger API is running</h1>
 <p>The page is not built: run <code>make up</code> (or <code>npm ci && npm run build</code> in frontend/).</p>"""

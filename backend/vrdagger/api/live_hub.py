@@ -83,8 +83,13 @@ class HubSession:
 class LiveHub:
     """Owns this process's side of the running sessions."""
 
-    def __init__(self, grace_s: float = 30.0, redis_url: str | None = None, celery_app=None,
-                 recorder_factory: RecorderFactory | None = None):
+    def __init__(
+        self,
+        grace_s: float = 30.0,
+        redis_url: str | None = None,
+        celery_app=None,
+        recorder_factory: RecorderFactory | None = None,
+    ):
         self.sessions: dict[str, HubSession] = {}
         self.grace_s = grace_s
         self.redis_url = redis_url
@@ -142,8 +147,7 @@ class LiveHub:
             from vrdagger.policy.live_policy import LivePolicy
 
             policy = LivePolicy(live.config.checkpoint, seed=live.config.seed)
-        live.actor = open_stream(live.session_id, live.config, recorder_factory=self.recorder_factory,
-                                 policy=policy)
+        live.actor = open_stream(live.session_id, live.config, recorder_factory=self.recorder_factory, policy=policy)
         live.bus = InProcessBus()
         live.runner = ActorRunner(live.actor, live.bus)
         live.thread = live.runner.start_thread()
@@ -156,8 +160,9 @@ class LiveHub:
                 from celery import Celery
 
                 app = self.celery_app = Celery("vrdagger", broker=self.redis_url, backend=self.redis_url)
-            send = functools.partial(app.send_task, "vrdagger.live.run_session",
-                                     args=[live.session_id, live.config.to_dict()], queue="live")
+            send = functools.partial(
+                app.send_task, "vrdagger.live.run_session", args=[live.session_id, live.config.to_dict()], queue="live"
+            )
             live.task_id = (await asyncio.get_running_loop().run_in_executor(None, send)).id
 
     async def _subscribe(self, live: HubSession, outbox: Outbox) -> None:

@@ -57,12 +57,14 @@ class ChunkWriterProcess:
 
     def _started(self) -> subprocess.Popen:
         if self._child is None or self._child.poll() is not None:
-            self._child = subprocess.Popen([sys.executable, "-m", "vrdagger.data.chunk_process"],
-                                           stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+            self._child = subprocess.Popen(
+                [sys.executable, "-m", "vrdagger.data.chunk_process"], stdin=subprocess.PIPE, stdout=subprocess.PIPE
+            )
         return self._child
 
-    def write(self, directory: Path, buffers: dict[str, np.ndarray], start: int, stop: int, progress: dict,
-              fsync: bool) -> None:
+    def write(
+        self, directory: Path, buffers: dict[str, np.ndarray], start: int, stop: int, progress: dict, fsync: bool
+    ) -> None:
         with self._lock:
             child = self._started()
             assert child.stdin is not None and child.stdout is not None  # Popen(stdin=PIPE, stdout=PIPE) sets both
@@ -110,8 +112,9 @@ def _arrays(directory: str, names: Iterable[str]) -> dict[str, zarr.Array]:
     return arrays
 
 
-def write_chunk(directory: str, buffers: dict[str, np.ndarray], start: int, stop: int, progress: dict,
-                fsync: bool) -> None:
+def write_chunk(
+    directory: str, buffers: dict[str, np.ndarray], start: int, stop: int, progress: dict, fsync: bool
+) -> None:
     """The chunk [start, stop) of every array, then the commit marker, holding the recording's lock (shared)
     so that recovery cannot salvage the episode under this write if the recording process has died meanwhile."""
     with open(Path(directory) / "lock", "a+") as lock:

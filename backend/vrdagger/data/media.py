@@ -22,8 +22,17 @@ from vrdagger.data.store import EpisodeStore
 class Mp4Writer:
     """An H.264 yuv420p MP4 written frame batch by frame batch; the file appears (renamed) on close()."""
 
-    def __init__(self, path: Path, fps: float, width: int, height: int, *, crf: int = 20,
-                 preset: str = "veryfast", gop: int | None = None):
+    def __init__(
+        self,
+        path: Path,
+        fps: float,
+        width: int,
+        height: int,
+        *,
+        crf: int = 20,
+        preset: str = "veryfast",
+        gop: int | None = None,
+    ):
         self.path = path
         self.width, self.height = width + width % 2, height + height % 2
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -85,8 +94,9 @@ def decode_mp4(path: Path) -> np.ndarray:
     return np.stack(frames) if frames else np.zeros((0, 0, 0, 3), np.uint8)
 
 
-def episode_media(store: EpisodeStore, episode_id: str, camera: str, start: int | None = None,
-                  stop: int | None = None) -> Path:
+def episode_media(
+    store: EpisodeStore, episode_id: str, camera: str, start: int | None = None, stop: int | None = None
+) -> Path:
     """The MP4 of one camera of an episode, steps [start, stop) (cached under DATA_DIR/media/<id>/)."""
     check_name(camera, "camera name")
     reader = store.open(episode_id)
@@ -102,8 +112,9 @@ def episode_media(store: EpisodeStore, episode_id: str, camera: str, start: int 
     return path
 
 
-def snippet_media(store: EpisodeStore, episode_id: str, camera: str, centre_step: int, window_steps: int
-                  ) -> tuple[Path, str]:
+def snippet_media(
+    store: EpisodeStore, episode_id: str, camera: str, centre_step: int, window_steps: int
+) -> tuple[Path, str]:
     """The review clip of a snippet: `window_steps` steps centred on `centre_step`. Returns the file and its
     path relative to DATA_DIR (for Snippet.media_path)."""
     half = window_steps // 2

@@ -116,8 +116,10 @@ class Round(Base):
     """One DAgger round of one task: collect `target_samples` new samples, then retrain."""
 
     __tablename__ = "rounds"
-    __table_args__ = (UniqueConstraint("task_id", "index", name="uq_rounds_task_index"),
-                      _one_of("status", ("open", "training", "closed"), "ck_rounds_status"))
+    __table_args__ = (
+        UniqueConstraint("task_id", "index", name="uq_rounds_task_index"),
+        _one_of("status", ("open", "training", "closed"), "ck_rounds_status"),
+    )
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
     task_id: Mapped[str] = mapped_column(ForeignKey("tasks.id", ondelete="CASCADE"), index=True)
@@ -136,8 +138,9 @@ class Budget(Base):
     """A limit a manager sets (samples, operator seconds, reviews) and how much of it is used."""
 
     __tablename__ = "budgets"
-    __table_args__ = (_one_of("resource", ("samples", "operator_seconds", "reviews", "episodes"),
-                              "ck_budgets_resource"),)
+    __table_args__ = (
+        _one_of("resource", ("samples", "operator_seconds", "reviews", "episodes"), "ck_budgets_resource"),
+    )
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
     task_id: Mapped[str | None] = mapped_column(ForeignKey("tasks.id", ondelete="CASCADE"), index=True)
@@ -169,8 +172,7 @@ class Checkpoint(Base):
     __tablename__ = "checkpoints"
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
-    training_run_id: Mapped[str | None] = mapped_column(ForeignKey("training_runs.id", ondelete="SET NULL"),
-                                                        index=True)
+    training_run_id: Mapped[str | None] = mapped_column(ForeignKey("training_runs.id", ondelete="SET NULL"), index=True)
     path: Mapped[str] = mapped_column(String(512))  # relative to DATA_DIR
     epoch: Mapped[int] = mapped_column(Integer, default=0)
     step: Mapped[int] = mapped_column(Integer, default=0)
@@ -231,8 +233,7 @@ class Episode(Base):
     round_id: Mapped[str | None] = mapped_column(ForeignKey("rounds.id", ondelete="SET NULL"), index=True)
     checkpoint_id: Mapped[str | None] = mapped_column(ForeignKey("checkpoints.id", ondelete="SET NULL"))
     # corrections: the rollout they correct and the step of that rollout where the human took over
-    parent_episode_id: Mapped[str | None] = mapped_column(ForeignKey("episodes.id", ondelete="SET NULL"),
-                                                          index=True)
+    parent_episode_id: Mapped[str | None] = mapped_column(ForeignKey("episodes.id", ondelete="SET NULL"), index=True)
     takeover_step: Mapped[int | None] = mapped_column(Integer)
     # derived datasets: the episode this one was computed from
     dataset_id: Mapped[str | None] = mapped_column(ForeignKey("datasets.id", ondelete="CASCADE"), index=True)
@@ -253,8 +254,9 @@ class Episode(Base):
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utc_now, index=True)
     finished_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True))
 
-    segments: Mapped[list[Segment]] = relationship(back_populates="episode", order_by="Segment.index",
-                                                   cascade="all, delete-orphan", passive_deletes=True)
+    segments: Mapped[list[Segment]] = relationship(
+        back_populates="episode", order_by="Segment.index", cascade="all, delete-orphan", passive_deletes=True
+    )
 
 
 class Segment(Base):
@@ -265,8 +267,10 @@ class Segment(Base):
     """
 
     __tablename__ = "segments"
-    __table_args__ = (UniqueConstraint("episode_id", "index", name="uq_segments_episode_index"),
-                      _one_of("actor", SEGMENT_ACTORS, "ck_segments_actor"))
+    __table_args__ = (
+        UniqueConstraint("episode_id", "index", name="uq_segments_episode_index"),
+        _one_of("actor", SEGMENT_ACTORS, "ck_segments_actor"),
+    )
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
     episode_id: Mapped[str] = mapped_column(ForeignKey("episodes.id", ondelete="CASCADE"), index=True)

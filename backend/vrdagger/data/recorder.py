@@ -75,15 +75,38 @@ class EpisodeMeta:
             raise ValueError(f"a {self.kind} needs parent_episode_id (the rollout it corrects)")
 
 
-ROW_FIELDS = ("kind", "task_id", "scene_id", "embodiment_id", "operator_id", "session_id", "round_id",
-              "checkpoint_id", "parent_episode_id", "takeover_step", "difficulty", "seed", "control_hz", "notes")
+ROW_FIELDS = (
+    "kind",
+    "task_id",
+    "scene_id",
+    "embodiment_id",
+    "operator_id",
+    "session_id",
+    "round_id",
+    "checkpoint_id",
+    "parent_episode_id",
+    "takeover_step",
+    "difficulty",
+    "seed",
+    "control_hz",
+    "notes",
+)
 
 
 class EpisodeRecorder:
-    def __init__(self, store: EpisodeStore, database: Database, meta: EpisodeMeta, *,
-                 episode_id: str | None = None, clock: Callable[[], float] = time.monotonic,
-                 chunk_steps: int = 32, fsync_chunks: bool = False, background_writes: bool = True,
-                 chunk_process: bool = False):
+    def __init__(
+        self,
+        store: EpisodeStore,
+        database: Database,
+        meta: EpisodeMeta,
+        *,
+        episode_id: str | None = None,
+        clock: Callable[[], float] = time.monotonic,
+        chunk_steps: int = 32,
+        fsync_chunks: bool = False,
+        background_writes: bool = True,
+        chunk_process: bool = False,
+    ):
         meta.validate()
         self.store = store
         self.database = database
@@ -96,9 +119,14 @@ class EpisodeRecorder:
         self._segments: list[dict] = []
         self._last_step_t = 0.0
         # the directory (with its lock) first, then the row: a directory without a row is always ours to clean
-        self.writer = store.create(self.id, self._store_meta(), chunk_steps=chunk_steps,
-                                   fsync_chunks=fsync_chunks, background=background_writes,
-                                   chunk_process=chunk_process)
+        self.writer = store.create(
+            self.id,
+            self._store_meta(),
+            chunk_steps=chunk_steps,
+            fsync_chunks=fsync_chunks,
+            background=background_writes,
+            chunk_process=chunk_process,
+        )
         try:
             with database.session() as db:
                 db.add(Episode(id=self.id, status="recording", **{k: getattr(meta, k) for k in ROW_FIELDS}))
@@ -177,8 +205,7 @@ class EpisodeRecorder:
         self._last_step_t = step.t
         return self.writer.append_row(step_row(step, len(self._segments) - 1))
 
-    def add_segment(self, actor: str, label: str = "", *, takeover_step: int | None = None,
-                    notes: str = "") -> int:
+    def add_segment(self, actor: str, label: str = "", *, takeover_step: int | None = None, notes: str = "") -> int:
         """Start a new labelled segment at the next step (closing the current one). Returns its index."""
         if actor not in SEGMENT_ACTORS:
             raise ValueError(f"unknown actor {actor!r} (one of {', '.join(SEGMENT_ACTORS)})")
@@ -197,17 +224,42 @@ class EpisodeRecorder:
             if self._segments:
                 self._segments[-1]["end_step"] = start
                 db.query(Segment).filter_by(episode_id=self.id, index=index - 1).update({"end_step": start})
-            db.add(Segment(episode_id=self.id, index=index, actor=actor, label=label, start_step=start,
-                           takeover_step=takeover_step, notes=notes))
-        self._segments.append({"index": index, "actor": actor, "label": label, "start_step": start,
-                               "end_step": None, "takeover_step": takeover_step, "notes": notes})
+            db.add(
+                Segment(
+                    episode_id=self.id,
+                    index=index,
+                    actor=actor,
+                    label=label,
+                    start_step=start,
+                    takeover_step=takeover_step,
+                    notes=notes,
+                )
+            )
+        self._segments.append(
+            {
+                "index": index,
+                "actor": actor,
+                "label": label,
+                "start_step": start,
+                "end_step": None,
+                "takeover_step": takeover_step,
+                "notes": notes,
+            }
+        )
         self.writer.set_segments(self._segments)
         return index
 
     # --- the end -------------------------------------------------------------------------------------------
-    def finish(self, *, success: bool | None = None, subtask_success: dict[str, bool] | None = None,
-               completion_time_s: float | None = None, notes: str | None = None,
-               collection_time: dict[str, float] | None = None, status: str = "finalised") -> Episode:
+    def finish(
+        self,
+        *,
+        success: bool | None = None,
+        subtask_success: dict[str, bool] | None = None,
+        completion_time_s: float | None = None,
+        notes: str | None = None,
+        collection_time: dict[str, float] | None = None,
+        status: str = "finalised",
+    ) -> Episode:
         """Finalise the store (atomic), then commit the row. `status="interrupted"` ends a recording that was
         cut short on purpose (e.g. the operator's headset disconnected for good)."""
         if self.finished:
@@ -218,11 +270,18 @@ class EpisodeRecorder:
         if self._segments:
             self._segments[-1]["end_step"] = n
         try:
-            final = self.writer.close({
-                "status": status, "success": success, "subtask_success": subtask_success or {},
-                "completion_time_s": completion_time_s, "notes": self.meta.notes if notes is None else notes,
-                "segments": self._segments, "finished_wall_time": time.time(), "duration_s": self._last_step_t,
-            })
+            final = self.writer.close(
+                {
+                    "status": status,
+                    "success": success,
+                    "subtask_success": subtask_success or {},
+                    "completion_time_s": completion_time_s,
+                    "notes": self.meta.notes if notes is None else notes,
+                    "segments": self._segments,
+                    "finished_wall_time": time.time(),
+                    "duration_s": self._last_step_t,
+                }
+            )
         except BaseException:
             self.writer.abandon()  # left for recovery, which salvages what reached the disk
             raise
@@ -241,11 +300,16 @@ class EpisodeRecorder:
             row.finished_at = utc_now()
             if notes is not None:
                 row.notes = notes
-            db.query(Segment).filter(Segment.episode_id == self.id, Segment.end_step.is_(None)).update(
-                {"end_step": n})
+            db.query(Segment).filter(Segment.episode_id == self.id, Segment.end_step.is_(None)).update({"end_step": n})
             if collection_time is not None:
-                db.add(CollectionTime(episode_id=self.id, operator_id=self.meta.operator_id,
-                                      round_id=self.meta.round_id, **collection_time))
+                db.add(
+                    CollectionTime(
+                        episode_id=self.id,
+                        operator_id=self.meta.operator_id,
+                        round_id=self.meta.round_id,
+                        **collection_time,
+                    )
+                )
         with self.database.session() as db:
             return self._row(db)
 
@@ -268,6 +332,10 @@ class EpisodeRecorder:
 
 def zeros_step(proprio: int, joints: int, ee: int, state: int, sim_time: float = 0.0) -> StepRecord:
     """A StepRecord of zeros with the given widths (handy for tools and tests)."""
-    return StepRecord(sim_time=sim_time, proprio=np.zeros(proprio, np.float32),
-                      joint_targets=np.zeros(joints, np.float32), ee_delta=np.zeros(ee, np.float32),
-                      sim_state=np.zeros(state))
+    return StepRecord(
+        sim_time=sim_time,
+        proprio=np.zeros(proprio, np.float32),
+        joint_targets=np.zeros(joints, np.float32),
+        ee_delta=np.zeros(ee, np.float32),
+        sim_state=np.zeros(state),
+    )

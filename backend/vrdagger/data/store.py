@@ -94,11 +94,24 @@ class StepRecord:
 
 
 # field name -> dtype; shapes come from the first step
-SCALAR_FIELDS = {"t": "float64", "wall_time": "float64", "sim_time": "float64", "mode": "uint8",
-                 "alignment_error": "float32", "aligned": "bool", "recording": "bool", "segment": "int16",
-                 "keypoints_valid": "bool"}
-VECTOR_FIELDS = {"proprio": "float32", "joint_targets": "float32", "ee_delta": "float32",
-                 "sim_state": "float64", "keypoints": "float32"}
+SCALAR_FIELDS = {
+    "t": "float64",
+    "wall_time": "float64",
+    "sim_time": "float64",
+    "mode": "uint8",
+    "alignment_error": "float32",
+    "aligned": "bool",
+    "recording": "bool",
+    "segment": "int16",
+    "keypoints_valid": "bool",
+}
+VECTOR_FIELDS = {
+    "proprio": "float32",
+    "joint_targets": "float32",
+    "ee_delta": "float32",
+    "sim_state": "float64",
+    "keypoints": "float32",
+}
 
 
 def _fsync_file(path: Path) -> None:
@@ -142,8 +155,9 @@ def write_chunk_arrays(arrays: dict[str, zarr.Array], buffers: dict[str, np.ndar
     count = stop - start
 
     async def write_all() -> None:  # one trip through zarr's event loop for all arrays, written concurrently
-        await asyncio.gather(*(array._async_array.setitem(slice(start, stop), buffers[name][:count])
-                               for name, array in arrays.items()))
+        await asyncio.gather(
+            *(array._async_array.setitem(slice(start, stop), buffers[name][:count]) for name, array in arrays.items())
+        )
 
     sync(write_all())
 
@@ -220,10 +234,24 @@ class EpisodeStore:
         return stale
 
     # --- writing -----------------------------------------------------------------------------------------
-    def create(self, episode_id: str, meta: dict, chunk_steps: int = 32, fsync_chunks: bool = False,
-               background: bool = True, chunk_process: bool = False) -> EpisodeWriter:
-        return EpisodeWriter(self, episode_id, meta, chunk_steps=chunk_steps, fsync_chunks=fsync_chunks,
-                             background=background, chunk_process=chunk_process)
+    def create(
+        self,
+        episode_id: str,
+        meta: dict,
+        chunk_steps: int = 32,
+        fsync_chunks: bool = False,
+        background: bool = True,
+        chunk_process: bool = False,
+    ) -> EpisodeWriter:
+        return EpisodeWriter(
+            self,
+            episode_id,
+            meta,
+            chunk_steps=chunk_steps,
+            fsync_chunks=fsync_chunks,
+            background=background,
+            chunk_process=chunk_process,
+        )
 
     def write_episode(self, episode_id: str, meta: dict, arrays: dict[str, np.ndarray]) -> dict:
         """Write a complete episode from whole arrays (derived datasets, imports), with the same atomicity."""
@@ -286,8 +314,14 @@ class EpisodeStore:
                 _truncate(directory, member_array(group, name), name, committed, chunk_steps)
             if committed and "t" in schema:
                 duration = float(np.asarray(member_array(group, "t")[committed - 1]))
-        final = {**meta, "status": "interrupted", "n_steps": committed, "schema": schema,
-                 "duration_s": duration, "interrupted_at": time.time()}
+        final = {
+            **meta,
+            "status": "interrupted",
+            "n_steps": committed,
+            "schema": schema,
+            "duration_s": duration,
+            "interrupted_at": time.time(),
+        }
         final.setdefault("segments", [])
         final["segments"] = _clamp_segments(progress.get("segments", final["segments"]), committed)
         _finish_directory(self, episode_id, directory, final)
@@ -300,8 +334,11 @@ class EpisodeStore:
         return target
 
     def delete(self, episode_id: str) -> None:
-        for directory in (self.final_dir(episode_id), self.recording_dir(episode_id),
-                          self.media_root / check_episode_id(episode_id)):
+        for directory in (
+            self.final_dir(episode_id),
+            self.recording_dir(episode_id),
+            self.media_root / check_episode_id(episode_id),
+        ):
             shutil.rmtree(directory, ignore_errors=True)
 
 
@@ -360,8 +397,16 @@ def _finish_directory(store: EpisodeStore, episode_id: str, directory: Path, fin
 class EpisodeWriter:
     """Appends steps to one episode being recorded. Not thread-safe: one recorder per episode."""
 
-    def __init__(self, store: EpisodeStore, episode_id: str, meta: dict, chunk_steps: int = 32,
-                 fsync_chunks: bool = False, background: bool = True, chunk_process: bool = False):
+    def __init__(
+        self,
+        store: EpisodeStore,
+        episode_id: str,
+        meta: dict,
+        chunk_steps: int = 32,
+        fsync_chunks: bool = False,
+        background: bool = True,
+        chunk_process: bool = False,
+    ):
         if chunk_steps < 1:
             raise ValueError("chunk_steps must be >= 1")
         self.store = store
@@ -378,8 +423,14 @@ class EpisodeWriter:
         self._lock = open(staging / "lock", "a+")
         fcntl.flock(self._lock, fcntl.LOCK_SH | fcntl.LOCK_NB)  # shared with a chunk writer process, see abandoned()
         os.rename(staging, self.directory)
-        self.meta = {"format_version": FORMAT_VERSION, "id": episode_id, "status": "recording",
-                     "chunk_steps": chunk_steps, "modes": list(MODES), **meta}
+        self.meta = {
+            "format_version": FORMAT_VERSION,
+            "id": episode_id,
+            "status": "recording",
+            "chunk_steps": chunk_steps,
+            "modes": list(MODES),
+            **meta,
+        }
         write_json_atomic(self.directory / "meta.json", self.meta, fsync=fsync_chunks)
         self.group = zarr.open_group(self.directory, mode="a", zarr_format=3)
         self.schema: dict[str, dict] | None = None
@@ -419,19 +470,29 @@ class EpisodeWriter:
             is_image = name.startswith("camera/")
             kwargs: dict[str, Any] = {"compressors": [IMAGE_CODEC]} if is_image else {}
             self.arrays[name] = group.create_array(
-                leaf, shape=(MAX_STEPS, *shape), chunks=(self.chunk_steps, *shape), dtype=spec["dtype"],
-                fill_value=_fill_value(spec["dtype"]), **kwargs)
+                leaf,
+                shape=(MAX_STEPS, *shape),
+                chunks=(self.chunk_steps, *shape),
+                dtype=spec["dtype"],
+                fill_value=_fill_value(spec["dtype"]),
+                **kwargs,
+            )
             self.buffers[name] = np.empty((self.chunk_steps, *shape), dtype=spec["dtype"])
         self._write_progress(self.n_committed)
 
     def _progress(self, committed: int, segments: list[dict] | None = None) -> dict:
         """The commit marker's content: progress.json says `committed` steps are on disk."""
-        return {"committed_steps": committed, "schema": self.schema,
-                "segments": self.segments if segments is None else segments, "time": time.time()}
+        return {
+            "committed_steps": committed,
+            "schema": self.schema,
+            "segments": self.segments if segments is None else segments,
+            "time": time.time(),
+        }
 
     def _write_progress(self, committed: int, segments: list[dict] | None = None) -> None:
-        write_json_atomic(self.directory / "progress.json", self._progress(committed, segments),
-                          fsync=self.fsync_chunks)
+        write_json_atomic(
+            self.directory / "progress.json", self._progress(committed, segments), fsync=self.fsync_chunks
+        )
 
     # --- appending -----------------------------------------------------------------------------------------
     def append_row(self, row: dict[str, np.ndarray]) -> int:
@@ -444,8 +505,10 @@ class EpisodeWriter:
             self._create_arrays(schema)
         if row.keys() != schema.keys():
             missing, extra = schema.keys() - row.keys(), row.keys() - schema.keys()
-            raise StoreError(f"step fields differ from the episode's first step: missing {sorted(missing)}, "
-                             f"unexpected {sorted(extra)}")
+            raise StoreError(
+                f"step fields differ from the episode's first step: missing {sorted(missing)}, "
+                f"unexpected {sorted(extra)}"
+            )
         slot = self.n_buffered
         for name, value in row.items():
             buffer = self.buffers[name]
@@ -485,8 +548,9 @@ class EpisodeWriter:
         if self.chunk_process:  # the child writes the chunk and the marker; this thread only waits for it
             from vrdagger.data import chunk_process
 
-            chunk_process.shared().write(self.directory, buffers, start, stop, self._progress(stop, segments),
-                                         self.fsync_chunks)
+            chunk_process.shared().write(
+                self.directory, buffers, start, stop, self._progress(stop, segments), self.fsync_chunks
+            )
             self.n_committed = stop
             return
         write_chunk_arrays(self.arrays, buffers, start, stop)
@@ -507,8 +571,13 @@ class EpisodeWriter:
         self.flush(wait=True)
         for name, array in self.arrays.items():
             _truncate(self.directory, array, name, self.n_committed, self.chunk_steps)
-        final = {**self.meta, **final_meta, "n_steps": self.n_committed, "schema": self.schema or {},
-                 "segments": _clamp_segments(final_meta.get("segments", self.segments), self.n_committed)}
+        final = {
+            **self.meta,
+            **final_meta,
+            "n_steps": self.n_committed,
+            "schema": self.schema or {},
+            "segments": _clamp_segments(final_meta.get("segments", self.segments), self.n_committed),
+        }
         final.setdefault("status", "finalised")
         if final["status"] == "recording":
             final["status"] = "finalised"
@@ -613,9 +682,14 @@ def step_row(step: StepRecord, segment: int) -> dict[str, np.ndarray]:
             raise StoreError(f"keypoints must be ({N_KEYPOINTS}, {KEYPOINT_WIDTH}), got {keypoints.shape}")
         valid = True
     row = {
-        "t": np.float64(step.t), "wall_time": np.float64(step.wall_time), "sim_time": np.float64(step.sim_time),
-        "mode": np.uint8(MODES.index(step.mode)), "alignment_error": np.float32(step.alignment_error),
-        "aligned": np.bool_(step.aligned), "recording": np.bool_(step.recording), "segment": np.int16(segment),
+        "t": np.float64(step.t),
+        "wall_time": np.float64(step.wall_time),
+        "sim_time": np.float64(step.sim_time),
+        "mode": np.uint8(MODES.index(step.mode)),
+        "alignment_error": np.float32(step.alignment_error),
+        "aligned": np.bool_(step.aligned),
+        "recording": np.bool_(step.recording),
+        "segment": np.int16(segment),
         "keypoints_valid": np.bool_(valid),
         "proprio": np.asarray(step.proprio, dtype=np.float32),
         "joint_targets": np.asarray(step.joint_targets, dtype=np.float32),

@@ -35,31 +35,56 @@ from vrdagger.retarget.haptics import HapticsConfig, HapticsMapper
 from vrdagger.retarget.retargeter import Retargeter, RetargeterConfig
 
 # HAND_FRAME button bits -> the command a press (rising edge) queues
-BUTTON_COMMANDS = ((Button.RECORD, Command.RECORD), (Button.PAUSE, Command.PAUSE), (Button.RESET, Command.RESET),
-                   (Button.TAKEOVER, Command.TAKE_OVER))
+BUTTON_COMMANDS = (
+    (Button.RECORD, Command.RECORD),
+    (Button.PAUSE, Command.PAUSE),
+    (Button.RESET, Command.RESET),
+    (Button.TAKEOVER, Command.TAKE_OVER),
+)
 MAX_PENDING_COMMANDS = 32
 _NO_HAND = np.zeros((len(frames.HAND_JOINTS), 3))  # what the retargeter is given while tracking is lost (unread)
 # STATE flags as plain ints: the tick packs them without building enum values
 _ALIGNED, _RECORDING, _TRACKING, _HOLDING, _OPERATOR, _DONE, _SUCCESS = (
-    int(StateFlag.ALIGNED), int(StateFlag.RECORDING), int(StateFlag.TRACKING), int(StateFlag.HOLDING),
-    int(StateFlag.OPERATOR), int(StateFlag.DONE), int(StateFlag.SUCCESS))
+    int(StateFlag.ALIGNED),
+    int(StateFlag.RECORDING),
+    int(StateFlag.TRACKING),
+    int(StateFlag.HOLDING),
+    int(StateFlag.OPERATOR),
+    int(StateFlag.DONE),
+    int(StateFlag.SUCCESS),
+)
 
 
 class LiveSessionActor(LiveStream):
-    def __init__(self, session_id: str, config: LiveConfig, recorder_factory: RecorderFactory | None = None,
-                 policy: Policy | None = None, clock: Callable[[], float] = time.monotonic):
+    def __init__(
+        self,
+        session_id: str,
+        config: LiveConfig,
+        recorder_factory: RecorderFactory | None = None,
+        policy: Policy | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ):
         task = config.task
         if task is None:
-            raise ValueError("a live session actor needs a task; a plain scene streams as a SceneStream "
-                             "(vrdagger.live.factory.open_stream picks it)")
+            raise ValueError(
+                "a live session actor needs a task; a plain scene streams as a SceneStream "
+                "(vrdagger.live.factory.open_stream picks it)"
+            )
         super().__init__(session_id, config, clock)
         from vrdagger.sim.assembly import HAND_PREFIX
         from vrdagger.sim.env import VRDaggerEnv
         from vrdagger.sim.glb_export import body_names
 
         c = config
-        self.env = env = VRDaggerEnv(task, c.embodiment, control_hz=c.control_hz, physics_dt=c.physics_dt,
-                                     time_limit=c.time_limit, wrist_mode="absolute", terminate_on_success=False)
+        self.env = env = VRDaggerEnv(
+            task,
+            c.embodiment,
+            control_hz=c.control_hz,
+            physics_dt=c.physics_dt,
+            time_limit=c.time_limit,
+            wrist_mode="absolute",
+            terminate_on_success=False,
+        )
         self.model = env.model
         self.scene_id = c.scene_id or f"{task}/{c.embodiment}"
         self.bodies = body_names(self.model)
@@ -72,8 +97,9 @@ class LiveSessionActor(LiveStream):
         self._site_ids = np.array([self.model.site(HAND_PREFIX + s).id for s in sites])
         self.mode = MODES[c.mode]
         self.controller = controller_for(c, env, self.retargeter, policy)
-        self.recording = EpisodeRecording(session_id, c, env, self.scene_id, self.hand, self.controller,
-                                          recorder_factory)
+        self.recording = EpisodeRecording(
+            session_id, c, env, self.scene_id, self.hand, self.controller, recorder_factory
+        )
         self._buttons = 0
         self._commands: deque[tuple[Command, int]] = deque(maxlen=MAX_PENDING_COMMANDS)
         self._applied_received = 0.0
@@ -166,25 +192,44 @@ class LiveSessionActor(LiveStream):
         actor, action = controller.act(self.phase, self.done, result, obs_before)
         aligned = self.alignment.update(matched, env.data.site_xpos[self._site_ids])
         amplitude = self.haptics.update(env.data.sensordata[env.index.touch_adr])
-        recorded = (actor is not None and state_before is not None and obs_before is not None
-                    and controller.records(actor, aligned.ok)
-                    and recording.record(state_before, obs_before, action, actor, self.hand.keypoints(hand_frame),
-                                         aligned.error, aligned.ok))
+        recorded = (
+            actor is not None
+            and state_before is not None
+            and obs_before is not None
+            and controller.records(actor, aligned.ok)
+            and recording.record(
+                state_before, obs_before, action, actor, self.hand.keypoints(hand_frame), aligned.error, aligned.ok
+            )
+        )
         recording.check()
         self._check_episode_end()
-        flags = ((_ALIGNED if aligned.ok else 0) | (_RECORDING if recorded else 0) | (_TRACKING if tracked else 0)
-                 | (_HOLDING if hand_frame is not None and not tracked else 0)
-                 | (_OPERATOR if controller.operator_in_control else 0) | (_DONE if self.done else 0)
-                 | (_SUCCESS if env.success else 0))
+        flags = (
+            (_ALIGNED if aligned.ok else 0)
+            | (_RECORDING if recorded else 0)
+            | (_TRACKING if tracked else 0)
+            | (_HOLDING if hand_frame is not None and not tracked else 0)
+            | (_OPERATOR if controller.operator_in_control else 0)
+            | (_DONE if self.done else 0)
+            | (_SUCCESS if env.success else 0)
+        )
         latency = (self.clock() - self._applied_received) * 1e3 if hand_frame is not None else float("nan")
         state = frames.StateFrame(
-            ack=hand_frame.seq if hand_frame is not None else frames.NO_ACK, alignment_error=aligned.error,
-            tau=self.config.tau, latency_ms=latency, flags=flags, mode=self.mode,
-            phase=Phase.DONE if self.done else self.phase, errors=sum(self.metrics.errors.values()),
-            recorded=recording.recorded_steps, haptics=amplitude)
+            ack=hand_frame.seq if hand_frame is not None else frames.NO_ACK,
+            alignment_error=aligned.error,
+            tau=self.config.tau,
+            latency_ms=latency,
+            flags=flags,
+            mode=self.mode,
+            phase=Phase.DONE if self.done else self.phase,
+            errors=sum(self.metrics.errors.values()),
+            recorded=recording.recorded_steps,
+            haptics=amplitude,
+        )
         t = env.time
-        out = [(frames.encode_poses(self.next_seq(frames.FrameType.POSES), t, env.body_poses()), True),
-               (frames.encode_state(self.next_seq(frames.FrameType.STATE), t, state), True)]
+        out = [
+            (frames.encode_poses(self.next_seq(frames.FrameType.POSES), t, env.body_poses()), True),
+            (frames.encode_state(self.next_seq(frames.FrameType.STATE), t, state), True),
+        ]
         self.metrics.tick_done(start, cpu_start, fresh)
         return out
 

@@ -76,8 +76,16 @@ def expert_stream(hello: dict, poses: np.ndarray, n_frames: int, rate_hz: float,
     return np.stack(out), np.ones(n_frames, bool)
 
 
-async def stream(url: str, source: str = "expert", seconds: float = 5.0, rate_hz: float = 90.0,
-                 ping_every: int = 9, seed: int = 0, buttons: int = 0, warmup_s: float = 1.0) -> dict:
+async def stream(
+    url: str,
+    source: str = "expert",
+    seconds: float = 5.0,
+    rate_hz: float = 90.0,
+    ping_every: int = 9,
+    seed: int = 0,
+    buttons: int = 0,
+    warmup_s: float = 1.0,
+) -> dict:
     import websockets
 
     async with websockets.connect(url, max_size=2**20, compression=None) as ws:
@@ -124,9 +132,16 @@ async def stream(url: str, source: str = "expert", seconds: float = 5.0, rate_hz
         ping_seq = 0
         for k in range(n):
             i = k % len(joints)
-            frame = frames.HandFrame(seq=k, time=time.perf_counter(), left_tracked=False,
-                                     right_tracked=bool(tracked[i]), head_tracked=True, buttons=buttons,
-                                     head=head, right=joints[i] if tracked[i] else empty)
+            frame = frames.HandFrame(
+                seq=k,
+                time=time.perf_counter(),
+                left_tracked=False,
+                right_tracked=bool(tracked[i]),
+                head_tracked=True,
+                buttons=buttons,
+                head=head,
+                right=joints[i] if tracked[i] else empty,
+            )
             await ws.send(frames.encode_hand_frame(frame))
             if ping_every and k % ping_every == 0:
                 pings[ping_seq] = time.perf_counter()
@@ -145,8 +160,16 @@ async def stream(url: str, source: str = "expert", seconds: float = 5.0, rate_hz
     if len(steady) >= 2 and steady[-1][0] > steady[0][0]:
         ratio = (steady[-1][1] - steady[0][1]) / (steady[-1][0] - steady[0][0])
 
-    return {"frames_sent": n, "wall_s": wall, "rate_hz": n / wall, "pings": ping_seq, "pongs": len(rtts),
-            "rtt_ms_p50": pct(rtts, 50), "rtt_ms_p99": pct(rtts, 99),
-            "server_latency_ms_p50": float(np.percentile(latencies, 50)) if latencies else None,
-            "server_latency_ms_p99": float(np.percentile(latencies, 99)) if latencies else None,
-            "sim_over_wall": ratio, **stats}
+    return {
+        "frames_sent": n,
+        "wall_s": wall,
+        "rate_hz": n / wall,
+        "pings": ping_seq,
+        "pongs": len(rtts),
+        "rtt_ms_p50": pct(rtts, 50),
+        "rtt_ms_p99": pct(rtts, 99),
+        "server_latency_ms_p50": float(np.percentile(latencies, 50)) if latencies else None,
+        "server_latency_ms_p99": float(np.percentile(latencies, 99)) if latencies else None,
+        "sim_over_wall": ratio,
+        **stats,
+    }

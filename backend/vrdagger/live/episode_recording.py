@@ -36,13 +36,21 @@ def ee_frame_delta(obs: dict, action: np.ndarray, n_joints: int) -> np.ndarray:
     """An absolute-wrist action's wrist target as the pose in the current end-effector frame (the policy's
     delta action): (R_ee^T (p* - p_ee), the first two columns of R_ee^T R*)."""
     p_ee, r_ee = obs["ee_pose"][:3], gram_schmidt(obs["ee_pose"][3:])
-    r_rel = r_ee.T @ gram_schmidt(action[n_joints + 3:n_joints + 9])
-    return np.concatenate([r_ee.T @ (action[n_joints:n_joints + 3] - p_ee), r_rel[:, 0], r_rel[:, 1]])
+    r_rel = r_ee.T @ gram_schmidt(action[n_joints + 3 : n_joints + 9])
+    return np.concatenate([r_ee.T @ (action[n_joints : n_joints + 3] - p_ee), r_rel[:, 0], r_rel[:, 1]])
 
 
 class EpisodeRecording:
-    def __init__(self, session_id: str, config: LiveConfig, env, scene_id: str, hand: OperatorHand,
-                 controller: ModeController, factory: RecorderFactory | None):
+    def __init__(
+        self,
+        session_id: str,
+        config: LiveConfig,
+        env,
+        scene_id: str,
+        hand: OperatorHand,
+        controller: ModeController,
+        factory: RecorderFactory | None,
+    ):
         self.session_id, self.config, self.env, self.scene_id = session_id, config, env, scene_id
         self.hand, self.controller, self.factory = hand, controller, factory
         self.armed = False
@@ -64,16 +72,34 @@ class EpisodeRecording:
     def meta(self) -> dict:
         """The episode's row and store meta (`vrdagger.data.recorder.EpisodeMeta` fields)."""
         c, env = self.config, self.env
-        return {"kind": self.controller.episode_kind, "task_id": c.task, "scene_id": self.scene_id,
-                "embodiment_id": c.embodiment, "operator_id": c.operator_id, "session_id": self.session_id,
-                "parent_episode_id": c.parent_episode_id, "takeover_step": c.takeover_step,
-                "difficulty": c.difficulty, "seed": self.seed, "control_hz": c.control_hz,
-                "sim_signature": env.signature, "joint_names": list(env.embodiment.joint_names),
-                "extra": {"calibration": self.hand.calibration.to_dict(), "tau": c.tau}}
+        return {
+            "kind": self.controller.episode_kind,
+            "task_id": c.task,
+            "scene_id": self.scene_id,
+            "embodiment_id": c.embodiment,
+            "operator_id": c.operator_id,
+            "session_id": self.session_id,
+            "parent_episode_id": c.parent_episode_id,
+            "takeover_step": c.takeover_step,
+            "difficulty": c.difficulty,
+            "seed": self.seed,
+            "control_hz": c.control_hz,
+            "sim_signature": env.signature,
+            "joint_names": list(env.embodiment.joint_names),
+            "extra": {"calibration": self.hand.calibration.to_dict(), "tau": c.tau},
+        }
 
     # ---- steps -------------------------------------------------------------------------------------------
-    def record(self, state_vector: np.ndarray, obs: dict, action: np.ndarray, actor: str,
-               keypoints: np.ndarray | None, error: float, aligned: bool) -> bool:
+    def record(
+        self,
+        state_vector: np.ndarray,
+        obs: dict,
+        action: np.ndarray,
+        actor: str,
+        keypoints: np.ndarray | None,
+        error: float,
+        aligned: bool,
+    ) -> bool:
         """Record one step (state and observation from before it); False if the recorder failed."""
         try:
             self._append(state_vector, obs, action, actor, keypoints, error, aligned)
@@ -95,13 +121,20 @@ class EpisodeRecording:
             recorder.add_segment(actor, label, takeover_step=takeover_step)
         n = self.env.embodiment.n_joints
         a = np.asarray(action, dtype=np.float64)
-        recorder.append(StepRecord(
-            sim_time=float(state_vector[0]), proprio=np.concatenate([obs["hand_qpos"], obs["ee_pose"]]),
-            joint_targets=a[:n], ee_delta=ee_frame_delta(obs, a, n) if actor == HUMAN else a[n:],
-            sim_state=state_vector,
-            keypoints=None if actor == POLICY or keypoints is None else np.asarray(keypoints, np.float32),
-            mode=actor, alignment_error=float(error) if math.isfinite(error) else float("nan"), aligned=bool(aligned),
-            recording=True))
+        recorder.append(
+            StepRecord(
+                sim_time=float(state_vector[0]),
+                proprio=np.concatenate([obs["hand_qpos"], obs["ee_pose"]]),
+                joint_targets=a[:n],
+                ee_delta=ee_frame_delta(obs, a, n) if actor == HUMAN else a[n:],
+                sim_state=state_vector,
+                keypoints=None if actor == POLICY or keypoints is None else np.asarray(keypoints, np.float32),
+                mode=actor,
+                alignment_error=float(error) if math.isfinite(error) else float("nan"),
+                aligned=bool(aligned),
+                recording=True,
+            )
+        )
         self.recorded_steps += 1
         if actor == HUMAN and not aligned:
             self.recorded_while_red += 1

@@ -17,7 +17,11 @@ def missing_references(database: Database, session_id: str, config: LiveConfig) 
     """Descriptions ("task 'valve'", ...) of the referenced rows `database` lacks; [] when all exist."""
     from vrdagger.data.models import Embodiment, OperatorSession, Task, User
 
-    wanted = ((Task, config.task, "task"), (Embodiment, config.embodiment, "embodiment"),
-              (User, config.operator_id, "operator"), (OperatorSession, session_id, "session"))
+    wanted = (
+        (Task, config.task, "task"),
+        (Embodiment, config.embodiment, "embodiment"),
+        (User, config.operator_id, "operator"),
+        (OperatorSession, session_id, "session"),
+    )
     with database.session() as db:
         return [f"{name} {key!r}" for model, key, name in wanted if key is not None and db.get(model, key) is None]

@@ -13,8 +13,13 @@ from vrdagger.live.scene_stream import SceneStream
 from vrdagger.live.stream import LiveStream
 
 
-def open_stream(session_id: str, config: LiveConfig, recorder_factory: RecorderFactory | None = None,
-                policy: Policy | None = None, clock: Callable[[], float] = time.monotonic) -> LiveStream:
+def open_stream(
+    session_id: str,
+    config: LiveConfig,
+    recorder_factory: RecorderFactory | None = None,
+    policy: Policy | None = None,
+    clock: Callable[[], float] = time.monotonic,
+) -> LiveStream:
     if config.task is None:
         return SceneStream(session_id, config, clock=clock)
     return LiveSessionActor(session_id, config, recorder_factory=recorder_factory, policy=policy, clock=clock)

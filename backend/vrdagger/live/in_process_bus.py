@@ -1,8 +1,8 @@
 """The embedded bus: the socket side and the actor in one process (no REDIS_URL).
 
-    socket side                                  actor side (`ActorRunner` thread)
-    send(envelope) ------- Inbox (bounded) ----> receive(timeout) -> actor.on_envelope / actor.tick
-    on_frame(frame, droppable) <--- callbacks -- publish(frames)
+socket side                                  actor side (`ActorRunner` thread)
+send(envelope) ------- Inbox (bounded) ----> receive(timeout) -> actor.on_envelope / actor.tick
+on_frame(frame, droppable) <--- callbacks -- publish(frames)
 """
 
 from __future__ import annotations

@@ -40,7 +40,7 @@ def commanded_pose(obs: dict, action: np.ndarray, n_joints: int) -> tuple[np.nda
     """(q*, p*, R*) of a delta-mode action at observation `obs` (world frame)."""
     a = np.asarray(action, dtype=float)
     p_ee, r_ee = obs["ee_pose"][:3], gram_schmidt(obs["ee_pose"][3:9])
-    return a[:n_joints], p_ee + r_ee @ a[n_joints:n_joints + 3], r_ee @ gram_schmidt(a[n_joints + 3:n_joints + 9])
+    return a[:n_joints], p_ee + r_ee @ a[n_joints : n_joints + 3], r_ee @ gram_schmidt(a[n_joints + 3 : n_joints + 9])
 
 
 @dataclass
@@ -69,8 +69,13 @@ class _Clock:
 class KeypointDriver:
     """One live session actor driven through keypoints; `run_episode(seed)` per seed (RESET between them)."""
 
-    def __init__(self, config: LiveConfig, controller_factory: ControllerFactory, keypoints: Keypoints,
-                 open_hand_q: np.ndarray | None = None):
+    def __init__(
+        self,
+        config: LiveConfig,
+        controller_factory: ControllerFactory,
+        keypoints: Keypoints,
+        open_hand_q: np.ndarray | None = None,
+    ):
         if config.side != "right":
             raise ValueError("the keypoint driver streams a right hand")
         self.config = config
@@ -116,9 +121,19 @@ class KeypointDriver:
             joints = self.keypoints(q, p, rot).astype(np.float32)
             if keep_keypoints:
                 self.keypoints_sent.append(joints)
-            self._send(frames.encode_hand_frame(frames.HandFrame(
-                seq=self.seq, time=self.clock.t, left_tracked=False, right_tracked=True, head_tracked=True,
-                head=HEAD, right=joints)))
+            self._send(
+                frames.encode_hand_frame(
+                    frames.HandFrame(
+                        seq=self.seq,
+                        time=self.clock.t,
+                        left_tracked=False,
+                        right_tracked=True,
+                        head_tracked=True,
+                        head=HEAD,
+                        right=joints,
+                    )
+                )
+            )
             self.clock.t += dt
             actor.tick(self.clock.t)
             steps += 1
@@ -126,10 +141,16 @@ class KeypointDriver:
                 errors.append(actor.alignment.error)
             aligned += bool(actor.alignment.ok)
         info = env.info()
-        return EpisodeOutcome(seed=seed, success=bool(env.success), subtask_success=bool(env.subtask_success),
-                              completion_time=info["completion_time"], steps=steps,
-                              alignment_error_mean=float(np.mean(errors)) if errors else float("nan"),
-                              aligned_fraction=aligned / max(1, steps), wall_s=time.perf_counter() - start)
+        return EpisodeOutcome(
+            seed=seed,
+            success=bool(env.success),
+            subtask_success=bool(env.subtask_success),
+            completion_time=info["completion_time"],
+            steps=steps,
+            alignment_error_mean=float(np.mean(errors)) if errors else float("nan"),
+            aligned_fraction=aligned / max(1, steps),
+            wall_s=time.perf_counter() - start,
+        )
 
     def close(self) -> None:
         self.actor.close()

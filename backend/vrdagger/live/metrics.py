@@ -43,8 +43,9 @@ class LiveMetrics:
             self.frame_seconds.append(elapsed + self.latest_decode_s)
             self.frame_cpu_seconds.append(time.thread_time() - cpu_start + self.latest_decode_cpu_s)
 
-    def stats(self, sim_time: float, recorded_steps: int = 0, recorded_while_red: int = 0,
-              record_failures: int = 0) -> dict:
+    def stats(
+        self, sim_time: float, recorded_steps: int = 0, recorded_while_red: int = 0, record_failures: int = 0
+    ) -> dict:
         """Counters and timing percentiles (ms): `tick_ms` per control step, `frame_ms` per applied hand frame;
         the recording's counters come from its owner (`EpisodeRecording`)."""
         ticks = np.array(self.tick_seconds) * 1e3
@@ -54,12 +55,23 @@ class LiveMetrics:
         def pct(a: np.ndarray, q: float) -> float | None:
             return float(np.percentile(a, q)) if len(a) else None
 
-        return {"ticks": self.ticks, "hand_frames": self.hand_frames, "coalesced": self.coalesced,
-                "errors": {str(k): v for k, v in self.errors.items()}, "sim_time": sim_time,
-                "tick_ms_p50": pct(ticks, 50), "tick_ms_p99": pct(ticks, 99),
-                "frame_ms_p50": pct(per_frame, 50), "frame_ms_p99": pct(per_frame, 99),
-                "frame_ms_max": float(per_frame.max()) if len(per_frame) else None, "frames_applied": len(per_frame),
-                "frame_cpu_ms_p50": pct(per_frame_cpu, 50), "frame_cpu_ms_p99": pct(per_frame_cpu, 99),
-                "frame_ms_quantiles": {str(q): pct(per_frame, q) for q in FRAME_QUANTILES},
-                "recorded_steps": recorded_steps, "recorded_while_red": recorded_while_red,
-                "record_failures": record_failures, "episodes_finished": self.episodes_finished}
+        return {
+            "ticks": self.ticks,
+            "hand_frames": self.hand_frames,
+            "coalesced": self.coalesced,
+            "errors": {str(k): v for k, v in self.errors.items()},
+            "sim_time": sim_time,
+            "tick_ms_p50": pct(ticks, 50),
+            "tick_ms_p99": pct(ticks, 99),
+            "frame_ms_p50": pct(per_frame, 50),
+            "frame_ms_p99": pct(per_frame, 99),
+            "frame_ms_max": float(per_frame.max()) if len(per_frame) else None,
+            "frames_applied": len(per_frame),
+            "frame_cpu_ms_p50": pct(per_frame_cpu, 50),
+            "frame_cpu_ms_p99": pct(per_frame_cpu, 99),
+            "frame_ms_quantiles": {str(q): pct(per_frame, q) for q in FRAME_QUANTILES},
+            "recorded_steps": recorded_steps,
+            "recorded_while_red": recorded_while_red,
+            "record_failures": record_failures,
+            "episodes_finished": self.episodes_finished,
+        }

@@ -32,8 +32,7 @@ class Recorder(Protocol):
     @property
     def error(self) -> BaseException | None: ...
     def append(self, step: StepRecord) -> int: ...
-    def add_segment(self, actor: str, label: str = "", *, takeover_step: int | None = None,
-                    notes: str = "") -> int: ...
+    def add_segment(self, actor: str, label: str = "", *, takeover_step: int | None = None, notes: str = "") -> int: ...
     def finish(self, *, success: bool | None = None, **kwargs: Any) -> Any: ...
     def interrupt(self) -> Any: ...
     def discard(self, reason: str = "") -> Any: ...
@@ -77,8 +76,9 @@ class MemoryRecorder(InlineRecorder):
         return len(self.episode.steps) - 1
 
     def add_segment(self, actor: str, label: str = "", *, takeover_step: int | None = None, notes: str = "") -> int:
-        self.episode.segments.append({"actor": actor, "label": label, "start_step": len(self.episode.steps),
-                                      "takeover_step": takeover_step})
+        self.episode.segments.append(
+            {"actor": actor, "label": label, "start_step": len(self.episode.steps), "takeover_step": takeover_step}
+        )
         return len(self.episode.segments) - 1
 
     def finish(self, *, success: bool | None = None, status: str = "finalised", **kwargs: Any) -> MemoryEpisode:
@@ -129,8 +129,7 @@ class BackgroundRecorder:
         self._calls: queue.SimpleQueue = queue.SimpleQueue()
         self.error: BaseException | None = None
         self.result: Any = None
-        self._thread = threading.Thread(target=self._run, args=(factory, meta), name="episode-recorder",
-                                        daemon=True)
+        self._thread = threading.Thread(target=self._run, args=(factory, meta), name="episode-recorder", daemon=True)
         self._thread.start()
 
     @property
@@ -199,8 +198,7 @@ def store_recorder_factory(data_dir, database, background: bool = True) -> Recor
     def make(meta: dict) -> Recorder:
         meta = {k: v for k, v in meta.items() if k in fields}
         # the row's references (task, embodiment, operator, session) must exist: a failure here is the recorder's
-        return StoreRecorder(EpisodeRecorder(store, database, EpisodeMeta(**meta), chunk_process=background),
-                             database)
+        return StoreRecorder(EpisodeRecorder(store, database, EpisodeMeta(**meta), chunk_process=background), database)
 
     if not background:
         return make

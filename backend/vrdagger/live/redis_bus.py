@@ -73,9 +73,9 @@ class RedisActorEndpoint:
                 self._local.put(batch)
                 continue
             # STOP is this actor's last message: what follows is for the session's next actor, so it goes back
-            if batch[stop + 1:]:
-                self.client.lpush(self.inbox, *reversed(batch[stop + 1:]))
-            self._local.put(batch[:stop + 1])
+            if batch[stop + 1 :]:
+                self.client.lpush(self.inbox, *reversed(batch[stop + 1 :]))
+            self._local.put(batch[: stop + 1])
             return
 
     def stop_reading(self) -> None:

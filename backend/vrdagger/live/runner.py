@@ -24,8 +24,14 @@ class ActorRunner:
     The endpoint: `receive(timeout) -> list[bytes]` (envelopes) and `publish(list[(frame, droppable)])`.
     """
 
-    def __init__(self, actor: LiveStream, endpoint, idle_timeout_s: float | None = None,
-                 max_lag_ticks: int = 3, heartbeat: Callable[[], None] | None = None):
+    def __init__(
+        self,
+        actor: LiveStream,
+        endpoint,
+        idle_timeout_s: float | None = None,
+        max_lag_ticks: int = 3,
+        heartbeat: Callable[[], None] | None = None,
+    ):
         self.actor, self.endpoint = actor, endpoint
         self.idle_timeout_s = idle_timeout_s
         self.max_lag_ticks = max_lag_ticks
@@ -84,10 +90,15 @@ class ActorRunner:
     def summary(self) -> dict:
         wall = time.monotonic() - (self.started_wall or time.monotonic())
         sim = self.actor.sim_time - (self.started_sim or 0.0)
-        return {**self.actor.stats(), "wall_s": wall, "sim_s": sim,
-                "realtime_ratio": sim / wall if wall > 0 else None, "late_ticks": self.late_ticks,
-                "dropped_ticks": self.dropped_ticks,
-                "tick_failures": self.tick_failures}
+        return {
+            **self.actor.stats(),
+            "wall_s": wall,
+            "sim_s": sim,
+            "realtime_ratio": sim / wall if wall > 0 else None,
+            "late_ticks": self.late_ticks,
+            "dropped_ticks": self.dropped_ticks,
+            "tick_failures": self.tick_failures,
+        }
 
     def start_thread(self) -> threading.Thread:
         thread = threading.Thread(target=self.run, name=f"live-{self.actor.session_id}", daemon=True)

@@ -64,10 +64,18 @@ class LiveStream:
         return self._seq[kind] - 1
 
     def hello(self) -> bytes:
-        info = {"protocol": frames.VERSION, "session_id": self.session_id, "scene_id": self.scene_id,
-                "bodies": self.bodies, "rate_hz": self.rate_hz, "mode": self.config.mode,
-                "task": self.config.task, "embodiment": self.embodiment_id, "tau": self.config.tau,
-                "fingers": list(self.fingers)}
+        info = {
+            "protocol": frames.VERSION,
+            "session_id": self.session_id,
+            "scene_id": self.scene_id,
+            "bodies": self.bodies,
+            "rate_hz": self.rate_hz,
+            "mode": self.config.mode,
+            "task": self.config.task,
+            "embodiment": self.embodiment_id,
+            "tau": self.config.tau,
+            "fingers": list(self.fingers),
+        }
         return frames.encode_hello(self.next_seq(frames.FrameType.HELLO), self.sim_time, info)
 
     def error(self, code: int, message: str) -> bytes:
@@ -79,14 +87,18 @@ class LiveStream:
         """One bus message (`vrdagger.live.envelope`) -> frames to send at once."""
         received_at = self.clock() if received_at is None else received_at
         kind, length = ENVELOPE.unpack_from(message)
-        payload = message[ENVELOPE.size:]
+        payload = message[ENVELOPE.size :]
         if kind == KIND_HELLO:
             return [(self.hello(), False)]
         if kind == KIND_TEXT:
             return [(self.error(frames.ErrorCode.MALFORMED, "text messages are not part of the protocol"), False)]
         if length > frames.MAX_FRAME_BYTES:
-            return [(self.error(frames.ErrorCode.TOO_LARGE,
-                                f"frame of {length} bytes exceeds {frames.MAX_FRAME_BYTES}"), False)]
+            return [
+                (
+                    self.error(frames.ErrorCode.TOO_LARGE, f"frame of {length} bytes exceeds {frames.MAX_FRAME_BYTES}"),
+                    False,
+                )
+            ]
         reply = self.on_message(payload, received_at)
         return [] if reply is None else [(reply, False)]
 

@@ -38,15 +38,30 @@ class HumanHandModel:
     """Bone geometry of an adult right hand (m), uniformly scaled by `scale`."""
 
     scale: float = 1.0
-    knuckles: dict[str, tuple[float, float, float]] = field(default_factory=lambda: {
-        "index": (0.095, 0.027, 0.0), "middle": (0.098, 0.005, 0.0), "ring": (0.094, -0.017, 0.0),
-        "pinky": (0.086, -0.037, 0.0)})
-    metacarpal_bases: dict[str, tuple[float, float, float]] = field(default_factory=lambda: {
-        "index": (0.012, 0.018, 0.0), "middle": (0.012, 0.005, 0.0), "ring": (0.012, -0.008, 0.0),
-        "pinky": (0.012, -0.02, 0.0)})
-    bones: dict[str, tuple[float, float, float]] = field(default_factory=lambda: {
-        "index": (0.045, 0.026, 0.022), "middle": (0.048, 0.028, 0.023), "ring": (0.045, 0.027, 0.022),
-        "pinky": (0.036, 0.02, 0.02)})
+    knuckles: dict[str, tuple[float, float, float]] = field(
+        default_factory=lambda: {
+            "index": (0.095, 0.027, 0.0),
+            "middle": (0.098, 0.005, 0.0),
+            "ring": (0.094, -0.017, 0.0),
+            "pinky": (0.086, -0.037, 0.0),
+        }
+    )
+    metacarpal_bases: dict[str, tuple[float, float, float]] = field(
+        default_factory=lambda: {
+            "index": (0.012, 0.018, 0.0),
+            "middle": (0.012, 0.005, 0.0),
+            "ring": (0.012, -0.008, 0.0),
+            "pinky": (0.012, -0.02, 0.0),
+        }
+    )
+    bones: dict[str, tuple[float, float, float]] = field(
+        default_factory=lambda: {
+            "index": (0.045, 0.026, 0.022),
+            "middle": (0.048, 0.028, 0.023),
+            "ring": (0.045, 0.027, 0.022),
+            "pinky": (0.036, 0.02, 0.02),
+        }
+    )
     thumb_base: tuple[float, float, float] = (0.022, 0.030, -0.006)
     thumb_bones: tuple[float, float, float] = (0.040, 0.034, 0.032)
 
@@ -89,8 +104,7 @@ def _ry(t: float) -> np.ndarray:
     return axis_angle_to_mat(np.array([0.0, 1.0, 0.0]), t)
 
 
-def hand_joints_local(angles: HandAngles, model: HumanHandModel | None = None
-                      ) -> tuple[np.ndarray, np.ndarray]:
+def hand_joints_local(angles: HandAngles, model: HumanHandModel | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(25, 3) positions and (25, 3, 3) rotations in the hand frame H, WebXR joint order."""
     model = model or HumanHandModel()
     s = model.scale
@@ -132,8 +146,9 @@ def hand_joints_local(angles: HandAngles, model: HumanHandModel | None = None
     return np.array([pos[j] for j in WEBXR_JOINTS]), np.array([rot[j] for j in WEBXR_JOINTS])
 
 
-def hand_joint_poses(angles: HandAngles, wrist_pos: np.ndarray, wrist_rot: np.ndarray,
-                     model: HumanHandModel | None = None) -> np.ndarray:
+def hand_joint_poses(
+    angles: HandAngles, wrist_pos: np.ndarray, wrist_rot: np.ndarray, model: HumanHandModel | None = None
+) -> np.ndarray:
     """(25, 7) world poses (px, py, pz, qw, qx, qy, qz) for a wrist at (wrist_pos, wrist_rot) (hand frame H)."""
     p, r = hand_joints_local(angles, model)
     wrist_rot = np.asarray(wrist_rot, dtype=float)
@@ -144,8 +159,9 @@ def hand_joint_poses(angles: HandAngles, wrist_pos: np.ndarray, wrist_rot: np.nd
     return np.concatenate([world_p, mat_to_quat(world_r)], axis=1)
 
 
-def keypoints_for_command(embodiment: str, q: np.ndarray, wrist_pos: np.ndarray, wrist_rot: np.ndarray,
-                          model: HumanHandModel | None = None) -> np.ndarray:
+def keypoints_for_command(
+    embodiment: str, q: np.ndarray, wrist_pos: np.ndarray, wrist_rot: np.ndarray, model: HumanHandModel | None = None
+) -> np.ndarray:
     """The 25 WebXR joint poses of a human hand making the commanded robot configuration at the commanded wrist."""
     angles = from_gripper(q) if embodiment == "parallel_gripper" else from_xhand(q)
     return hand_joint_poses(angles, wrist_pos, wrist_rot, model)

@@ -76,7 +76,7 @@ def stalled_starts(progress: np.ndarray, stretch_steps: int, min_gain: float = M
     if stretch_steps < 1:
         raise ValueError(f"stretch_steps must be at least 1, got {stretch_steps}")
     width = min(stretch_steps, len(progress))
-    first, last = progress[:len(progress) - width + 1], progress[width - 1:]  # every stretch's ends
+    first, last = progress[: len(progress) - width + 1], progress[width - 1 :]  # every stretch's ends
     return (first < GOAL) & (last - first < min_gain)
 
 
@@ -95,8 +95,14 @@ def stall_onset(progress: np.ndarray, stretch_steps: int, min_gain: float = MIN_
 
 
 class SimulatedSupervisor:
-    def __init__(self, rng: np.random.Generator, min_gain: float = MIN_GAIN, stall_s: float = STALL_S,
-                 lapse_p: float = LAPSE_P, scrub_sigma_s: float = SCRUB_SIGMA_S):
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        min_gain: float = MIN_GAIN,
+        stall_s: float = STALL_S,
+        lapse_p: float = LAPSE_P,
+        scrub_sigma_s: float = SCRUB_SIGMA_S,
+    ):
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy Generator (np.random.default_rng(seed)), got {type(rng).__name__}")
         if not 0 <= lapse_p <= 1:
@@ -113,15 +119,19 @@ class SimulatedSupervisor:
     def _lapses(self) -> bool:
         return bool(self.rng.random() < self.lapse_p)
 
-    def choose_snippet(self, progress: np.ndarray, windows: Sequence[tuple[int, int]],
-                       control_hz: float) -> SnippetChoice:
+    def choose_snippet(
+        self, progress: np.ndarray, windows: Sequence[tuple[int, int]], control_hz: float
+    ) -> SnippetChoice:
         """Pick one of the `windows` ([start, stop) step spans of the rollout, as shown) or reject all."""
         progress = _progress(progress)
         if not windows:
             raise ValueError("there is no snippet to choose from")
         stretch = _stretch_steps(self.stall_s, control_hz)
-        stalled = [i for i, (start, stop) in enumerate(windows)
-                   if window_stalls(progress, int(start), int(stop), stretch, self.min_gain)]
+        stalled = [
+            i
+            for i, (start, stop) in enumerate(windows)
+            if window_stalls(progress, int(start), int(stop), stretch, self.min_gain)
+        ]
         if self._lapses():
             return SnippetChoice(int(self.rng.integers(len(windows))), "lapse")
         if not stalled:

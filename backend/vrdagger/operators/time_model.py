@@ -64,8 +64,12 @@ class OperatorTime:
             _non_negative(name, getattr(self, name))
 
     def __add__(self, other: OperatorTime) -> OperatorTime:
-        return OperatorTime(self.watching_s + other.watching_s, self.deciding_s + other.deciding_s,
-                            self.aligning_s + other.aligning_s, self.correcting_s + other.correcting_s)
+        return OperatorTime(
+            self.watching_s + other.watching_s,
+            self.deciding_s + other.deciding_s,
+            self.aligning_s + other.aligning_s,
+            self.correcting_s + other.correcting_s,
+        )
 
     @property
     def review_s(self) -> float:
@@ -77,8 +81,12 @@ class OperatorTime:
 
     def collection_time_columns(self) -> dict[str, float]:
         """The CollectionTime row's parts (vrdagger.data.models.CollectionTime)."""
-        return {"review_s": self.review_s, "alignment_s": self.aligning_s, "correction_s": self.correcting_s,
-                "wall_clock_s": self.total_s}
+        return {
+            "review_s": self.review_s,
+            "alignment_s": self.aligning_s,
+            "correction_s": self.correcting_s,
+            "wall_clock_s": self.total_s,
+        }
 
 
 @dataclass(frozen=True)
@@ -132,8 +140,10 @@ class TimeModel:
             raise ValueError(f"correction_steps must be a non-negative integer, got {correction_steps!r}")
         if not _non_negative("control_hz", control_hz) > 0:
             raise ValueError("control_hz must be positive")
-        return OperatorTime(aligning_s=_non_negative("gate_open_s", gate_open_s) + self.reaction_s,
-                            correcting_s=correction_steps / control_hz)
+        return OperatorTime(
+            aligning_s=_non_negative("gate_open_s", gate_open_s) + self.reaction_s,
+            correcting_s=correction_steps / control_hz,
+        )
 
     def demonstration(self, gate_open_s: float, steps: int, control_hz: float) -> OperatorTime:
         """An offline demonstration (BC): no review; aligning at the clean start, then acting in real time."""

@@ -100,8 +100,9 @@ def validate_episodes(episodes: Sequence[Episode], config: DiffusionConfig) -> P
     )  # type: ignore[arg-type]
 
 
-def window_index(lengths: Sequence[int], horizon: int, n_obs_steps: int, first: Sequence[int] | None = None
-                 ) -> np.ndarray:
+def window_index(
+    lengths: Sequence[int], horizon: int, n_obs_steps: int, first: Sequence[int] | None = None
+) -> np.ndarray:
     """(windows, horizon) int64 indices into the concatenated episodes, edge-clamped per episode into
     [first[i], length - 1] (first: 0 by default).
 
@@ -125,7 +126,7 @@ def train_masks(episodes: Sequence[Episode]) -> list[np.ndarray]:
         if mask.shape != (length,) or mask.dtype != bool:
             raise DatasetError(f"episode {i}: train_mask must be (T,) bool, got {mask.dtype} {mask.shape}")
         marked = np.flatnonzero(mask)
-        if not len(marked) or not mask[marked[0]:].all():
+        if not len(marked) or not mask[marked[0] :].all():
             raise DatasetError(f"episode {i}: train_mask must mark one stretch of steps that runs to the end")
         masks.append(mask)
     return masks

@@ -23,15 +23,30 @@ HEADER_BYTES = HEADER.size  # 16
 
 HAND_JOINTS = (
     "wrist",
-    "thumb-metacarpal", "thumb-phalanx-proximal", "thumb-phalanx-distal", "thumb-tip",
-    "index-finger-metacarpal", "index-finger-phalanx-proximal", "index-finger-phalanx-intermediate",
-    "index-finger-phalanx-distal", "index-finger-tip",
-    "middle-finger-metacarpal", "middle-finger-phalanx-proximal", "middle-finger-phalanx-intermediate",
-    "middle-finger-phalanx-distal", "middle-finger-tip",
-    "ring-finger-metacarpal", "ring-finger-phalanx-proximal", "ring-finger-phalanx-intermediate",
-    "ring-finger-phalanx-distal", "ring-finger-tip",
-    "pinky-finger-metacarpal", "pinky-finger-phalanx-proximal", "pinky-finger-phalanx-intermediate",
-    "pinky-finger-phalanx-distal", "pinky-finger-tip",
+    "thumb-metacarpal",
+    "thumb-phalanx-proximal",
+    "thumb-phalanx-distal",
+    "thumb-tip",
+    "index-finger-metacarpal",
+    "index-finger-phalanx-proximal",
+    "index-finger-phalanx-intermediate",
+    "index-finger-phalanx-distal",
+    "index-finger-tip",
+    "middle-finger-metacarpal",
+    "middle-finger-phalanx-proximal",
+    "middle-finger-phalanx-intermediate",
+    "middle-finger-phalanx-distal",
+    "middle-finger-tip",
+    "ring-finger-metacarpal",
+    "ring-finger-phalanx-proximal",
+    "ring-finger-phalanx-intermediate",
+    "ring-finger-phalanx-distal",
+    "ring-finger-tip",
+    "pinky-finger-metacarpal",
+    "pinky-finger-phalanx-proximal",
+    "pinky-finger-phalanx-intermediate",
+    "pinky-finger-phalanx-distal",
+    "pinky-finger-tip",
 )
 POSE_FLOATS = 7  # px, py, pz, qw, qx, qy, qz
 HAND_PREFIX = struct.Struct("<BBHI")  # tracked, input, reserved, buttons
@@ -179,6 +194,7 @@ def decode_header(data: bytes) -> Header:
 
 # ---- server -> client ---------------------------------------------------------------------------------------
 
+
 def encode_hello(seq: int, time: float, info: dict) -> bytes:
     return _header(FrameType.HELLO, seq, time) + json.dumps(info, separators=(",", ":")).encode()
 
@@ -228,16 +244,26 @@ def encode_state(seq: int, time: float, state: StateFrame) -> bytes:
     haptics = np.ascontiguousarray(state.haptics, dtype="<f4").reshape(-1)
     if len(haptics) > 0xFF:
         raise ValueError(f"{len(haptics)} haptic channels do not fit a u8")
-    return (_header(FrameType.STATE, seq, time)
-            + STATE_PREFIX.pack(state.ack & 0xFFFFFFFF, state.alignment_error, state.tau, state.latency_ms,
-                                int(state.flags) & STATE_FLAG_MASK, int(state.mode), int(state.phase), len(haptics),
-                                state.errors & 0xFFFFFFFF, state.recorded & 0xFFFFFFFF)
-            + haptics.tobytes())
+    return (
+        _header(FrameType.STATE, seq, time)
+        + STATE_PREFIX.pack(
+            state.ack & 0xFFFFFFFF,
+            state.alignment_error,
+            state.tau,
+            state.latency_ms,
+            int(state.flags) & STATE_FLAG_MASK,
+            int(state.mode),
+            int(state.phase),
+            len(haptics),
+            state.errors & 0xFFFFFFFF,
+            state.recorded & 0xFFFFFFFF,
+        )
+        + haptics.tobytes()
+    )
 
 
 def encode_control(seq: int, client_time: float, command: int, argument: int = 0) -> bytes:
-    return _header(FrameType.CONTROL, seq, client_time) + CONTROL_BODY.pack(int(command), 0, 0,
-                                                                             argument & 0xFFFFFFFF)
+    return _header(FrameType.CONTROL, seq, client_time) + CONTROL_BODY.pack(int(command), 0, 0, argument & 0xFFFFFFFF)
 
 
 def _malformed(message: str) -> FrameError:
@@ -322,6 +348,7 @@ def decode_server_frame(data: bytes) -> tuple[Header, object]:
 
 # ---- client -> server ---------------------------------------------------------------------------------------
 
+
 def encode_ping(seq: int, client_time: float) -> bytes:
     return _header(FrameType.PING, seq, client_time)
 
@@ -329,9 +356,7 @@ def encode_ping(seq: int, client_time: float) -> bytes:
 def encode_hand_frame(frame: HandFrame) -> bytes:
     tracked = (frame.left_tracked << 0) | (frame.right_tracked << 1) | (frame.head_tracked << 2)
     prefix = HAND_PREFIX.pack(tracked, int(frame.input_kind), 0, frame.buttons & 0xFFFFFFFF)
-    poses = np.concatenate(
-        [np.reshape(frame.head, (1, POSE_FLOATS)), frame.left, frame.right]
-    ).astype("<f4")
+    poses = np.concatenate([np.reshape(frame.head, (1, POSE_FLOATS)), frame.left, frame.right]).astype("<f4")
     return _header(FrameType.HAND_FRAME, frame.seq, frame.time) + prefix + poses.tobytes()
 
 

@@ -32,8 +32,12 @@ class HandCalibration:
         return wrist + self.scale * (positions - wrist)
 
     def to_dict(self) -> dict:
-        return {"scale": self.scale, "human_length": self.human_length, "robot_length": self.robot_length,
-                "samples": self.samples}
+        return {
+            "scale": self.scale,
+            "human_length": self.human_length,
+            "robot_length": self.robot_length,
+            "samples": self.samples,
+        }
 
 
 def robot_reference_length(retargeter) -> float:

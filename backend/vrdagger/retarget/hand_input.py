@@ -29,8 +29,9 @@ class HandInput:
     seq: int = 0
 
     @classmethod
-    def from_frame(cls, frame: HandFrame, side: str = "right", max_span: float = 0.35,
-                   max_reach: float = 3.0) -> HandInput:
+    def from_frame(
+        cls, frame: HandFrame, side: str = "right", max_span: float = 0.35, max_reach: float = 3.0
+    ) -> HandInput:
         joints = frame.right if side == "right" else frame.left
         tracked = frame.right_tracked if side == "right" else frame.left_tracked
         pos = np.asarray(joints[:, :3], dtype=np.float64)

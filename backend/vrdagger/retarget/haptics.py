@@ -44,7 +44,7 @@ class HapticsMapper:
         c = self.config
         x = np.clip((np.asarray(force, dtype=float) - c.f_min) / (c.f_max - c.f_min), 0.0, 1.0)
         if c.curve == "power":
-            return x ** c.gamma
+            return x**c.gamma
         return np.log1p(c.log_k * x) / np.log1p(c.log_k)
 
     def update(self, force: np.ndarray) -> np.ndarray:

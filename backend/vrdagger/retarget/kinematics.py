@@ -70,8 +70,9 @@ class HandKinematics:
             if src >= 0 and src in actuated:
                 coupling[adr, actuated.index(src)] = c[1]
         self.coupling, self.offset = coupling, offset
-        self._direct = bool(np.allclose(offset, 0) and coupling.shape[0] == self.n
-                            and np.array_equal(coupling, np.eye(self.n)))
+        self._direct = bool(
+            np.allclose(offset, 0) and coupling.shape[0] == self.n and np.array_equal(coupling, np.eye(self.n))
+        )
         self._qadr = np.array([model.jnt_qposadr[j] for j in actuated])
         self._identity_dofs = bool(model.nv == self.n and np.array_equal(self._qadr, np.arange(self.n)))
         self.site_ids = [model.site(s).id for s in sites]

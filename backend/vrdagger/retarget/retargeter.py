@@ -124,22 +124,27 @@ class Retargeter:
             for k in FINGERTIP_JOINTS[1:]:
                 if k in site_of:
                     add("thumb-tip", k, cfg.pinch_weight)
-        self.vectors = KeypointVectorTerm(np.array(ro), np.array(rt), np.array(ho), np.array(ht), np.array(w),
-                                          self.n, len(names))
+        self.vectors = KeypointVectorTerm(
+            np.array(ro), np.array(rt), np.array(ho), np.array(ht), np.array(w), self.n, len(names)
+        )
         anchors = [a for a in spec.anchors if a in site_of] or [origin]
         self.anchor_names = anchors
-        self.anchors = AnchorTerm(np.array([site_of[a] for a in anchors]), np.array([JOINT_INDEX[a] for a in anchors]),
-                                  cfg.anchor_weight, self.n)
+        self.anchors = AnchorTerm(
+            np.array([site_of[a] for a in anchors]),
+            np.array([JOINT_INDEX[a] for a in anchors]),
+            cfg.anchor_weight,
+            self.n,
+        )
         self.joint_smoothness = JointSmoothnessTerm(cfg.joint_smoothness, self.n)
-        self.pose_smoothness = PoseSmoothnessTerm(cfg.pose_smoothness, cfg.translation_scale, cfg.rotation_scale,
-                                                  self.n)
+        self.pose_smoothness = PoseSmoothnessTerm(
+            cfg.pose_smoothness, cfg.translation_scale, cfg.rotation_scale, self.n
+        )
         self.terms: list[Term] = [self.vectors, self.anchors, self.joint_smoothness, self.pose_smoothness]
         tips = [site_of[k] for k in FINGERTIP_JOINTS if k in site_of]
         self.fingertip_sites = np.array(tips, dtype=int)
         self.fingertip_joints = np.array([JOINT_INDEX[k] for k in FINGERTIP_JOINTS if k in site_of], dtype=int)
         self.default_q = np.clip(spec.default_pose, self.lower, self.upper)
-        self.problem = StackedProblem(self.kin, self.vectors, self.anchors, self.joint_smoothness,
-                                      self.pose_smoothness)
+        self.problem = StackedProblem(self.kin, self.vectors, self.anchors, self.joint_smoothness, self.pose_smoothness)
         dim = self.n + 6
         self._box_lo = np.concatenate([np.zeros(self.n), np.full(3, -0.25), np.full(3, -0.5)])
         self._box_hi = -self._box_lo
@@ -212,16 +217,25 @@ class Retargeter:
         cost = self._lm(human, budget)
         return RetargetResult(self.q.copy(), self.rot.copy(), self.trans.copy(), cost, budget)
 
-    def objective_terms(self, human: np.ndarray, q: np.ndarray, rot: np.ndarray, trans: np.ndarray,
-                        q_prev: np.ndarray, rot_prev: np.ndarray, trans_prev: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
+    def objective_terms(
+        self,
+        human: np.ndarray,
+        q: np.ndarray,
+        rot: np.ndarray,
+        trans: np.ndarray,
+        q_prev: np.ndarray,
+        rot_prev: np.ndarray,
+        trans_prev: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(r, J) of Eq. 1 from the terms themselves (the reference the stacked fast path is tested against)."""
         for term in self.terms:
             term.set_target(FrameTarget(human, q_prev, rot_prev, trans_prev))
         kin = self.kin.evaluate(q)
         ev = Evaluation(q, rot, trans, kin.sites, kin.jac.copy())
-        return (np.concatenate([t.compute_residual(ev) for t in self.terms]),
-                np.concatenate([t.compute_jacobian(ev) for t in self.terms]))
+        return (
+            np.concatenate([t.compute_residual(ev) for t in self.terms]),
+            np.concatenate([t.compute_jacobian(ev) for t in self.terms]),
+        )
 
     def _lm(self, human: np.ndarray, budget: int) -> float:
         """Bounded Levenberg-Marquardt from the warm start (self.q, self.rot, self.trans); updates them."""
@@ -249,7 +263,7 @@ class Retargeter:
             q_new = qs[new]
             kernels.take_step(q, ts[slot], step, lower, upper, q_new, ts[new])
             quats[new][:] = quats[slot]
-            mujoco.mju_quatIntegrate(quats[new], step[n + 3:], 1.0)
+            mujoco.mju_quatIntegrate(quats[new], step[n + 3 :], 1.0)
             mujoco.mju_quat2Mat(rots[new], quats[new])
             cost_new = prob.residual(q_new, rots[new].reshape(3, 3), ts[new], new)
             if cost_new < cost:

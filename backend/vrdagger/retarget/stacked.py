@@ -41,8 +41,14 @@ class StackedProblem:
     evaluated without losing the current point's residual (the caller keeps the slot it accepts).
     """
 
-    def __init__(self, kin: HandKinematics, vectors: KeypointVectorTerm, anchors: AnchorTerm,
-                 joint: JointSmoothnessTerm, pose: PoseSmoothnessTerm):
+    def __init__(
+        self,
+        kin: HandKinematics,
+        vectors: KeypointVectorTerm,
+        anchors: AnchorTerm,
+        joint: JointSmoothnessTerm,
+        pose: PoseSmoothnessTerm,
+    ):
         self.kin = kin
         n = self.n = kin.n
         k = len(kin.site_ids)
@@ -71,9 +77,9 @@ class StackedProblem:
         self._p = [np.zeros((npt, 3)), np.zeros((npt, 3))]  # P = C S at each slot's point
         self._xi = [np.zeros(6), np.zeros(6)]
         self.jac = np.zeros((m, dim))
-        jp = self.jac[:3 * npt].reshape(npt, 3, dim)
-        jp[n_vec:, :, n:n + 3] = self.sqrt_la * np.eye(3)  # c_i I: constant, zero on vector rows
-        self.jac[3 * npt:3 * npt + n, :n] = self.sqrt_lq * np.eye(n)
+        jp = self.jac[: 3 * npt].reshape(npt, 3, dim)
+        jp[n_vec:, :, n : n + 3] = self.sqrt_la * np.eye(3)  # c_i I: constant, zero on vector rows
+        self.jac[3 * npt : 3 * npt + n, :n] = self.sqrt_lq * np.eye(n)
         self.goal = np.zeros((npt, 3))
         self.hess = np.zeros((dim, dim))
         self.grad = np.zeros(dim)
@@ -92,12 +98,39 @@ class StackedProblem:
     # ---- evaluation (the arithmetic is compiled: `vrdagger.retarget.stacked_kernels`) ------------------------------
     def residual(self, q: np.ndarray, rot: np.ndarray, trans: np.ndarray, slot: int) -> float:
         """Fill residual slot `slot` at (q, R, t) and return the cost |r|^2 (runs the forward kinematics)."""
-        return kernels.residual(self.kin.forward(q), self._c_index, self._c_weight, self.c_t, self.goal, rot, trans,
-                                q, self.q_prev, self.sqrt_lq, self.rot_prev, self.trans_prev, self.pose_scale,
-                                self._p[slot], self._r[slot], self._xi[slot])
+        return kernels.residual(
+            self.kin.forward(q),
+            self._c_index,
+            self._c_weight,
+            self.c_t,
+            self.goal,
+            rot,
+            trans,
+            q,
+            self.q_prev,
+            self.sqrt_lq,
+            self.rot_prev,
+            self.trans_prev,
+            self.pose_scale,
+            self._p[slot],
+            self._r[slot],
+            self._xi[slot],
+        )
 
     def jacobian(self, rot: np.ndarray, slot: int) -> None:
         """J at the point whose residual fills `slot`, which must be the last one evaluated (the kinematics
         data still hold it); then J^T J and J^T r into `hess` / `grad`."""
-        kernels.jacobian(self.kin.jacobians(), self._c_index, self._c_weight, rot, self._p[slot], self._xi[slot],
-                         self.pose_scale, self.n, self.jac, self._r[slot], self.hess, self.grad)
+        kernels.jacobian(
+            self.kin.jacobians(),
+            self._c_index,
+            self._c_weight,
+            rot,
+            self._p[slot],
+            self._xi[slot],
+            self.pose_scale,
+            self.n,
+            self.jac,
+            self._r[slot],
+            self.hess,
+            self.grad,
+        )

@@ -25,13 +25,14 @@ def sparse_rows(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     index, weight = np.zeros((len(c), width), np.int64), np.zeros((len(c), width))
     for i, row in enumerate(c):
         nonzero = np.flatnonzero(row)
-        index[i, :len(nonzero)], weight[i, :len(nonzero)] = nonzero, row[nonzero]
+        index[i, : len(nonzero)], weight[i, : len(nonzero)] = nonzero, row[nonzero]
     return index, weight
 
 
 @njit(cache=True)
-def residual(sites, c_index, c_weight, c_t, goal, rot, trans, q, q_prev, sqrt_lq, rot_prev, trans_prev, pose_scale,
-             p, r, xi) -> float:
+def residual(
+    sites, c_index, c_weight, c_t, goal, rot, trans, q, q_prev, sqrt_lq, rot_prev, trans_prev, pose_scale, p, r, xi
+) -> float:
     """Fill r = [R P_i + c_i t - G_i ; sqrt(lq) (q - q_prev) ; S log(T_prev^-1 T)], with P = C sites into p and
     the pose log into xi. Returns |r|^2. C is given by its nonzeros per row (`sparse_rows`)."""
     npt, nnz = c_index.shape
@@ -44,8 +45,9 @@ def residual(sites, c_index, c_weight, c_t, goal, rot, trans, q, q_prev, sqrt_lq
             p[i, a] = s
     for i in range(npt):
         for a in range(3):
-            r[3 * i + a] = (rot[a, 0] * p[i, 0] + rot[a, 1] * p[i, 1] + rot[a, 2] * p[i, 2]
-                            + c_t[i] * trans[a] - goal[i, a])
+            r[3 * i + a] = (
+                rot[a, 0] * p[i, 0] + rot[a, 1] * p[i, 1] + rot[a, 2] * p[i, 2] + c_t[i] * trans[a] - goal[i, a]
+            )
     base = 3 * npt
     for j in range(n):
         r[base + j] = sqrt_lq * (q[j] - q_prev[j])
@@ -54,8 +56,11 @@ def residual(sites, c_index, c_weight, c_t, goal, rot, trans, q, q_prev, sqrt_lq
     for a in range(3):
         for b in range(3):
             rel_rot[a, b] = rot_prev[0, a] * rot[0, b] + rot_prev[1, a] * rot[1, b] + rot_prev[2, a] * rot[2, b]
-        rel_trans[a] = (rot_prev[0, a] * (trans[0] - trans_prev[0]) + rot_prev[1, a] * (trans[1] - trans_prev[1])
-                        + rot_prev[2, a] * (trans[2] - trans_prev[2]))
+        rel_trans[a] = (
+            rot_prev[0, a] * (trans[0] - trans_prev[0])
+            + rot_prev[1, a] * (trans[1] - trans_prev[1])
+            + rot_prev[2, a] * (trans[2] - trans_prev[2])
+        )
     xi[:] = se3_log(rel_rot, rel_trans)
     for j in range(6):
         r[base + n + j] = pose_scale[j] * xi[j]

@@ -29,5 +29,7 @@ def standard_motion_errors(spec: EmbodimentSpec | str) -> np.ndarray:
 
 def standard_motion_summary(spec: EmbodimentSpec | str) -> str:
     errors = standard_motion_errors(spec) * 1000
-    return (f"fingertips mean {errors.mean():.2f} mm, p95 {np.percentile(errors, 95):.2f} mm, "
-            f"max {errors.max():.2f} mm over {len(errors)} frames")
+    return (
+        f"fingertips mean {errors.mean():.2f} mm, p95 {np.percentile(errors, 95):.2f} mm, "
+        f"max {errors.max():.2f} mm over {len(errors)} frames"
+    )

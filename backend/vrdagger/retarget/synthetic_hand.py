@@ -28,11 +28,17 @@ J = {name: i for i, name in enumerate(HAND_JOINTS)}
 # open right hand in the hand frame (+x distal, +y radial/thumb side, +z dorsal), metres
 _TEMPLATE = {
     "wrist": (0.0, 0.0, 0.0),
-    "thumb-metacarpal": (0.022, 0.030, -0.006), "thumb-phalanx-proximal": (0.046, 0.062, -0.006),
-    "thumb-phalanx-distal": (0.066, 0.089, -0.006), "thumb-tip": (0.086, 0.116, -0.006),
+    "thumb-metacarpal": (0.022, 0.030, -0.006),
+    "thumb-phalanx-proximal": (0.046, 0.062, -0.006),
+    "thumb-phalanx-distal": (0.066, 0.089, -0.006),
+    "thumb-tip": (0.086, 0.116, -0.006),
 }
-_FINGERS = (("index", 0.027, 0.096, (0.045, 0.025, 0.020)), ("middle", 0.005, 0.099, (0.048, 0.028, 0.020)),
-            ("ring", -0.017, 0.095, (0.045, 0.025, 0.019)), ("pinky", -0.037, 0.087, (0.036, 0.020, 0.017)))
+_FINGERS = (
+    ("index", 0.027, 0.096, (0.045, 0.025, 0.020)),
+    ("middle", 0.005, 0.099, (0.048, 0.028, 0.020)),
+    ("ring", -0.017, 0.095, (0.045, 0.025, 0.019)),
+    ("pinky", -0.037, 0.087, (0.036, 0.020, 0.017)),
+)
 for _f, _y, _x0, _lens in _FINGERS:
     _TEMPLATE[f"{_f}-finger-metacarpal"] = (0.02, 0.4 * _y, 0.0)
     _x = _x0
@@ -45,18 +51,25 @@ TEMPLATE = np.array([_TEMPLATE[name] for name in HAND_JOINTS])
 WEBXR_FROM_HAND = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])  # columns: X=-y, Y=z, Z=-x
 
 
-def human_keypoints(retargeter, q: np.ndarray, rot: np.ndarray, trans: np.ndarray,
-                    hand_scale: float = 1.0) -> np.ndarray:
+def human_keypoints(
+    retargeter, q: np.ndarray, rot: np.ndarray, trans: np.ndarray, hand_scale: float = 1.0
+) -> np.ndarray:
     """(25, 7) WebXR joints (px, py, pz, qw, qx, qy, qz), world frame, of a human hand matching the robot pose."""
     local = TEMPLATE.copy()
     robot = retargeter.kin.evaluate(np.asarray(q, float), jacobian=False).sites
     for k, name in enumerate(retargeter.keypoint_names):
         local[J[name]] = robot[k]
     for f in ("index", "middle", "ring", "pinky"):
-        p, i, d, t = (J[f"{f}-finger-phalanx-proximal"], J[f"{f}-finger-phalanx-intermediate"],
-                      J[f"{f}-finger-phalanx-distal"], J[f"{f}-finger-tip"])
-        if f"{f}-finger-phalanx-distal" not in retargeter.keypoint_names and \
-                f"{f}-finger-tip" in retargeter.keypoint_names:
+        p, i, d, t = (
+            J[f"{f}-finger-phalanx-proximal"],
+            J[f"{f}-finger-phalanx-intermediate"],
+            J[f"{f}-finger-phalanx-distal"],
+            J[f"{f}-finger-tip"],
+        )
+        if (
+            f"{f}-finger-phalanx-distal" not in retargeter.keypoint_names
+            and f"{f}-finger-tip" in retargeter.keypoint_names
+        ):
             local[d] = local[i] + 0.55 * (local[t] - local[i])
         m = J[f"{f}-finger-metacarpal"]
         if f"{f}-finger-metacarpal" not in retargeter.keypoint_names:
@@ -76,8 +89,14 @@ class StreamSample:
     trans: np.ndarray
 
 
-def scripted_motion(retargeter, n_frames: int, rate_hz: float = 90.0, seed: int = 0,
-                    start: np.ndarray | None = None, hand_scale: float = 1.0) -> list[StreamSample]:
+def scripted_motion(
+    retargeter,
+    n_frames: int,
+    rate_hz: float = 90.0,
+    seed: int = 0,
+    start: np.ndarray | None = None,
+    hand_scale: float = 1.0,
+) -> list[StreamSample]:
     """Reach, close the hand, rotate the wrist, open, move on: smooth like an operator's hand."""
     rng = np.random.default_rng(seed)
     lo, hi = retargeter.lower, retargeter.upper
@@ -91,15 +110,28 @@ def scripted_motion(retargeter, n_frames: int, rate_hz: float = 90.0, seed: int 
         close = 0.5 - 0.5 * np.cos(2 * np.pi * t / 2.4)
         q = open_q + close * (closed_q - open_q)
         trans = base + 0.08 * np.sin(2 * np.pi * t / np.array([3.1, 4.3, 5.7]) + phase)
-        rot = lie.so3_exp(np.array([0.6 * np.sin(2 * np.pi * t / 3.7), 0.3 * np.sin(2 * np.pi * t / 5.3),
-                                    0.4 * np.sin(2 * np.pi * t / 4.1)]))
+        rot = lie.so3_exp(
+            np.array(
+                [
+                    0.6 * np.sin(2 * np.pi * t / 3.7),
+                    0.3 * np.sin(2 * np.pi * t / 5.3),
+                    0.4 * np.sin(2 * np.pi * t / 4.1),
+                ]
+            )
+        )
         out.append(StreamSample(t, human_keypoints(retargeter, q, rot, trans, hand_scale), True, q, rot, trans))
     return out
 
 
-def corrupt(joints: np.ndarray, seed: int = 0, noise_m: float = 0.003, loss_rate: float = 0.004,
-            loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002,
-            noise_rad: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+def corrupt(
+    joints: np.ndarray,
+    seed: int = 0,
+    noise_m: float = 0.003,
+    loss_rate: float = 0.004,
+    loss_frames: tuple[int, int] = (5, 40),
+    glitch_rate: float = 0.002,
+    noise_rad: float = 0.02,
+) -> tuple[np.ndarray, np.ndarray]:
     """Tracking as a headset delivers it, for a clean stream (N, 25, 7): Gaussian jitter on the positions (std
     `noise_m`) and orientations (a rotation of std `noise_rad` per axis, applied in the joint frame), bursts of lost
     tracking (joints zero, flag clear), and rare wild joints (a joint thrown metres away, flag still set).
@@ -126,20 +158,33 @@ def corrupt(joints: np.ndarray, seed: int = 0, noise_m: float = 0.003, loss_rate
     return out, tracked
 
 
-def recorded_style(samples: list[StreamSample], seed: int = 0, noise_m: float = 0.003, loss_rate: float = 0.004,
-                   loss_frames: tuple[int, int] = (5, 40), glitch_rate: float = 0.002) -> list[StreamSample]:
+def recorded_style(
+    samples: list[StreamSample],
+    seed: int = 0,
+    noise_m: float = 0.003,
+    loss_rate: float = 0.004,
+    loss_frames: tuple[int, int] = (5, 40),
+    glitch_rate: float = 0.002,
+) -> list[StreamSample]:
     """`corrupt` applied to a stream of samples (ground truth kept)."""
-    joints, tracked = corrupt(np.stack([s.joints for s in samples]), seed, noise_m, loss_rate, loss_frames,
-                              glitch_rate)
-    return [StreamSample(s.time, j, bool(t), s.q, s.rot, s.trans)
-            for s, j, t in zip(samples, joints, tracked, strict=True)]
+    joints, tracked = corrupt(np.stack([s.joints for s in samples]), seed, noise_m, loss_rate, loss_frames, glitch_rate)
+    return [
+        StreamSample(s.time, j, bool(t), s.q, s.rot, s.trans) for s, j, t in zip(samples, joints, tracked, strict=True)
+    ]
 
 
-def hand_frame(sample: StreamSample, seq: int, client_time: float, buttons: int = 0,
-               side: str = "right") -> HandFrame:
+def hand_frame(sample: StreamSample, seq: int, client_time: float, buttons: int = 0, side: str = "right") -> HandFrame:
     empty = np.zeros((25, 7), np.float32)
     joints = sample.joints.astype(np.float32)
     head = np.array([0.0, 0.0, 1.5, 1.0, 0.0, 0.0, 0.0], np.float32)
-    return HandFrame(seq=seq, time=client_time, left_tracked=sample.tracked and side == "left",
-                     right_tracked=sample.tracked and side == "right", head_tracked=True, buttons=buttons,
-                     head=head, left=joints if side == "left" else empty, right=joints if side == "right" else empty)
+    return HandFrame(
+        seq=seq,
+        time=client_time,
+        left_tracked=sample.tracked and side == "left",
+        right_tracked=sample.tracked and side == "right",
+        head_tracked=True,
+        buttons=buttons,
+        head=head,
+        left=joints if side == "left" else empty,
+        right=joints if side == "right" else empty,
+    )

@@ -64,8 +64,9 @@ class ActionLayout:
 
     def pack(self, hand: np.ndarray, wrist_pos: np.ndarray, wrist_rot: np.ndarray) -> np.ndarray:
         """Build actions from joint targets (..., n), positions (..., 3) and rotation matrices (..., 3, 3)."""
-        return np.concatenate([np.asarray(hand, dtype=np.float64), np.asarray(wrist_pos, dtype=np.float64),
-                               mat_to_r6(wrist_rot)], axis=-1)
+        return np.concatenate(
+            [np.asarray(hand, dtype=np.float64), np.asarray(wrist_pos, dtype=np.float64), mat_to_r6(wrist_rot)], axis=-1
+        )
 
     def validate(self, action: object, batch: int | None = None) -> np.ndarray:
         """Return the action as float64 or raise ActionError saying what is wrong (shape, NaN/inf, 6D)."""
@@ -75,8 +76,10 @@ class ActionLayout:
             raise ActionError(f"action is not numeric: {exc}") from None
         expected = (self.dim,) if batch is None else (batch, self.dim)
         if arr.shape != expected:
-            raise ActionError(f"action has shape {arr.shape}, expected {expected} "
-                              f"({self.n_joints} joint targets + 3 wrist position + 6 wrist rotation)")
+            raise ActionError(
+                f"action has shape {arr.shape}, expected {expected} "
+                f"({self.n_joints} joint targets + 3 wrist position + 6 wrist rotation)"
+            )
         if not np.all(np.isfinite(arr)):
             bad = np.argwhere(~np.isfinite(arr.reshape(-1, self.dim)))[0]
             raise ActionError(f"action contains NaN or inf (first at index {int(bad[-1])})")
@@ -85,9 +88,17 @@ class ActionLayout:
         return arr
 
 
-def wrist_targets(action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, ee_quat: np.ndarray, mode: str,
-                  max_delta_pos: float, max_delta_rot: float, lo: np.ndarray, hi: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def wrist_targets(
+    action: np.ndarray,
+    layout: ActionLayout,
+    ee_pos: np.ndarray,
+    ee_quat: np.ndarray,
+    mode: str,
+    max_delta_pos: float,
+    max_delta_rot: float,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """(target positions (..., 3), target quaternions (..., 4)) for validated actions, see the module doc."""
     p = action[..., layout.wrist_pos]
     rot = r6_to_mat(action[..., layout.wrist_rot6d])
@@ -115,9 +126,17 @@ def _gram_schmidt_quat(r6: np.ndarray) -> np.ndarray:
     return quat
 
 
-def wrist_target_single(action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, ee_quat: np.ndarray,
-                        mode: str, max_delta_pos: float, max_delta_rot: float, lo: np.ndarray, hi: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
+def wrist_target_single(
+    action: np.ndarray,
+    layout: ActionLayout,
+    ee_pos: np.ndarray,
+    ee_quat: np.ndarray,
+    mode: str,
+    max_delta_pos: float,
+    max_delta_rot: float,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """`wrist_targets` for one unbatched action (same maths, scalar MuJoCo routines)."""
     p = action[layout.wrist_pos].copy()
     q = _gram_schmidt_quat(action[layout.wrist_rot6d])

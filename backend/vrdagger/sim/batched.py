@@ -28,8 +28,9 @@ Policy = Callable[[dict[str, np.ndarray]], np.ndarray]
 class BatchedEnv:
     """`num_envs` copies of `VRDaggerEnv(task, embodiment, **kwargs)` (cameras are not batched)."""
 
-    def __init__(self, task: str = "valve", embodiment: str = "xhand_right", num_envs: int = 64,
-                 nthread: int = 0, **env_kwargs):
+    def __init__(
+        self, task: str = "valve", embodiment: str = "xhand_right", num_envs: int = 64, nthread: int = 0, **env_kwargs
+    ):
         if num_envs < 1:
             raise ValueError("num_envs must be >= 1")
         env_kwargs.pop("cameras", None)
@@ -53,8 +54,9 @@ class BatchedEnv:
         return self.batch.nthread
 
     def _view(self) -> StateView:
-        return StateView(self.qpos, self.qvel, self.mocap_pos, self.mocap_quat, self.userdata, self.sensordata,
-                         self.time.reshape(-1))
+        return StateView(
+            self.qpos, self.qvel, self.mocap_pos, self.mocap_quat, self.userdata, self.sensordata, self.time.reshape(-1)
+        )
 
     def observe(self) -> dict[str, np.ndarray]:
         return observe_batch(self.index, self.task, self._view())
@@ -74,19 +76,31 @@ class BatchedEnv:
         self.done[:] = False
         return self.observe()
 
-    def step(self, actions: np.ndarray, wrist_mode: str = "delta"
-             ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+    def step(
+        self, actions: np.ndarray, wrist_mode: str = "delta"
+    ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """Step every simulation that is not done; done ones keep their final state. Returns arrays (N, ...)."""
         a = self.layout.validate(actions, batch=self.num_envs)
         ix = self.index
         active = np.flatnonzero(~self.done)
         if active.size:
-            free = self.qpos[active, ix.free_qpos:ix.free_qpos + 7]
+            free = self.qpos[active, ix.free_qpos : ix.free_qpos + 7]
             t = self.template
             # the single env's scalar routine, row by row: bit-identical wrist targets to VRDaggerEnv.step
-            targets = [wrist_target_single(a[i], self.layout, free[k, :3], free[k, 3:7], wrist_mode,
-                                           t.max_delta_pos, t.max_delta_rot, t.workspace_lo, t.workspace_hi)
-                       for k, i in enumerate(active)]
+            targets = [
+                wrist_target_single(
+                    a[i],
+                    self.layout,
+                    free[k, :3],
+                    free[k, 3:7],
+                    wrist_mode,
+                    t.max_delta_pos,
+                    t.max_delta_rot,
+                    t.workspace_lo,
+                    t.workspace_hi,
+                )
+                for k, i in enumerate(active)
+            ]
             pos = np.array([p for p, _ in targets])
             quat = np.array([q for _, q in targets])
             ctrl = self.ctrl[active]
@@ -102,8 +116,15 @@ class BatchedEnv:
         s = self._view()
         success = self.task.success(s)
         ud = self.userdata[active]
-        sub = StateView(s.qpos[active], s.qvel[active], s.mocap_pos[active], s.mocap_quat[active], ud,
-                        s.sensordata[active], s.time[active])
+        sub = StateView(
+            s.qpos[active],
+            s.qvel[active],
+            s.mocap_pos[active],
+            s.mocap_quat[active],
+            ud,
+            s.sensordata[active],
+            s.time[active],
+        )
         update_latches(ud, success[active], self.task.subtask(sub), sub.time)
         self.userdata[active] = ud
         succeeded = self.userdata[:, asm.USERDATA_SUCCESS] > 0.5
@@ -114,10 +135,13 @@ class BatchedEnv:
 
     def info(self) -> dict[str, np.ndarray]:
         u = self.userdata
-        return {"success": u[:, asm.USERDATA_SUCCESS] > 0.5, "subtask_success": u[:, asm.USERDATA_SUBTASK] > 0.5,
-                "completion_time": np.where(u[:, asm.USERDATA_SUCCESS] > 0.5, u[:, asm.USERDATA_SUCCESS_TIME],
-                                            np.nan),
-                "step": u[:, asm.USERDATA_STEP].astype(int), "time": self.time.reshape(-1).copy()}
+        return {
+            "success": u[:, asm.USERDATA_SUCCESS] > 0.5,
+            "subtask_success": u[:, asm.USERDATA_SUBTASK] > 0.5,
+            "completion_time": np.where(u[:, asm.USERDATA_SUCCESS] > 0.5, u[:, asm.USERDATA_SUCCESS_TIME], np.nan),
+            "step": u[:, asm.USERDATA_STEP].astype(int),
+            "time": self.time.reshape(-1).copy(),
+        }
 
     # ---- state ---------------------------------------------------------------------------------------------
     def get_state(self, i: int) -> SimState:
@@ -150,8 +174,9 @@ class RolloutResult:
         return float(np.mean(self.subtask_success))
 
 
-def rollout(env: BatchedEnv, policy: Policy, seeds: Sequence[int], difficulty: str = "default",
-            max_steps: int | None = None) -> RolloutResult:
+def rollout(
+    env: BatchedEnv, policy: Policy, seeds: Sequence[int], difficulty: str = "default", max_steps: int | None = None
+) -> RolloutResult:
     """Run one episode per simulation with one batched `policy(obs) -> actions (N, A)` call per control step."""
     import time
 
@@ -164,8 +189,15 @@ def rollout(env: BatchedEnv, policy: Policy, seeds: Sequence[int], difficulty: s
         steps += int((~env.done).sum())
         obs, _, _, _, _ = env.step(policy(obs))
     info = env.info()
-    return RolloutResult(np.asarray(seeds), info["success"], info["subtask_success"], info["completion_time"],
-                         info["step"], steps, time.perf_counter() - t0)
+    return RolloutResult(
+        np.asarray(seeds),
+        info["success"],
+        info["subtask_success"],
+        info["completion_time"],
+        info["step"],
+        steps,
+        time.perf_counter() - t0,
+    )
 
 
 class ExpertPolicy:

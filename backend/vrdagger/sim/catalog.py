@@ -28,14 +28,26 @@ def _upsert(db: Session, model, key: str, **fields) -> None:
 def sync_catalog(database: Database) -> dict[str, int]:
     with database.session() as db:
         for task_id, task_class in TASKS.items():
-            _upsert(db, Task, task_id, name=task_id.capitalize(), description=task_class.description,
-                    subtasks=[task_class.subtask_name])
+            _upsert(
+                db,
+                Task,
+                task_id,
+                name=task_id.capitalize(),
+                description=task_class.description,
+                subtasks=[task_class.subtask_name],
+            )
         db.flush()
         scenes, embodiments = all_scenes(), available_embodiments()
         for entry in scenes.values():
             _upsert(db, Scene, entry.id, name=entry.name, task_id=entry.task if entry.task in TASKS else None)
         for embodiment_id in embodiments:
             spec = load_embodiment(embodiment_id)
-            _upsert(db, Embodiment, embodiment_id, name=spec.description or spec.name, n_joints=spec.n_joints,
-                    joint_names=list(spec.joint_names))
+            _upsert(
+                db,
+                Embodiment,
+                embodiment_id,
+                name=spec.description or spec.name,
+                n_joints=spec.n_joints,
+                joint_names=list(spec.joint_names),
+            )
     return {"tasks": len(TASKS), "scenes": len(scenes), "embodiments": len(embodiments)}

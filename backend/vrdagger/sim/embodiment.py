@@ -111,8 +111,14 @@ def load_spec(path: str | Path) -> EmbodimentSpec:
     for i, j in enumerate(_require(raw, "joints", path) or []):
         try:
             lo, hi = (float(v) for v in j["range"])
-            joints.append(JointSpec(str(j["name"]), str(j.get("actuator", j["name"])), (lo, hi),
-                                    float(j.get("default", 0.5 * (lo + hi)))))
+            joints.append(
+                JointSpec(
+                    str(j["name"]),
+                    str(j.get("actuator", j["name"])),
+                    (lo, hi),
+                    float(j.get("default", 0.5 * (lo + hi))),
+                )
+            )
         except (KeyError, TypeError, ValueError) as exc:
             raise EmbodimentError(f"{path}: joints[{i}] needs name and range [lo, hi]: {exc}") from exc
     if not joints:

@@ -49,7 +49,7 @@ def ee_pose9(free: np.ndarray) -> np.ndarray:
 
 def observe_batch(index: asm.SceneIndex, task: Task, s: StateView) -> dict[str, np.ndarray]:
     """Observations of B simulations at once (arrays (B, ...)), the same numbers as `VRDaggerEnv.observe`."""
-    free = s.qpos[:, index.free_qpos:index.free_qpos + 7]
+    free = s.qpos[:, index.free_qpos : index.free_qpos + 7]
     return {
         "hand_qpos": s.qpos[:, index.hand_qpos].copy(),
         "ee_pose": np.array([ee_pose9(f) for f in free]).reshape(len(free), 9),
@@ -77,10 +77,21 @@ class VRDaggerEnv:
     >>> obs, reward, terminated, truncated, info = env.step(env.hold_action())
     """
 
-    def __init__(self, task: str | Task = "valve", embodiment: str | EmbodimentSpec = "xhand_right", *,
-                 control_hz: float = 20.0, physics_dt: float = 0.002, time_limit: float = DEFAULT_TIME_LIMIT,
-                 wrist_mode: str = "delta", cameras: Sequence[str] = (), image_size: tuple[int, int] = (96, 96),
-                 terminate_on_success: bool = True, max_delta_pos: float = 0.05, max_delta_rot: float = 0.5):
+    def __init__(
+        self,
+        task: str | Task = "valve",
+        embodiment: str | EmbodimentSpec = "xhand_right",
+        *,
+        control_hz: float = 20.0,
+        physics_dt: float = 0.002,
+        time_limit: float = DEFAULT_TIME_LIMIT,
+        wrist_mode: str = "delta",
+        cameras: Sequence[str] = (),
+        image_size: tuple[int, int] = (96, 96),
+        terminate_on_success: bool = True,
+        max_delta_pos: float = 0.05,
+        max_delta_rot: float = 0.5,
+    ):
         self.task = make_task(task) if isinstance(task, str) else task
         self.embodiment = load_embodiment(embodiment) if isinstance(embodiment, str) else embodiment
         if isinstance(embodiment, str) and embodiment == self.embodiment.name:
@@ -150,8 +161,9 @@ class VRDaggerEnv:
         return mode
 
     # ---- episode -------------------------------------------------------------------------------------------
-    def reset(self, seed: int | None = None, difficulty: str = "default",
-              options: dict | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    def reset(
+        self, seed: int | None = None, difficulty: str = "default", options: dict | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """Sample an initial state from the task's `difficulty` distribution, reproducibly from `seed`."""
         if options and "difficulty" in options:
             difficulty = options["difficulty"]
@@ -164,15 +176,25 @@ class VRDaggerEnv:
         self._reset_done = True
         return self.observe(), self.info()
 
-    def step(self, action: np.ndarray, wrist_mode: str | None = None
-             ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
+    def step(
+        self, action: np.ndarray, wrist_mode: str | None = None
+    ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         """Apply one action for one control period. Bad input raises ActionError and changes nothing."""
         mode = self.wrist_mode if wrist_mode is None else self._check_mode(wrist_mode)
         a = self.layout.validate(action)
         d, ix = self.data, self.index
-        free = d.qpos[ix.free_qpos:ix.free_qpos + 7]
-        pos, quat = wrist_target_single(a, self.layout, free[:3], free[3:7], mode, self.max_delta_pos,
-                                  self.max_delta_rot, self.workspace_lo, self.workspace_hi)
+        free = d.qpos[ix.free_qpos : ix.free_qpos + 7]
+        pos, quat = wrist_target_single(
+            a,
+            self.layout,
+            free[:3],
+            free[3:7],
+            mode,
+            self.max_delta_pos,
+            self.max_delta_rot,
+            self.workspace_lo,
+            self.workspace_hi,
+        )
         d.ctrl[ix.actuators] = np.clip(a[self.layout.hand], ix.ctrl_lo, ix.ctrl_hi)
         d.mocap_pos[ix.mocap] = pos
         d.mocap_quat[ix.mocap] = quat
@@ -204,7 +226,7 @@ class VRDaggerEnv:
         d, ix = self.data, self.index
         obs = {
             "hand_qpos": d.qpos[ix.hand_qpos],
-            "ee_pose": ee_pose9(d.qpos[ix.free_qpos:ix.free_qpos + 7]),
+            "ee_pose": ee_pose9(d.qpos[ix.free_qpos : ix.free_qpos + 7]),
             "privileged": self.task.privileged(StateView.of(d))[0],
             "fingertip_force": d.sensordata[ix.touch_adr],
             "time": np.array([d.time]),
@@ -241,7 +263,7 @@ class VRDaggerEnv:
     # ---- helpers -------------------------------------------------------------------------------------------
     def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Measured wrist (end-effector) position and quaternion, world frame."""
-        free = self.data.qpos[self.index.free_qpos:self.index.free_qpos + 7]
+        free = self.data.qpos[self.index.free_qpos : self.index.free_qpos + 7]
         return free[:3].copy(), free[3:7].copy()
 
     def hold_action(self) -> np.ndarray:
@@ -254,15 +276,22 @@ class VRDaggerEnv:
             self._renderer = None
 
 
-def reset_state(model: mujoco.MjModel, data: mujoco.MjData, index: asm.SceneIndex, task: Task,
-                embodiment: EmbodimentSpec, seed: int, difficulty: str) -> None:
+def reset_state(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    index: asm.SceneIndex,
+    task: Task,
+    embodiment: EmbodimentSpec,
+    seed: int,
+    difficulty: str,
+) -> None:
     """Write the initial state of episode (seed, difficulty) into `data` (shared by the batched env)."""
     rng = np.random.default_rng(seed)
     mujoco.mj_resetData(model, data)
     params = task.sample(rng, difficulty, model, data)
     pos, quat = task.sample_hand_start(rng, difficulty)
-    data.qpos[index.free_qpos:index.free_qpos + 3] = pos
-    data.qpos[index.free_qpos + 3:index.free_qpos + 7] = quat
+    data.qpos[index.free_qpos : index.free_qpos + 3] = pos
+    data.qpos[index.free_qpos + 3 : index.free_qpos + 7] = quat
     data.mocap_pos[index.mocap] = pos
     data.mocap_quat[index.mocap] = quat
     default = np.clip(embodiment.default_pose, index.ctrl_lo, index.ctrl_hi)
@@ -273,7 +302,7 @@ def reset_state(model: mujoco.MjModel, data: mujoco.MjData, index: asm.SceneInde
     data.userdata[asm.USERDATA_SUBTASK_TIME] = -1.0
     data.userdata[asm.USERDATA_DIFFICULTY] = 1.0 if difficulty == "hard" else 0.0
     data.userdata[asm.USERDATA_SEED] = float(seed)
-    data.userdata[asm.USERDATA_PARAMS:asm.USERDATA_PARAMS + task.n_params] = params
+    data.userdata[asm.USERDATA_PARAMS : asm.USERDATA_PARAMS + task.n_params] = params
     mujoco.mj_forward(model, data)
 
 

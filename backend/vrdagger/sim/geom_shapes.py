@@ -19,4 +19,4 @@ def mesh_arrays(model: mujoco.MjModel, geom_id: int) -> tuple[np.ndarray, np.nda
     mesh_id = model.geom_dataid[geom_id]
     start, count = model.mesh_vertadr[mesh_id], model.mesh_vertnum[mesh_id]
     face_start, face_count = model.mesh_faceadr[mesh_id], model.mesh_facenum[mesh_id]
-    return model.mesh_vert[start:start + count], model.mesh_face[face_start:face_start + face_count]
+    return model.mesh_vert[start : start + count], model.mesh_face[face_start : face_start + face_count]

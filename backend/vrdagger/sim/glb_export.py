@@ -74,22 +74,30 @@ def model_to_scene(model: mujoco.MjModel) -> trimesh.Scene:
     scene = trimesh.Scene(base_frame="mujoco_scene_root")  # "world" is a MuJoCo body name
     names = body_names(model)
     for body_id, name in enumerate(names):
-        scene.graph.update(frame_from=scene.graph.base_frame, frame_to=name,
-                           matrix=_pose_matrix(data.xpos[body_id], data.xquat[body_id]))
+        scene.graph.update(
+            frame_from=scene.graph.base_frame,
+            frame_to=name,
+            matrix=_pose_matrix(data.xpos[body_id], data.xquat[body_id]),
+        )
     for geom_id in range(model.ngeom):
         if not _is_visible(model, geom_id):
             continue
         mesh = geom_mesh(model, geom_id)
         if mesh is None:
             continue
-        material = trimesh.visual.material.PBRMaterial(baseColorFactor=_geom_rgba(model, geom_id),
-                                                       metallicFactor=0.0, roughnessFactor=0.8)
+        material = trimesh.visual.material.PBRMaterial(
+            baseColorFactor=_geom_rgba(model, geom_id), metallicFactor=0.0, roughnessFactor=0.8
+        )
         mesh.visual = trimesh.visual.TextureVisuals(material=material)
         body = names[model.geom_bodyid[geom_id]]
         geom_name = model.geom(geom_id).name or f"geom{geom_id}"
-        scene.add_geometry(mesh, geom_name=f"{body}/{geom_name}", node_name=f"{body}/{geom_name}",
-                           parent_node_name=body,
-                           transform=_pose_matrix(model.geom_pos[geom_id], model.geom_quat[geom_id]))
+        scene.add_geometry(
+            mesh,
+            geom_name=f"{body}/{geom_name}",
+            node_name=f"{body}/{geom_name}",
+            parent_node_name=body,
+            transform=_pose_matrix(model.geom_pos[geom_id], model.geom_quat[geom_id]),
+        )
     return scene
 
 

@@ -109,8 +109,10 @@ def check_embodiment(spec_or_path: str | Path | EmbodimentSpec) -> CheckReport:
         sid = lookup(obj.mjOBJ_SENSOR, sensor)
         if sid < 0:
             err.append(f"touch sensor {sensor!r} not in the MJCF")
-        elif (int(model.sensor_type[sid]) != int(mujoco.mjtSensor.mjSENS_TOUCH)
-              or model.sensor_objid[sid] not in tip_sites):
+        elif (
+            int(model.sensor_type[sid]) != int(mujoco.mjtSensor.mjSENS_TOUCH)
+            or model.sensor_objid[sid] not in tip_sites
+        ):
             err.append(f"sensor {sensor!r} is not a touch sensor on a fingertip site")
     if spec.touch_sensors and len(spec.touch_sensors) != len(spec.fingertips):
         err.append(f"{len(spec.touch_sensors)} touch sensors for {len(spec.fingertips)} fingertips")
@@ -129,6 +131,8 @@ def check_embodiment(spec_or_path: str | Path | EmbodimentSpec) -> CheckReport:
         hits = _self_collisions(model, data)
         if hits:
             err.append("self-collision at the default pose: " + "; ".join(hits[:5]))
-    rep.notes.append(f"{spec.n_joints} actuated joints, {len(spec.fingertips)} fingertips, "
-                     f"{len(spec.keypoints)} of {len(WEBXR_JOINTS)} WebXR joints mapped, {model.nbody - 1} bodies")
+    rep.notes.append(
+        f"{spec.n_joints} actuated joints, {len(spec.fingertips)} fingertips, "
+        f"{len(spec.keypoints)} of {len(WEBXR_JOINTS)} WebXR joints mapped, {model.nbody - 1} bodies"
+    )
     return rep

@@ -29,8 +29,9 @@ class BodyPoseTrack:
 def _checked(env: VRDaggerEnv, states: np.ndarray, task: str, embodiment: str) -> np.ndarray:
     states = np.asarray(states, dtype=np.float64)
     if states.ndim != 2 or states.shape[1] != state_size(env.model):
-        raise StateError(f"states have shape {states.shape}, the {task} scene with {embodiment} needs "
-                         f"(T, {state_size(env.model)})")
+        raise StateError(
+            f"states have shape {states.shape}, the {task} scene with {embodiment} needs (T, {state_size(env.model)})"
+        )
     return states
 
 
@@ -49,8 +50,13 @@ def replay_body_poses(task: str, states: np.ndarray, embodiment: str = "xhand_ri
         env.close()
 
 
-def replay_frames(task: str, states: np.ndarray, camera: str = "external", size: tuple[int, int] = (240, 320),
-                  embodiment: str = "xhand_right") -> np.ndarray:
+def replay_frames(
+    task: str,
+    states: np.ndarray,
+    camera: str = "external",
+    size: tuple[int, int] = (240, 320),
+    embodiment: str = "xhand_right",
+) -> np.ndarray:
     """(T, H, W, 3) uint8: `camera` ("external" or "wrist") rendered at each restored state, `size` = (H, W)."""
     env = VRDaggerEnv(task, embodiment)
     try:

@@ -26,9 +26,14 @@ class SceneEntry:
 
 
 SCENES: dict[str, SceneEntry] = {
-    "tabletop": SceneEntry("tabletop", "Demo tabletop: a hand circles over a table and a cube (no task)",
-                           build_demo_tabletop, DemoTabletopMotion),
+    "tabletop": SceneEntry(
+        "tabletop",
+        "Demo tabletop: a hand circles over a table and a cube (no task)",
+        build_demo_tabletop,
+        DemoTabletopMotion,
+    ),
 }
+
 
 # ---- TASK_SCENES: the simulation package registers its task scenes here ----------------------------------
 # (kept as a block of its own so that task modules are added without touching the registry's logic)
@@ -42,15 +47,34 @@ def _task_scene(task: str, embodiment: str = "xhand_right") -> Callable[[], mujo
 
 
 TASK_SCENES: dict[str, SceneEntry] = {
-    "pan": SceneEntry("pan", "Pan: grasp the pan, place it on the marked burner (XHand)", _task_scene("pan"),
-                      task="pan", embodiment="xhand_right"),
-    "drawer": SceneEntry("drawer", "Drawer: pull open the marked drawer (XHand)", _task_scene("drawer"),
-                         task="drawer", embodiment="xhand_right"),
-    "valve": SceneEntry("valve", "Valve: turn the wall valve a quarter turn (XHand)", _task_scene("valve"),
-                        task="valve", embodiment="xhand_right"),
-    "valve-gripper": SceneEntry("valve-gripper", "Valve with the parallel-jaw gripper",
-                                _task_scene("valve", "parallel_gripper"), task="valve",
-                                embodiment="parallel_gripper"),
+    "pan": SceneEntry(
+        "pan",
+        "Pan: grasp the pan, place it on the marked burner (XHand)",
+        _task_scene("pan"),
+        task="pan",
+        embodiment="xhand_right",
+    ),
+    "drawer": SceneEntry(
+        "drawer",
+        "Drawer: pull open the marked drawer (XHand)",
+        _task_scene("drawer"),
+        task="drawer",
+        embodiment="xhand_right",
+    ),
+    "valve": SceneEntry(
+        "valve",
+        "Valve: turn the wall valve a quarter turn (XHand)",
+        _task_scene("valve"),
+        task="valve",
+        embodiment="xhand_right",
+    ),
+    "valve-gripper": SceneEntry(
+        "valve-gripper",
+        "Valve with the parallel-jaw gripper",
+        _task_scene("valve", "parallel_gripper"),
+        task="valve",
+        embodiment="parallel_gripper",
+    ),
 }
 # ---- end TASK_SCENES ---------------------------------------------------------------------------------------
 

@@ -64,7 +64,7 @@ class SimState:
         out, i = {}, 0
         for name, bit in COMPONENTS:
             n = int(mujoco.mj_stateSize(model, bit))
-            out[name] = self.vector[i:i + n]
+            out[name] = self.vector[i : i + n]
             i += n
         return out
 
@@ -79,8 +79,11 @@ class SimState:
             raise StateError(f"not a serialised SimState: {exc}") from exc
 
     def __eq__(self, other: object) -> bool:
-        return (isinstance(other, SimState) and self.signature == other.signature
-                and np.array_equal(self.vector, other.vector))
+        return (
+            isinstance(other, SimState)
+            and self.signature == other.signature
+            and np.array_equal(self.vector, other.vector)
+        )
 
     def __hash__(self) -> int:
         return hash((self.signature, self.vector.tobytes()))

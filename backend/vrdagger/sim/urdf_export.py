@@ -46,18 +46,21 @@ def to_urdf(spec: EmbodimentSpec) -> str:
         if int(model.eq_type[e]) == int(mujoco.mjtEq.mjEQ_JOINT) and model.eq_obj2id[e] >= 0:
             c = model.eq_data[e]
             mimic[int(model.eq_obj1id[e])] = (model.joint(int(model.eq_obj2id[e])).name, float(c[1]), float(c[0]))
-    lines = [f'<robot name={quoteattr(spec.name)}>']
-    inertial = ('<inertial><mass value="0.01"/>'
-                '<inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial>')
+    lines = [f"<robot name={quoteattr(spec.name)}>"]
+    inertial = (
+        '<inertial><mass value="0.01"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial>'
+    )
     for b in sorted(inside):
-        lines.append(f'  <link name={quoteattr(model.body(b).name)}>{inertial}</link>')
+        lines.append(f"  <link name={quoteattr(model.body(b).name)}>{inertial}</link>")
     for b in sorted(inside - {root}):
         parent = model.body(int(model.body_parentid[b])).name
         name = model.body(b).name
         origin = _origin(model.body_pos[b], model.body_quat[b])
         if model.body_jntnum[b] == 0:
-            lines.append(f'  <joint name={quoteattr(name + "_fixed")} type="fixed"><parent link={quoteattr(parent)}/>'
-                         f'<child link={quoteattr(name)}/>{origin}</joint>')
+            lines.append(
+                f'  <joint name={quoteattr(name + "_fixed")} type="fixed"><parent link={quoteattr(parent)}/>'
+                f"<child link={quoteattr(name)}/>{origin}</joint>"
+            )
             continue
         if model.body_jntnum[b] > 1:
             raise ValueError(f"body {name!r} has several joints; URDF export supports one")
@@ -74,16 +77,19 @@ def to_urdf(spec: EmbodimentSpec) -> str:
         lines.append(
             f'  <joint name={quoteattr(model.joint(j).name)} type="{kind}"><parent link={quoteattr(parent)}/>'
             f'<child link={quoteattr(name)}/>{origin}<axis xyz="{ax[0]:.9g} {ax[1]:.9g} {ax[2]:.9g}"/>'
-            f'<limit lower="{lo:.9g}" upper="{hi:.9g}" effort="10" velocity="10"/>{extra}</joint>')
+            f'<limit lower="{lo:.9g}" upper="{hi:.9g}" effort="10" velocity="10"/>{extra}</joint>'
+        )
     for s in range(model.nsite):
         b = int(model.site_bodyid[s])
         if b not in inside:
             continue
         name = model.site(s).name
-        lines.append(f'  <link name={quoteattr(name)}/>')
-        lines.append(f'  <joint name={quoteattr(name + "_site")} type="fixed">'
-                     f'<parent link={quoteattr(model.body(b).name)}/>'
-                     f'<child link={quoteattr(name)}/>{_origin(model.site_pos[s], model.site_quat[s])}</joint>')
+        lines.append(f"  <link name={quoteattr(name)}/>")
+        lines.append(
+            f'  <joint name={quoteattr(name + "_site")} type="fixed">'
+            f"<parent link={quoteattr(model.body(b).name)}/>"
+            f"<child link={quoteattr(name)}/>{_origin(model.site_pos[s], model.site_quat[s])}</joint>"
+        )
     lines.append("</robot>")
     return "\n".join(lines) + "\n"
 

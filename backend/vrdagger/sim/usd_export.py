@@ -112,8 +112,9 @@ def _add_geom(stage: Usd.Stage, model: mujoco.MjModel, g: int, path: Sdf.Path) -
         prim.CreatePurposeAttr(UsdGeom.Tokens.default_)
 
 
-def build_stage(model: mujoco.MjModel, data: mujoco.MjData | None = None, stage: Usd.Stage | None = None
-                ) -> tuple[Usd.Stage, list[Sdf.Path]]:
+def build_stage(
+    model: mujoco.MjModel, data: mujoco.MjData | None = None, stage: Usd.Stage | None = None
+) -> tuple[Usd.Stage, list[Sdf.Path]]:
     """A stage of the model at `data`'s configuration (qpos0 if None); returns it and each body's prim path."""
     if data is None:
         data = mujoco.MjData(model)
@@ -124,7 +125,8 @@ def build_stage(model: mujoco.MjModel, data: mujoco.MjData | None = None, stage:
     world = UsdGeom.Xform.Define(stage, "/World")
     stage.SetDefaultPrim(world.GetPrim())
     UsdPhysics.Scene.Define(stage, "/World/physicsScene").CreateGravityMagnitudeAttr(
-        float(np.linalg.norm(model.opt.gravity)))
+        float(np.linalg.norm(model.opt.gravity))
+    )
     pos, quat = _local_poses(model, data)
     paths: list[Sdf.Path] = [Sdf.Path("/World")]
     used: dict[Sdf.Path, set[str]] = {}
@@ -161,8 +163,7 @@ def export_usd(model: mujoco.MjModel, path: str | Path, data: mujoco.MjData | No
     return Path(path)
 
 
-def export_episode(model: mujoco.MjModel, states: Sequence[np.ndarray], path: str | Path, fps: float = 20.0
-                   ) -> Path:
+def export_episode(model: mujoco.MjModel, states: Sequence[np.ndarray], path: str | Path, fps: float = 20.0) -> Path:
     """Write an episode: `states` is a sequence of qpos vectors, or (qpos, mocap_pos, mocap_quat) triples,
     one per frame at `fps`; body transforms become time samples 0 .. len-1."""
     data = mujoco.MjData(model)

@@ -101,8 +101,9 @@ def import_usd_spec(path: str | Path) -> mujoco.MjSpec:
     rigid = [p for p in prims if p.HasAPI(UsdPhysics.RigidBodyAPI)]
     colliders = [p for p in prims if p.HasAPI(UsdPhysics.CollisionAPI)]
     if not rigid and not colliders:
-        raise UsdImportError(f"{path}: not a rigid-body scene: no prim has UsdPhysics.RigidBodyAPI or "
-                             "UsdPhysics.CollisionAPI")
+        raise UsdImportError(
+            f"{path}: not a rigid-body scene: no prim has UsdPhysics.RigidBodyAPI or UsdPhysics.CollisionAPI"
+        )
     gprims = [p for p in prims if _is_gprim(p)]
     if not gprims:
         raise UsdImportError(f"{path}: no geometry (Mesh, Cube, Sphere, Capsule or Cylinder prims)")
@@ -121,8 +122,13 @@ def import_usd_spec(path: str | Path) -> mujoco.MjSpec:
     bodies: dict = {p.GetPath(): p for p in rigid}
     for g in gprims:
         parent = g.GetParent()
-        if _body_of(g, bodies) is None and parent.IsA(UsdGeom.Xform) and parent.GetPath() != stage.GetDefaultPrim(
-        ).GetPath() and parent.GetParent().IsValid() and not parent.GetParent().IsPseudoRoot():
+        if (
+            _body_of(g, bodies) is None
+            and parent.IsA(UsdGeom.Xform)
+            and parent.GetPath() != stage.GetDefaultPrim().GetPath()
+            and parent.GetParent().IsValid()
+            and not parent.GetParent().IsPseudoRoot()
+        ):
             bodies[parent.GetPath()] = parent
     spec = mujoco.MjSpec()
     spec.modelname = path.stem
@@ -163,7 +169,8 @@ def import_usd_spec(path: str | Path) -> mujoco.MjSpec:
         rel[:3, :3] = prot.T @ m[:3, :3]
         rel[:3, 3] = prot.T @ (m[:3, 3] - ppos)
         collides = g.HasAPI(UsdPhysics.CollisionAPI) or (
-            owner is not None and not any(c.HasAPI(UsdPhysics.CollisionAPI) for c in Usd.PrimRange(owner)))
+            owner is not None and not any(c.HasAPI(UsdPhysics.CollisionAPI) for c in Usd.PrimRange(owner))
+        )
         geom = parent.add_geom()
         geom.name = g.GetName() if g.GetName() not in names else f"{g.GetName()}_geom"
         names.add(geom.name)
@@ -221,8 +228,10 @@ def import_usd_spec(path: str | Path) -> mujoco.MjSpec:
         mass = float(mass_attr.Get()) if mass_attr and mass_attr.HasValue() and mass_attr.Get() > 0 else None
         if not volumes[p]:
             if mass is None:
-                raise UsdImportError(f"rigid body {p} has neither geometry (Mesh, Cube, Sphere, Capsule or "
-                                     "Cylinder) under it nor a UsdPhysics.MassAPI mass")
+                raise UsdImportError(
+                    f"rigid body {p} has neither geometry (Mesh, Cube, Sphere, Capsule or "
+                    "Cylinder) under it nor a UsdPhysics.MassAPI mass"
+                )
             body = bspec[p]  # a massive link without shape: a small point-like inertia
             body.explicitinertial = True
             body.mass = mass

@@ -51,9 +51,11 @@ def redis_server() -> Iterator[str]:
         raise RuntimeError("redis-server is not installed (make test installs the Debian package redis-server)")
     port = free_port()
     with tempfile.TemporaryDirectory(prefix="vrdagger-redis-") as workdir:
-        process = subprocess.Popen([binary, "--bind", "127.0.0.1", "--port", str(port), "--save", "",
-                                    "--appendonly", "no", "--dir", workdir],
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+        process = subprocess.Popen(
+            [binary, "--bind", "127.0.0.1", "--port", str(port), "--save", "", "--appendonly", "no", "--dir", workdir],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.STDOUT,
+        )
         try:
             _wait_for(lambda: port_open(port), 20, "redis-server")
             yield f"redis://127.0.0.1:{port}/0"
@@ -99,11 +101,27 @@ def postgres_server() -> Iterator[str]:
     run_as = [] if os.geteuid() != 0 else ["runuser", "-u", "postgres", "--"]
     if run_as:
         shutil.chown(workdir, "postgres")
-    subprocess.run([*run_as, initdb, "-D", str(workdir / "data"), "-U", "postgres", "--auth=trust"],
-                   check=True, capture_output=True)
-    process = subprocess.Popen([*run_as, postgres, "-D", str(workdir / "data"), "-p", str(port),
-                                "-c", "listen_addresses=127.0.0.1", "-k", str(workdir)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    subprocess.run(
+        [*run_as, initdb, "-D", str(workdir / "data"), "-U", "postgres", "--auth=trust"],
+        check=True,
+        capture_output=True,
+    )
+    process = subprocess.Popen(
+        [
+            *run_as,
+            postgres,
+            "-D",
+            str(workdir / "data"),
+            "-p",
+            str(port),
+            "-c",
+            "listen_addresses=127.0.0.1",
+            "-k",
+            str(workdir),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.STDOUT,
+    )
     try:
         _wait_for(lambda: port_open(port), 30, "postgres")
         admin = f"postgresql://postgres@127.0.0.1:{port}/postgres"

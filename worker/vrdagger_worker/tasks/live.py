@@ -22,8 +22,9 @@ log = logging.getLogger(__name__)
 
 
 @shared_task(name="vrdagger.live.run_session", bind=True, acks_late=False)
-def run_session(self, session_id: str, config: dict, idle_timeout_s: float = 60.0,
-                redis_url: str | None = None) -> dict:
+def run_session(
+    self, session_id: str, config: dict, idle_timeout_s: float = 60.0, redis_url: str | None = None
+) -> dict:
     settings = getattr(self.app.conf, "vrdagger_settings", None)
     settings = settings if isinstance(settings, Settings) else get_settings()
     url = redis_url or settings.redis_url

@@ -13,8 +13,9 @@ def test_takeover_restores_the_state_waits_for_alignment_then_records_to_the_end
     for _ in range(10):
         source.env.step(source.env.hold_action(), wrist_mode="delta")
     saved = source.env.get_state()
-    actor, episodes, clock = make_actor(task="valve", mode="takeover", takeover_state=saved.vector.tolist(),
-                                        time_limit=0.5)
+    actor, episodes, clock = make_actor(
+        task="valve", mode="takeover", takeover_state=saved.vector.tolist(), time_limit=0.5
+    )
     assert actor.env.time == pytest.approx(saved.vector[0])
     make = frozen_frame(actor)
     state = state_of(actor.tick())

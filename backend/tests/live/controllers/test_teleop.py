@@ -26,7 +26,7 @@ def test_alignment_gate_pauses_recording_while_red_and_resumes(make_actor):
     red = np.flatnonzero(~ok)
     assert errors[red].min() > 0.15 and errors[ok].max() <= 0.15
     assert not rec[~ok].any(), "no frame recorded while red"
-    assert rec[red[-1] + 1:].all(), "recording resumes once back under tau"
+    assert rec[red[-1] + 1 :].all(), "recording resumes once back under tau"
     steps = episodes[0].steps
     assert len(steps) == int(rec.sum()) == states[-1].recorded
     assert all(s.aligned and s.alignment_error <= 0.15 for s in steps)

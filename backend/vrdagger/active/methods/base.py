@@ -43,8 +43,9 @@ class FailedRollout:
         if not self.control_hz > 0:
             raise ValueError(f"control_hz must be positive, got {self.control_hz!r}")
         if self.trace is not None and np.shape(self.trace) != (self.n_steps,):
-            raise ValueError(f"rollout {self.episode_id}: trace shape {np.shape(self.trace)} does not match "
-                             f"its {self.n_steps} steps")
+            raise ValueError(
+                f"rollout {self.episode_id}: trace shape {np.shape(self.trace)} does not match its {self.n_steps} steps"
+            )
 
     @property
     def duration_s(self) -> float:

@@ -21,8 +21,9 @@ class CorrectiveMethod(Method):
     needs_uncertainty: ClassVar[bool] = True
     sample_kind: ClassVar[str] = "correction"
 
-    def __init__(self, snippet_s: float = SNIPPET_SECONDS, n_snippets: int = N_SNIPPETS,
-                 lead_s: float = DEFAULT_LEAD_SECONDS):
+    def __init__(
+        self, snippet_s: float = SNIPPET_SECONDS, n_snippets: int = N_SNIPPETS, lead_s: float = DEFAULT_LEAD_SECONDS
+    ):
         if not snippet_s > 0:
             raise ValueError(f"snippet_s must be positive, got {snippet_s!r}")
         if n_snippets < 1:

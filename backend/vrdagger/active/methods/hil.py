@@ -20,6 +20,8 @@ class HILMethod(Method):
         if scrubbed_step is None:
             raise ValueError(f"{self.name} takes over at the step the operator scrubbed to; none was given")
         if not 0 <= scrubbed_step < rollout.n_steps:
-            raise ValueError(f"scrubbed step {scrubbed_step} lies outside rollout {rollout.episode_id}'s "
-                             f"steps [0, {rollout.n_steps})")
+            raise ValueError(
+                f"scrubbed step {scrubbed_step} lies outside rollout {rollout.episode_id}'s "
+                f"steps [0, {rollout.n_steps})"
+            )
         return int(scrubbed_step)

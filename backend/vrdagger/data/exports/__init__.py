@@ -25,16 +25,24 @@ FORMATS: dict[str, str] = {
 __all__ = ["FORMATS", "EmptySelection", "ExportError", "Format", "Selection", "export", "gather"]
 
 
-def export(store: EpisodeStore, database: Database, format: str, spec: ExportFilter, out_dir: Path, *,
-           name: str = "dataset", progress: Progress | None = None) -> Path:
+def export(
+    store: EpisodeStore,
+    database: Database,
+    format: str,
+    spec: ExportFilter,
+    out_dir: Path,
+    *,
+    name: str = "dataset",
+    progress: Progress | None = None,
+) -> Path:
     if format not in FORMATS:
         raise ExportError(f"unknown format {format!r} (one of {', '.join(FORMATS)})")
     selection = gather(store, database, spec)
     out_dir.mkdir(parents=True, exist_ok=True)
     if format == "lerobot":
         target = out_dir / name
-        writer = lambda: lerobot.write(selection, target, progress=progress,  # noqa: E731
-                                       robot_type=selection.episodes[0].info.embodiment_id)
+        robot = selection.episodes[0].info.embodiment_id
+        writer = lambda: lerobot.write(selection, target, progress=progress, robot_type=robot)  # noqa: E731
     elif format == "diffusion_zarr":
         target = out_dir / f"{name}.zarr"
         writer = lambda: diffusion_zarr.write(selection, target, progress=progress)  # noqa: E731

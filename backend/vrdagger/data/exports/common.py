@@ -99,55 +99,90 @@ def gather(store: EpisodeStore, database: Database, spec: ExportFilter) -> Selec
             if mask.any():
                 episodes.append(ExportEpisode(_info(db, row), reader, mask))
     if not episodes:
-        raise EmptySelection("the selection matches no episodes with steps to export "
-                             f"(filter: {spec.model_dump(exclude_defaults=True) or 'defaults'})")
+        raise EmptySelection(
+            "the selection matches no episodes with steps to export "
+            f"(filter: {spec.model_dump(exclude_defaults=True) or 'defaults'})"
+        )
     first = episodes[0].reader
     layout = _layout(first)
     for episode in episodes[1:]:
         other = _layout(episode.reader)
         if other != layout:
-            raise ExportError(f"episodes {first.id} and {episode.reader.id} have different layouts "
-                              f"({layout} vs {other}); export them separately (filter by task or embodiment)")
+            raise ExportError(
+                f"episodes {first.id} and {episode.reader.id} have different layouts "
+                f"({layout} vs {other}); export them separately (filter by task or embodiment)"
+            )
     rates = {float(episode.reader.meta.get("control_hz", 30.0)) for episode in episodes}
     if len(rates) != 1:
         raise ExportError(f"episodes were recorded at different control rates {sorted(rates)}")
     tasks = sorted({episode.info.task for episode in episodes})
-    return Selection(episodes=episodes, fps=rates.pop(), cameras=layout["cameras"],
-                     state_dim=layout["proprio"], action_dim=layout["joint_targets"] + layout["ee_delta"],
-                     sim_state_dim=layout["sim_state"], joint_names=list(first.meta.get("joint_names") or []),
-                     model_xml=first.meta.get("model_xml"), tasks=tasks)
+    return Selection(
+        episodes=episodes,
+        fps=rates.pop(),
+        cameras=layout["cameras"],
+        state_dim=layout["proprio"],
+        action_dim=layout["joint_targets"] + layout["ee_delta"],
+        sim_state_dim=layout["sim_state"],
+        joint_names=list(first.meta.get("joint_names") or []),
+        model_xml=first.meta.get("model_xml"),
+        tasks=tasks,
+    )
 
 
 def _layout(reader: EpisodeReader) -> dict[str, Any]:
     schema = reader.schema
-    width: dict[str, Any] = {name: int(np.prod(schema[name]["shape"])) if name in schema else 0
-                             for name in ("proprio", "joint_targets", "ee_delta", "sim_state")}
-    width["cameras"] = {name.removeprefix("camera/"): tuple(spec["shape"])
-                        for name, spec in schema.items() if name.startswith("camera/")}
+    width: dict[str, Any] = {
+        name: int(np.prod(schema[name]["shape"])) if name in schema else 0
+        for name in ("proprio", "joint_targets", "ee_delta", "sim_state")
+    }
+    width["cameras"] = {
+        name.removeprefix("camera/"): tuple(spec["shape"])
+        for name, spec in schema.items()
+        if name.startswith("camera/")
+    }
     return width
 
 
 def _info(db: Session, row: Episode) -> EpisodeInfo:
     task = db.get(Task, row.task_id) if row.task_id else None
     text = (task.description or task.name) if task else (row.task_id or "default")
-    return EpisodeInfo(id=row.id, kind=row.kind, task_id=row.task_id, task=text, embodiment_id=row.embodiment_id,
-                       success=row.success, round_id=row.round_id, parent_episode_id=row.parent_episode_id,
-                       difficulty=row.difficulty, seed=row.seed)
+    return EpisodeInfo(
+        id=row.id,
+        kind=row.kind,
+        task_id=row.task_id,
+        task=text,
+        embodiment_id=row.embodiment_id,
+        success=row.success,
+        round_id=row.round_id,
+        parent_episode_id=row.parent_episode_id,
+        difficulty=row.difficulty,
+        seed=row.seed,
+    )
 
 
 def numeric_stats(values: np.ndarray) -> dict[str, list]:
     """min / max / mean / std / count over axis 0 (LeRobot's stats.json layout)."""
     values = values.astype(np.float64)
-    return {"min": values.min(axis=0).tolist(), "max": values.max(axis=0).tolist(),
-            "mean": values.mean(axis=0).tolist(), "std": values.std(axis=0).tolist(), "count": [len(values)]}
+    return {
+        "min": values.min(axis=0).tolist(),
+        "max": values.max(axis=0).tolist(),
+        "mean": values.mean(axis=0).tolist(),
+        "std": values.std(axis=0).tolist(),
+        "count": [len(values)],
+    }
 
 
 def image_stats(frames: np.ndarray) -> dict[str, list]:
     """Per-channel stats of (T, H, W, 3) uint8 frames, scaled to [0, 1], shaped (3, 1, 1) as LeRobot does."""
     scaled = frames.reshape(-1, 3).astype(np.float64) / 255.0
     shape = lambda v: [[[float(x)]] for x in v]  # noqa: E731
-    return {"min": shape(scaled.min(axis=0)), "max": shape(scaled.max(axis=0)), "mean": shape(scaled.mean(axis=0)),
-            "std": shape(scaled.std(axis=0)), "count": [len(frames)]}
+    return {
+        "min": shape(scaled.min(axis=0)),
+        "max": shape(scaled.max(axis=0)),
+        "mean": shape(scaled.mean(axis=0)),
+        "std": shape(scaled.std(axis=0)),
+        "count": [len(frames)],
+    }
 
 
 def merge_stats(parts: list[dict[str, list]]) -> dict[str, list]:
@@ -158,9 +193,13 @@ def merge_stats(parts: list[dict[str, list]]) -> dict[str, list]:
     weights = (counts / counts.sum()).reshape(-1, *([1] * (means.ndim - 1)))
     mean = (weights * means).sum(axis=0)
     variance = (weights * (stds**2 + (means - mean) ** 2)).sum(axis=0)
-    return {"min": np.min(np.stack([np.asarray(p["min"]) for p in parts]), axis=0).tolist(),
-            "max": np.max(np.stack([np.asarray(p["max"]) for p in parts]), axis=0).tolist(),
-            "mean": mean.tolist(), "std": np.sqrt(variance).tolist(), "count": [int(counts.sum())]}
+    return {
+        "min": np.min(np.stack([np.asarray(p["min"]) for p in parts]), axis=0).tolist(),
+        "max": np.max(np.stack([np.asarray(p["max"]) for p in parts]), axis=0).tolist(),
+        "mean": mean.tolist(),
+        "std": np.sqrt(variance).tolist(),
+        "count": [int(counts.sum())],
+    }
 
 
 def iterate(selection: Selection, progress: Progress | None) -> Iterator[tuple[int, ExportEpisode]]:

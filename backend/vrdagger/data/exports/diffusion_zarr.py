@@ -1,15 +1,15 @@
 """Diffusion Policy ReplayBuffer (zarr): the layout `diffusion_policy.common.replay_buffer.ReplayBuffer` opens.
 
-    <name>.zarr/            zarr format 2 (Diffusion Policy pins zarr 2.x, which cannot read format 3)
-      data/action           (N, A) float32   joint targets then end-effector deltas
-      data/state            (N, P) float32   proprioception
-      data/keypoints        (N, 25, 7) float32  raw human hand keypoints (NaN on policy steps)
-      data/sim_state        (N, S) float64   exact MuJoCo state (mjSTATE_INTEGRATION)
-      data/timestamp        (N,) float64     the recording's shared clock
-      data/is_human         (N,) bool
-      data/<camera>         (N, H, W, 3) uint8
-      meta/episode_ends     (E,) int64       cumulative end index of each episode
-    attrs: fps, episode ids, kinds, success (vrdagger additions; Diffusion Policy ignores attrs)
+<name>.zarr/            zarr format 2 (Diffusion Policy pins zarr 2.x, which cannot read format 3)
+  data/action           (N, A) float32   joint targets then end-effector deltas
+  data/state            (N, P) float32   proprioception
+  data/keypoints        (N, 25, 7) float32  raw human hand keypoints (NaN on policy steps)
+  data/sim_state        (N, S) float64   exact MuJoCo state (mjSTATE_INTEGRATION)
+  data/timestamp        (N,) float64     the recording's shared clock
+  data/is_human         (N,) bool
+  data/<camera>         (N, H, W, 3) uint8
+  meta/episode_ends     (E,) int64       cumulative end index of each episode
+attrs: fps, episode ids, kinds, success (vrdagger additions; Diffusion Policy ignores attrs)
 """
 
 from __future__ import annotations
@@ -34,8 +34,9 @@ def write(selection: Selection, out: Path, *, progress: Progress | None = None) 
     images = numcodecs.Blosc(cname="lz4", clevel=1, shuffle=numcodecs.Blosc.NOSHUFFLE)
 
     def array(name: str, shape: tuple, dtype: str, chunk: int, compressor) -> zarr.Array:
-        return data.create_array(name, shape=(total, *shape), chunks=(min(chunk, max(total, 1)), *shape),
-                                 dtype=dtype, compressors=compressor)
+        return data.create_array(
+            name, shape=(total, *shape), chunks=(min(chunk, max(total, 1)), *shape), dtype=dtype, compressors=compressor
+        )
 
     low_chunk = 4096
     arrays = {
@@ -61,15 +62,20 @@ def write(selection: Selection, out: Path, *, progress: Progress | None = None) 
         usable = len(block) if final else (len(block) // chunk) * chunk
         if usable:
             start = written[name]
-            arrays[name][start:start + usable] = block[:usable]
+            arrays[name][start : start + usable] = block[:usable]
             written[name] += usable
         pending[name] = [block[usable:]] if usable < len(block) else []
 
     position = 0
     for _index, episode in iterate(selection, progress):
-        values = {"action": episode.action(), "state": episode.state(), "keypoints": episode.keypoints(),
-                  "sim_state": episode.read("sim_state"), "timestamp": episode.read("t"),
-                  "is_human": episode.is_human()}
+        values = {
+            "action": episode.action(),
+            "state": episode.state(),
+            "keypoints": episode.keypoints(),
+            "sim_state": episode.read("sim_state"),
+            "timestamp": episode.read("t"),
+            "is_human": episode.is_human(),
+        }
         for camera in selection.cameras:
             values[camera] = episode.read(f"camera/{camera}")
         for name, value in values.items():
@@ -80,8 +86,14 @@ def write(selection: Selection, out: Path, *, progress: Progress | None = None) 
     for name in arrays:
         drain(name, final=True)
     meta.create_array("episode_ends", data=np.asarray(ends, dtype=np.int64), chunks=(max(len(ends), 1),))
-    root.attrs.update({"fps": selection.fps, "episode_ids": [e.info.id for e in selection.episodes],
-                       "kinds": [e.info.kind for e in selection.episodes],
-                       "success": [e.info.success for e in selection.episodes], "tasks": selection.tasks,
-                       "producer": "vrdagger"})
+    root.attrs.update(
+        {
+            "fps": selection.fps,
+            "episode_ids": [e.info.id for e in selection.episodes],
+            "kinds": [e.info.kind for e in selection.episodes],
+            "success": [e.info.success for e in selection.episodes],
+            "tasks": selection.tasks,
+            "producer": "vrdagger",
+        }
+    )
     return out

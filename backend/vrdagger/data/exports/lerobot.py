@@ -46,14 +46,15 @@ def _vector(dtype: str, width: int, names: list[str] | None = None) -> dict:
 
 def features(selection: Selection) -> dict[str, dict]:
     joints = selection.joint_names
-    action_names = ([f"{name}.target" for name in joints] if joints else [])
+    action_names = [f"{name}.target" for name in joints] if joints else []
     ee_width = selection.action_dim - len(action_names)
     action_names = action_names + [f"ee_delta.{i}" for i in range(ee_width)] if joints else None
     out = {
         "observation.state": _vector("float32", selection.state_dim),
         "action": _vector("float32", selection.action_dim, action_names),
-        "observation.human_keypoints": _vector("float32", 25 * 7, [f"joint{j}.{c}" for j in range(25) for c in
-                                                                   ("x", "y", "z", "qw", "qx", "qy", "qz")]),
+        "observation.human_keypoints": _vector(
+            "float32", 25 * 7, [f"joint{j}.{c}" for j in range(25) for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
+        ),
         "observation.sim_state": _vector("float64", selection.sim_state_dim),
         "observation.clock_time": _vector("float64", 1),
         "observation.sim_time": _vector("float64", 1),
@@ -62,10 +63,20 @@ def features(selection: Selection) -> dict[str, dict]:
     }
     for camera, (height, width, channels) in selection.cameras.items():
         out[f"observation.images.{camera}"] = {
-            "dtype": "video", "shape": [height, width, channels], "names": ["height", "width", "channels"],
-            "info": {"video.height": height, "video.width": width, "video.codec": "h264",
-                     "video.pix_fmt": "yuv420p", "video.is_depth_map": False, "video.fps": selection.fps,
-                     "video.channels": channels, "has_audio": False}}
+            "dtype": "video",
+            "shape": [height, width, channels],
+            "names": ["height", "width", "channels"],
+            "info": {
+                "video.height": height,
+                "video.width": width,
+                "video.codec": "h264",
+                "video.pix_fmt": "yuv420p",
+                "video.is_depth_map": False,
+                "video.fps": selection.fps,
+                "video.channels": channels,
+                "has_audio": False,
+            },
+        }
     for name in ("timestamp", "frame_index", "episode_index", "index", "task_index"):
         out[name] = _vector("float32" if name == "timestamp" else "int64", 1)
     return out
@@ -89,6 +100,7 @@ def _column(values: np.ndarray, dtype: str, width: int) -> pa.Array:
 
 def _hf_metadata(feats: dict[str, dict], columns: list[str]) -> bytes:
     """The schema metadata HF datasets writes, so `datasets` (and so LeRobot) get the exact feature types."""
+
     def hf(spec: dict) -> dict:
         value = {"dtype": spec["dtype"], "_type": "Value"}
         if spec["shape"] == [1]:
@@ -102,24 +114,43 @@ def _tasks_table(tasks: list[str]) -> pa.Table:
     """tasks.parquet as pandas writes a DataFrame indexed by task: LeRobot reads it with pandas."""
     table = pa.table({"task_index": pa.array(range(len(tasks)), pa.int64()), "task": pa.array(tasks, pa.string())})
     pandas_meta = {
-        "index_columns": ["task"], "column_indexes": [{"name": None, "field_name": None, "pandas_type": "unicode",
-                                                       "numpy_type": "object", "metadata": {"encoding": "UTF-8"}}],
-        "columns": [{"name": "task_index", "field_name": "task_index", "pandas_type": "int64", "numpy_type": "int64",
-                     "metadata": None},
-                    {"name": "task", "field_name": "task", "pandas_type": "unicode", "numpy_type": "object",
-                     "metadata": None}],
-        "creator": {"library": "pyarrow", "version": pa.__version__}, "pandas_version": "2.2.3"}
+        "index_columns": ["task"],
+        "column_indexes": [
+            {
+                "name": None,
+                "field_name": None,
+                "pandas_type": "unicode",
+                "numpy_type": "object",
+                "metadata": {"encoding": "UTF-8"},
+            }
+        ],
+        "columns": [
+            {
+                "name": "task_index",
+                "field_name": "task_index",
+                "pandas_type": "int64",
+                "numpy_type": "int64",
+                "metadata": None,
+            },
+            {"name": "task", "field_name": "task", "pandas_type": "unicode", "numpy_type": "object", "metadata": None},
+        ],
+        "creator": {"library": "pyarrow", "version": pa.__version__},
+        "pandas_version": "2.2.3",
+    }
     return table.replace_schema_metadata({b"pandas": json.dumps(pandas_meta).encode()})
 
 
-def write(selection: Selection, out: Path, *, robot_type: str | None = None, progress: Progress | None = None,
-          crf: int = 18) -> Path:
+def write(
+    selection: Selection, out: Path, *, robot_type: str | None = None, progress: Progress | None = None, crf: int = 18
+) -> Path:
     feats = features(selection)
     data_columns = [name for name, spec in feats.items() if spec["dtype"] != "video"]
     video_keys = [name for name, spec in feats.items() if spec["dtype"] == "video"]
     task_index = {task: i for i, task in enumerate(selection.tasks)}
-    schema = pa.schema([(name, _arrow_type(feats[name])) for name in data_columns],
-                       metadata={b"huggingface": _hf_metadata(feats, data_columns)})
+    schema = pa.schema(
+        [(name, _arrow_type(feats[name])) for name in data_columns],
+        metadata={b"huggingface": _hf_metadata(feats, data_columns)},
+    )
 
     data_file = [0, 0]  # chunk, file
     writer: pq.ParquetWriter | None = None
@@ -137,8 +168,13 @@ def write(selection: Selection, out: Path, *, robot_type: str | None = None, pro
     def open_video(key: str) -> Mp4Writer:
         chunk, file = video_file[key]
         height, width, _ = feats[key]["shape"]
-        return Mp4Writer(out / VIDEO_PATH.format(video_key=key, chunk_index=chunk, file_index=file),
-                         selection.fps, width, height, crf=crf)
+        return Mp4Writer(
+            out / VIDEO_PATH.format(video_key=key, chunk_index=chunk, file_index=file),
+            selection.fps,
+            width,
+            height,
+            crf=crf,
+        )
 
     def advance(position: list[int]) -> None:
         position[1] += 1
@@ -152,12 +188,16 @@ def write(selection: Selection, out: Path, *, robot_type: str | None = None, pro
             n = episode.length
             frame_index = np.arange(n, dtype=np.int64)
             values = {
-                "observation.state": episode.state(), "action": episode.action(),
+                "observation.state": episode.state(),
+                "action": episode.action(),
                 "observation.human_keypoints": episode.keypoints().reshape(n, -1),
-                "observation.sim_state": episode.read("sim_state"), "observation.clock_time": episode.read("t"),
-                "observation.sim_time": episode.read("sim_time"), "is_human": episode.is_human(),
+                "observation.sim_state": episode.read("sim_state"),
+                "observation.clock_time": episode.read("t"),
+                "observation.sim_time": episode.read("sim_time"),
+                "is_human": episode.is_human(),
                 "segment_index": episode.read("segment").astype(np.int64),
-                "timestamp": (frame_index / selection.fps).astype(np.float32), "frame_index": frame_index,
+                "timestamp": (frame_index / selection.fps).astype(np.float32),
+                "frame_index": frame_index,
                 "episode_index": np.full(n, episode_index, np.int64),
                 "index": np.arange(global_index, global_index + n, dtype=np.int64),
                 "task_index": np.full(n, task_index[episode.info.task], np.int64),
@@ -167,13 +207,21 @@ def write(selection: Selection, out: Path, *, robot_type: str | None = None, pro
                 advance(data_file)
                 writer = open_data()
                 written_bytes = 0
-            table = pa.table({name: _column(values[name], feats[name]["dtype"], feats[name]["shape"][0])
-                              for name in data_columns}, schema=schema)
+            table = pa.table(
+                {name: _column(values[name], feats[name]["dtype"], feats[name]["shape"][0]) for name in data_columns},
+                schema=schema,
+            )
             writer.write_table(table)
             written_bytes += table.nbytes
-            row = {"episode_index": episode_index, "tasks": [episode.info.task], "length": n,
-                   "data/chunk_index": data_file[0], "data/file_index": data_file[1],
-                   "dataset_from_index": global_index, "dataset_to_index": global_index + n}
+            row = {
+                "episode_index": episode_index,
+                "tasks": [episode.info.task],
+                "length": n,
+                "data/chunk_index": data_file[0],
+                "data/file_index": data_file[1],
+                "dataset_from_index": global_index,
+                "dataset_to_index": global_index + n,
+            }
             for key in video_keys:
                 frames = episode.read(f"camera/{key.removeprefix('observation.images.')}")
                 if key in videos and videos[key].size_bytes() > VIDEO_FILE_MB * 1024 * 1024:
@@ -183,10 +231,14 @@ def write(selection: Selection, out: Path, *, robot_type: str | None = None, pro
                     videos[key] = open_video(key)
                 start = videos[key].frames / selection.fps
                 videos[key].write(frames)
-                row.update({f"videos/{key}/chunk_index": video_file[key][0],
-                            f"videos/{key}/file_index": video_file[key][1],
-                            f"videos/{key}/from_timestamp": start,
-                            f"videos/{key}/to_timestamp": start + n / selection.fps})
+                row.update(
+                    {
+                        f"videos/{key}/chunk_index": video_file[key][0],
+                        f"videos/{key}/file_index": video_file[key][1],
+                        f"videos/{key}/from_timestamp": start,
+                        f"videos/{key}/to_timestamp": start + n / selection.fps,
+                    }
+                )
                 stats = image_stats(frames[:: max(1, n // 20)])
                 all_stats[key].append(stats)
                 for stat, value in stats.items():
@@ -199,9 +251,15 @@ def write(selection: Selection, out: Path, *, robot_type: str | None = None, pro
                 all_stats[name].append(stats)
                 for stat, value in stats.items():
                     row[f"stats/{name}/{stat}"] = value
-            row.update({"meta/episodes/chunk_index": 0, "meta/episodes/file_index": 0,
-                        "vrdagger/episode_id": episode.info.id, "vrdagger/kind": episode.info.kind,
-                        "vrdagger/success": episode.info.success})
+            row.update(
+                {
+                    "meta/episodes/chunk_index": 0,
+                    "meta/episodes/file_index": 0,
+                    "vrdagger/episode_id": episode.info.id,
+                    "vrdagger/kind": episode.info.kind,
+                    "vrdagger/success": episode.info.success,
+                }
+            )
             episode_rows.append(row)
             global_index += n
     except BaseException:
@@ -221,12 +279,19 @@ def write(selection: Selection, out: Path, *, robot_type: str | None = None, pro
     stats = {name: merge_stats(parts) for name, parts in all_stats.items() if parts}
     (out / "meta" / "stats.json").write_text(json.dumps(stats, indent=1))
     info = {
-        "codebase_version": CODEBASE_VERSION, "robot_type": robot_type, "total_episodes": len(episode_rows),
-        "total_frames": global_index, "total_tasks": len(selection.tasks), "chunks_size": CHUNKS_SIZE,
-        "data_files_size_in_mb": DATA_FILE_MB, "video_files_size_in_mb": VIDEO_FILE_MB,
+        "codebase_version": CODEBASE_VERSION,
+        "robot_type": robot_type,
+        "total_episodes": len(episode_rows),
+        "total_frames": global_index,
+        "total_tasks": len(selection.tasks),
+        "chunks_size": CHUNKS_SIZE,
+        "data_files_size_in_mb": DATA_FILE_MB,
+        "video_files_size_in_mb": VIDEO_FILE_MB,
         "fps": int(selection.fps) if float(selection.fps).is_integer() else selection.fps,
-        "splits": {"train": f"0:{len(episode_rows)}"}, "data_path": DATA_PATH,
-        "video_path": VIDEO_PATH if video_keys else None, "features": feats,
+        "splits": {"train": f"0:{len(episode_rows)}"},
+        "data_path": DATA_PATH,
+        "video_path": VIDEO_PATH if video_keys else None,
+        "features": feats,
     }
     (out / "meta" / "info.json").write_text(json.dumps(info, indent=4))
     return out

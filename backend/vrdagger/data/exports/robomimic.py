@@ -1,16 +1,16 @@
 """robomimic-style HDF5: one file, one group per demonstration, the exact simulator states and the model XML.
 
-    data                        attrs: total (frames), env_args (JSON: env_name, type, env_kwargs, fps)
-    data/demo_<i>               attrs: num_samples, model_file (the MJCF the states belong to), episode_id,
-                                       kind, success, sim_state_spec
-      actions   (T, A) float32        joint targets then end-effector deltas
-      states    (T, S) float64        mjSTATE_INTEGRATION vectors (for replay / takeover)
-      rewards   (T,) float64          1.0 on the last step of a successful episode, else 0
-      dones     (T,) int64            1 on the last step
-      obs/proprio (T, P) float32, obs/keypoints (T, 25, 7) float32, obs/is_human (T,) bool,
-      obs/<camera>_image (T, H, W, 3) uint8
-      next_obs/...                    the same low-dimensional keys shifted by one step (images: see docs)
-    mask/successful, mask/failed    demo names (robomimic filter keys)
+data                        attrs: total (frames), env_args (JSON: env_name, type, env_kwargs, fps)
+data/demo_<i>               attrs: num_samples, model_file (the MJCF the states belong to), episode_id,
+                                   kind, success, sim_state_spec
+  actions   (T, A) float32        joint targets then end-effector deltas
+  states    (T, S) float64        mjSTATE_INTEGRATION vectors (for replay / takeover)
+  rewards   (T,) float64          1.0 on the last step of a successful episode, else 0
+  dones     (T,) int64            1 on the last step
+  obs/proprio (T, P) float32, obs/keypoints (T, 25, 7) float32, obs/is_human (T,) bool,
+  obs/<camera>_image (T, H, W, 3) uint8
+  next_obs/...                    the same low-dimensional keys shifted by one step (images: see docs)
+mask/successful, mask/failed    demo names (robomimic filter keys)
 """
 
 from __future__ import annotations
@@ -28,8 +28,7 @@ def _next(values: np.ndarray) -> np.ndarray:
     return np.concatenate([values[1:], values[-1:]], axis=0)
 
 
-def write(selection: Selection, out: Path, *, progress: Progress | None = None,
-          next_obs_images: bool = False) -> Path:
+def write(selection: Selection, out: Path, *, progress: Progress | None = None, next_obs_images: bool = False) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     successful, failed = [], []
     with h5py.File(out, "w") as handle:
@@ -54,8 +53,13 @@ def write(selection: Selection, out: Path, *, progress: Progress | None = None,
             dones[-1] = 1
             group.create_dataset("rewards", data=rewards)
             group.create_dataset("dones", data=dones)
-            obs = {"proprio": episode.state(), "keypoints": episode.keypoints(), "is_human": episode.is_human(),
-                   "ee_delta": episode.read("ee_delta"), "sim_time": episode.read("sim_time")}
+            obs = {
+                "proprio": episode.state(),
+                "keypoints": episode.keypoints(),
+                "is_human": episode.is_human(),
+                "ee_delta": episode.read("ee_delta"),
+                "sim_time": episode.read("sim_time"),
+            }
             images = {f"{camera}_image": episode.read(f"camera/{camera}") for camera in selection.cameras}
             obs_group, next_group = group.create_group("obs"), group.create_group("next_obs")
             for key, value in obs.items():
@@ -68,10 +72,17 @@ def write(selection: Selection, out: Path, *, progress: Progress | None = None,
                     next_group.create_dataset(key, data=_next(value), chunks=chunks, compression="lzf")
             (successful if episode.info.success else failed).append(name)
         data.attrs["total"] = selection.total_frames
-        data.attrs["env_args"] = json.dumps({
-            "env_name": selection.tasks[0] if len(selection.tasks) == 1 else "mixed", "type": "vrdagger_mujoco",
-            "env_kwargs": {"fps": selection.fps, "cameras": list(selection.cameras),
-                           "joint_names": selection.joint_names}})
+        data.attrs["env_args"] = json.dumps(
+            {
+                "env_name": selection.tasks[0] if len(selection.tasks) == 1 else "mixed",
+                "type": "vrdagger_mujoco",
+                "env_kwargs": {
+                    "fps": selection.fps,
+                    "cameras": list(selection.cameras),
+                    "joint_names": selection.joint_names,
+                },
+            }
+        )
         mask = handle.create_group("mask")
         mask.create_dataset("successful", data=np.array(successful, dtype="S"))
         mask.create_dataset("failed", data=np.array(failed, dtype="S"))

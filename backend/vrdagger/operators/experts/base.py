@@ -40,10 +40,16 @@ class ExpertStyle:
 
     @classmethod
     def sample(cls, rng: np.random.Generator) -> ExpertStyle:
-        return cls(speed=float(rng.uniform(0.32, 0.55)), rot_speed=float(rng.uniform(1.8, 3.0)),
-                   noise_pos=float(rng.uniform(0.001, 0.004)), noise_rot=float(rng.uniform(0.005, 0.03)),
-                   noise_tau=float(rng.uniform(0.3, 0.8)), grasp_variation=float(rng.uniform(0.5, 1.0)),
-                   finger_speed=float(rng.uniform(4.0, 8.0)), accel=float(rng.uniform(2.0, 3.5)))
+        return cls(
+            speed=float(rng.uniform(0.32, 0.55)),
+            rot_speed=float(rng.uniform(1.8, 3.0)),
+            noise_pos=float(rng.uniform(0.001, 0.004)),
+            noise_rot=float(rng.uniform(0.005, 0.03)),
+            noise_tau=float(rng.uniform(0.3, 0.8)),
+            grasp_variation=float(rng.uniform(0.5, 1.0)),
+            finger_speed=float(rng.uniform(4.0, 8.0)),
+            accel=float(rng.uniform(2.0, 3.5)),
+        )
 
     @classmethod
     def steady(cls) -> ExpertStyle:
@@ -63,8 +69,15 @@ class Expert:
 
     task_name: str = ""
 
-    def __init__(self, task: Task, layout: ActionLayout, control_dt: float = 0.05,
-                 style: ExpertStyle | None = None, seed: int = 0, embodiment: str = "xhand_right"):
+    def __init__(
+        self,
+        task: Task,
+        layout: ActionLayout,
+        control_dt: float = 0.05,
+        style: ExpertStyle | None = None,
+        seed: int = 0,
+        embodiment: str = "xhand_right",
+    ):
         self.task = task
         self.layout = layout
         self.dt = control_dt
@@ -96,8 +109,9 @@ class Expert:
             self.phase_steps = 0
 
     # ---- control -------------------------------------------------------------------------------------------
-    def plan(self, obs: dict[str, np.ndarray], ee_pos: np.ndarray, ee_rot: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def plan(
+        self, obs: dict[str, np.ndarray], ee_pos: np.ndarray, ee_rot: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return (target wrist position, target wrist rotation, hand joint targets)."""
         raise NotImplementedError
 

@@ -18,8 +18,12 @@ POSTURES: dict[str, dict[str, list[float]]] = {
         "wrap": [0.0, -0.3, 0.0, 0.0, 1.55, 1.9, 1.55, 1.9, 1.55, 1.9, 1.55, 1.9],
     },
     "parallel_gripper": {
-        "open": [0.045], "push": [0.0], "hook_open": [0.045], "hook": [0.0],
-        "wrap_open": [0.045], "wrap": [0.0],
+        "open": [0.045],
+        "push": [0.0],
+        "hook_open": [0.045],
+        "hook": [0.0],
+        "wrap_open": [0.045],
+        "wrap": [0.0],
     },
 }
 

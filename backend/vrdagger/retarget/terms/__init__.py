@@ -16,5 +16,12 @@ from vrdagger.retarget.terms.joint_smoothness import JointSmoothnessTerm
 from vrdagger.retarget.terms.keypoint_vector import KeypointVectorTerm
 from vrdagger.retarget.terms.pose_smoothness import PoseSmoothnessTerm
 
-__all__ = ["AnchorTerm", "Evaluation", "FrameTarget", "JointSmoothnessTerm", "KeypointVectorTerm",
-           "PoseSmoothnessTerm", "Term"]
+__all__ = [
+    "AnchorTerm",
+    "Evaluation",
+    "FrameTarget",
+    "JointSmoothnessTerm",
+    "KeypointVectorTerm",
+    "PoseSmoothnessTerm",
+    "Term",
+]

@@ -41,6 +41,6 @@ class AnchorTerm(Term):
         m, n, s = len(self.rs), self.n, self.sqrt_w
         out = np.empty((m, 3, n + 6))
         out[:, :, :n] = ev.rot @ (s * ev.jac[self.rs])
-        out[:, :, n:n + 3] = s * np.eye(3)
-        out[:, :, n + 3:] = -ev.rot @ hat(s * ev.sites[self.rs])
+        out[:, :, n : n + 3] = s * np.eye(3)
+        out[:, :, n + 3 :] = -ev.rot @ hat(s * ev.sites[self.rs])
         return out.reshape(self.dim, n + 6)

@@ -1,8 +1,8 @@
 """What every term sees (`Evaluation`) and the interface it implements (`Term`), mink style:
 
-    term.set_target(frame)         once per hand frame: the human side (K^H, v^H) and the previous solution
-    term.compute_residual(ev)      r (m,) at the solver's current point
-    term.compute_jacobian(ev)      dr/dx (m, n + 6), columns [dq | dt | dw]
+term.set_target(frame)         once per hand frame: the human side (K^H, v^H) and the previous solution
+term.compute_residual(ev)      r (m,) at the solver's current point
+term.compute_jacobian(ev)      dr/dx (m, n + 6), columns [dq | dt | dw]
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Joint smoothness: lambda_q |q - q_prev|^2 (Eq. 1), which also regularises joints the keypoints leave free.
 
-    r = sqrt(lambda_q) (q - q_prev),    d r / d q = sqrt(lambda_q) I,    d r / d (t, w) = 0
+r = sqrt(lambda_q) (q - q_prev),    d r / d q = sqrt(lambda_q) I,    d r / d (t, w) = 0
 """
 
 from __future__ import annotations

@@ -24,8 +24,16 @@ from vrdagger.retarget.terms.base import Evaluation, FrameTarget, Term
 
 
 class KeypointVectorTerm(Term):
-    def __init__(self, robot_origin: np.ndarray, robot_target: np.ndarray, human_origin: np.ndarray,
-                 human_target: np.ndarray, weights: np.ndarray, n_joints: int, n_sites: int):
+    def __init__(
+        self,
+        robot_origin: np.ndarray,
+        robot_target: np.ndarray,
+        human_origin: np.ndarray,
+        human_target: np.ndarray,
+        weights: np.ndarray,
+        n_joints: int,
+        n_sites: int,
+    ):
         """Indices into the robot keypoint sites (robot_*) and into the 25 WebXR joints (human_*)."""
         self.ro, self.rt = np.asarray(robot_origin), np.asarray(robot_target)
         self.ho, self.ht = np.asarray(human_origin), np.asarray(human_target)
@@ -54,6 +62,6 @@ class KeypointVectorTerm(Term):
         out = np.empty((k, 3, n + 6))
         dj = (self.weighted_incidence @ ev.jac.reshape(len(ev.sites), -1)).reshape(k, 3, n)
         out[:, :, :n] = ev.rot @ dj
-        out[:, :, n:n + 3] = 0.0
-        out[:, :, n + 3:] = -ev.rot @ hat(self.weighted_incidence @ ev.sites)
+        out[:, :, n : n + 3] = 0.0
+        out[:, :, n + 3 :] = -ev.rot @ hat(self.weighted_incidence @ ev.sites)
         return out.reshape(self.dim, n + 6)

@@ -48,6 +48,6 @@ class PoseSmoothnessTerm(Term):
     def compute_jacobian(self, ev: Evaluation) -> np.ndarray:
         jinv = lie.se3_right_jacobian_inverse_series(self.xi(ev))
         out = np.zeros((6, self.n + 6))
-        out[:, self.n:self.n + 3] = jinv[:, :3] @ ev.rot.T
-        out[:, self.n + 3:] = jinv[:, 3:]
+        out[:, self.n : self.n + 3] = jinv[:, :3] @ ev.rot.T
+        out[:, self.n + 3 :] = jinv[:, 3:]
         return self.scale[:, None] * out

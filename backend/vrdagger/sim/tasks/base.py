@@ -42,11 +42,18 @@ class StateView:
 
     @classmethod
     def of(cls, data: mujoco.MjData) -> StateView:
-        return cls(data.qpos[None], data.qvel[None], data.mocap_pos[None], data.mocap_quat[None],
-                   data.userdata[None], data.sensordata[None], np.array([data.time]))
+        return cls(
+            data.qpos[None],
+            data.qvel[None],
+            data.mocap_pos[None],
+            data.mocap_quat[None],
+            data.userdata[None],
+            data.sensordata[None],
+            np.array([data.time]),
+        )
 
     def params(self, n: int) -> np.ndarray:
-        return self.userdata[:, USERDATA_PARAMS:USERDATA_PARAMS + n]
+        return self.userdata[:, USERDATA_PARAMS : USERDATA_PARAMS + n]
 
 
 def yaw_quat(yaw: float) -> np.ndarray:
@@ -91,8 +98,9 @@ class Task(ABC):
 
     # ---- episodes ------------------------------------------------------------------------------------------
     @abstractmethod
-    def sample(self, rng: np.random.Generator, difficulty: str, model: mujoco.MjModel,
-               data: mujoco.MjData) -> np.ndarray:
+    def sample(
+        self, rng: np.random.Generator, difficulty: str, model: mujoco.MjModel, data: mujoco.MjData
+    ) -> np.ndarray:
         """Write a sampled initial object state into `data` (qpos, mocap); return the task parameters."""
 
     # ---- evaluation (batched) ------------------------------------------------------------------------------
@@ -117,7 +125,7 @@ class Task(ABC):
         """Split a privileged vector (..., k) into its named fields."""
         out, i = {}, 0
         for key, size in self.privileged_layout.items():
-            out[key] = privileged[..., i:i + size]
+            out[key] = privileged[..., i : i + size]
             i += size
         return out
 

@@ -53,22 +53,36 @@ class DrawerTask(Task):
         c, s = np.cos(yaw), np.sin(yaw)
         # the marker sits beside the target drawer's front, on the cabinet's left (local +y) edge
         local = np.array([0.02, 0.23, DRAWER_HEIGHTS[target] + 0.05])
-        data.mocap_pos[self.marker_mocap] = pos + np.array([c * local[0] - s * local[1],
-                                                            s * local[0] + c * local[1], local[2]])
+        data.mocap_pos[self.marker_mocap] = pos + np.array(
+            [c * local[0] - s * local[1], s * local[0] + c * local[1], local[2]]
+        )
         return np.array([float(target)])
 
     @property
     def privileged_layout(self) -> dict[str, int]:
-        return {"openings": N_DRAWERS, "velocities": N_DRAWERS, "target": N_DRAWERS, "cabinet_pos": 3,
-                "cabinet_quat": 4}
+        return {
+            "openings": N_DRAWERS,
+            "velocities": N_DRAWERS,
+            "target": N_DRAWERS,
+            "cabinet_pos": 3,
+            "cabinet_quat": 4,
+        }
 
     def _target(self, s: StateView) -> np.ndarray:
         return s.params(1)[:, 0].astype(int)
 
     def privileged(self, s: StateView) -> np.ndarray:
         onehot = np.eye(N_DRAWERS)[np.clip(self._target(s), 0, N_DRAWERS - 1)]
-        return np.concatenate([s.qpos[:, self.slide_qpos], s.qvel[:, self.slide_dof], onehot,
-                               s.mocap_pos[:, self.cabinet_mocap], s.mocap_quat[:, self.cabinet_mocap]], axis=1)
+        return np.concatenate(
+            [
+                s.qpos[:, self.slide_qpos],
+                s.qvel[:, self.slide_dof],
+                onehot,
+                s.mocap_pos[:, self.cabinet_mocap],
+                s.mocap_quat[:, self.cabinet_mocap],
+            ],
+            axis=1,
+        )
 
     def opening(self, s: StateView) -> np.ndarray:
         return np.take_along_axis(s.qpos[:, self.slide_qpos], self._target(s)[:, None], axis=1)[:, 0]

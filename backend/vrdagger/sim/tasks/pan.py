@@ -53,8 +53,8 @@ class PanTask(Task):
         dpos, dyaw = self.placement[difficulty]
         pan_xy = NOMINAL_PAN + rng.uniform(-dpos, dpos, 2)
         yaw = NOMINAL_YAW + rng.uniform(-dyaw, dyaw)
-        data.qpos[self.pan_qpos:self.pan_qpos + 3] = [pan_xy[0], pan_xy[1], PAN_REST_Z]
-        data.qpos[self.pan_qpos + 3:self.pan_qpos + 7] = yaw_quat(yaw)
+        data.qpos[self.pan_qpos : self.pan_qpos + 3] = [pan_xy[0], pan_xy[1], PAN_REST_Z]
+        data.qpos[self.pan_qpos + 3 : self.pan_qpos + 7] = yaw_quat(yaw)
         target = int(rng.integers(len(BURNERS)))
         data.mocap_pos[self.marker_mocap] = [BURNERS[target, 0], BURNERS[target, 1], TABLE_Z + 0.0025]
         handle_mid = pan_xy + 0.18 * np.array([np.cos(yaw), np.sin(yaw)])
@@ -71,8 +71,14 @@ class PanTask(Task):
 
     @property
     def privileged_layout(self) -> dict[str, int]:
-        return {"pan_pos": 3, "pan_quat": 4, "pan_linvel": 3, "pan_angvel": 3, "target_pos": 3,
-                "clutter_pos": 3 * len(CLUTTER)}
+        return {
+            "pan_pos": 3,
+            "pan_quat": 4,
+            "pan_linvel": 3,
+            "pan_angvel": 3,
+            "target_pos": 3,
+            "clutter_pos": 3 * len(CLUTTER),
+        }
 
     def target_pos(self, s: StateView) -> np.ndarray:
         idx = np.clip(s.params(1)[:, 0].astype(int), 0, len(BURNERS) - 1)
@@ -81,12 +87,19 @@ class PanTask(Task):
     def privileged(self, s: StateView) -> np.ndarray:
         q, v = s.qpos, s.qvel
         clutter = s.mocap_pos[:, self.clutter_mocap].reshape(len(q), -1)
-        return np.concatenate([q[:, self.pan_qpos:self.pan_qpos + 7], v[:, self.pan_dof:self.pan_dof + 6],
-                               self.target_pos(s), clutter], axis=1)
+        return np.concatenate(
+            [
+                q[:, self.pan_qpos : self.pan_qpos + 7],
+                v[:, self.pan_dof : self.pan_dof + 6],
+                self.target_pos(s),
+                clutter,
+            ],
+            axis=1,
+        )
 
     def success(self, s: StateView) -> np.ndarray:
-        pos = s.qpos[:, self.pan_qpos:self.pan_qpos + 3]
-        quat = s.qpos[:, self.pan_qpos + 3:self.pan_qpos + 7]
+        pos = s.qpos[:, self.pan_qpos : self.pan_qpos + 3]
+        quat = s.qpos[:, self.pan_qpos + 3 : self.pan_qpos + 7]
         # tilt: angle between the pan's z axis and world z; cos = 1 - 2 (qx^2 + qy^2)
         cos_tilt = 1 - 2 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)
         near = np.linalg.norm(pos[:, :2] - self.target_pos(s)[:, :2], axis=1) < PLACE_RADIUS

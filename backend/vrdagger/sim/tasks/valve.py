@@ -54,9 +54,17 @@ class ValveTask(Task):
     def privileged(self, s: StateView) -> np.ndarray:
         p = s.params(self.n_params)
         angle = s.qpos[:, self.valve_qpos]
-        return np.concatenate([
-            (angle - p[:, 0])[:, None], angle[:, None], s.qvel[:, self.valve_dof][:, None], p[:, 1:2],
-            s.mocap_pos[:, self.mount_mocap], s.mocap_quat[:, self.mount_mocap]], axis=1)
+        return np.concatenate(
+            [
+                (angle - p[:, 0])[:, None],
+                angle[:, None],
+                s.qvel[:, self.valve_dof][:, None],
+                p[:, 1:2],
+                s.mocap_pos[:, self.mount_mocap],
+                s.mocap_quat[:, self.mount_mocap],
+            ],
+            axis=1,
+        )
 
     def rotation(self, s: StateView) -> np.ndarray:
         return s.qpos[:, self.valve_qpos] - s.params(self.n_params)[:, 0]

@@ -7,6 +7,7 @@ Revision ID: 0002
 Revises: 0001
 Create Date: 2026-12-13
 """
+
 import sqlalchemy as sa
 from alembic import op
 
@@ -17,170 +18,204 @@ depends_on = None
 
 
 def upgrade() -> None:
-    op.create_table("embodiments",
-    sa.Column("id", sa.String(length=64), nullable=False),
-    sa.Column("name", sa.String(length=128), nullable=False),
-    sa.Column("n_joints", sa.Integer(), nullable=False),
-    sa.Column("joint_names", sa.JSON(), nullable=False),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "embodiments",
+        sa.Column("id", sa.String(length=64), nullable=False),
+        sa.Column("name", sa.String(length=128), nullable=False),
+        sa.Column("n_joints", sa.Integer(), nullable=False),
+        sa.Column("joint_names", sa.JSON(), nullable=False),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.PrimaryKeyConstraint("id"),
     )
-    op.create_table("tasks",
-    sa.Column("id", sa.String(length=64), nullable=False),
-    sa.Column("name", sa.String(length=128), nullable=False),
-    sa.Column("description", sa.Text(), nullable=False),
-    sa.Column("subtasks", sa.JSON(), nullable=False),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "tasks",
+        sa.Column("id", sa.String(length=64), nullable=False),
+        sa.Column("name", sa.String(length=128), nullable=False),
+        sa.Column("description", sa.Text(), nullable=False),
+        sa.Column("subtasks", sa.JSON(), nullable=False),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.PrimaryKeyConstraint("id"),
     )
-    op.create_table("users",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("name", sa.String(length=128), nullable=False),
-    sa.Column("role", sa.String(length=16), nullable=False),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.CheckConstraint("role IN ('operator', 'manager', 'admin')", name="ck_users_role"),
-    sa.PrimaryKeyConstraint("id"),
-    sa.UniqueConstraint("name")
+    op.create_table(
+        "users",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("name", sa.String(length=128), nullable=False),
+        sa.Column("role", sa.String(length=16), nullable=False),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.CheckConstraint("role IN ('operator', 'manager', 'admin')", name="ck_users_role"),
+        sa.PrimaryKeyConstraint("id"),
+        sa.UniqueConstraint("name"),
     )
-    op.create_table("datasets",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("name", sa.String(length=128), nullable=False),
-    sa.Column("kind", sa.String(length=32), nullable=False),
-    sa.Column("source_filter", sa.JSON(), nullable=False),
-    sa.Column("source_episode_ids", sa.JSON(), nullable=False),
-    sa.Column("embodiment_id", sa.String(length=64), nullable=True),
-    sa.Column("status", sa.String(length=16), nullable=False),
-    sa.Column("error", sa.Text(), nullable=True),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.Column("finished_at", sa.DateTime(timezone=True), nullable=True),
-    sa.CheckConstraint("status IN ('pending', 'running', 'done', 'failed')", name="ck_datasets_status"),
-    sa.ForeignKeyConstraint(["embodiment_id"], ["embodiments.id"], name=op.f("fk_datasets_embodiment_id"), ondelete="SET NULL"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "datasets",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("name", sa.String(length=128), nullable=False),
+        sa.Column("kind", sa.String(length=32), nullable=False),
+        sa.Column("source_filter", sa.JSON(), nullable=False),
+        sa.Column("source_episode_ids", sa.JSON(), nullable=False),
+        sa.Column("embodiment_id", sa.String(length=64), nullable=True),
+        sa.Column("status", sa.String(length=16), nullable=False),
+        sa.Column("error", sa.Text(), nullable=True),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.Column("finished_at", sa.DateTime(timezone=True), nullable=True),
+        sa.CheckConstraint("status IN ('pending', 'running', 'done', 'failed')", name="ck_datasets_status"),
+        sa.ForeignKeyConstraint(
+            ["embodiment_id"], ["embodiments.id"], name=op.f("fk_datasets_embodiment_id"), ondelete="SET NULL"
+        ),
+        sa.PrimaryKeyConstraint("id"),
     )
-    op.create_table("rounds",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("task_id", sa.String(length=64), nullable=False),
-    sa.Column("index", sa.Integer(), nullable=False),
-    sa.Column("status", sa.String(length=16), nullable=False),
-    sa.Column("target_samples", sa.Integer(), nullable=False),
-    sa.Column("max_reviews", sa.Integer(), nullable=False),
-    sa.Column("checkpoint_id", sa.String(length=32), nullable=True),
-    sa.Column("started_at", sa.DateTime(timezone=True), nullable=False),
-    sa.Column("finished_at", sa.DateTime(timezone=True), nullable=True),
-    sa.CheckConstraint("status IN ('open', 'training', 'closed')", name="ck_rounds_status"),
-    sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_rounds_task_id"), ondelete="CASCADE"),
-    sa.PrimaryKeyConstraint("id"),
-    sa.UniqueConstraint("task_id", "index", name="uq_rounds_task_index")
+    op.create_table(
+        "rounds",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("task_id", sa.String(length=64), nullable=False),
+        sa.Column("index", sa.Integer(), nullable=False),
+        sa.Column("status", sa.String(length=16), nullable=False),
+        sa.Column("target_samples", sa.Integer(), nullable=False),
+        sa.Column("max_reviews", sa.Integer(), nullable=False),
+        sa.Column("checkpoint_id", sa.String(length=32), nullable=True),
+        sa.Column("started_at", sa.DateTime(timezone=True), nullable=False),
+        sa.Column("finished_at", sa.DateTime(timezone=True), nullable=True),
+        sa.CheckConstraint("status IN ('open', 'training', 'closed')", name="ck_rounds_status"),
+        sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_rounds_task_id"), ondelete="CASCADE"),
+        sa.PrimaryKeyConstraint("id"),
+        sa.UniqueConstraint("task_id", "index", name="uq_rounds_task_index"),
     )
     with op.batch_alter_table("rounds", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_rounds_task_id"), ["task_id"], unique=False)
 
-    op.create_table("scenes",
-    sa.Column("id", sa.String(length=64), nullable=False),
-    sa.Column("task_id", sa.String(length=64), nullable=True),
-    sa.Column("name", sa.String(length=128), nullable=False),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_scenes_task_id"), ondelete="SET NULL"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "scenes",
+        sa.Column("id", sa.String(length=64), nullable=False),
+        sa.Column("task_id", sa.String(length=64), nullable=True),
+        sa.Column("name", sa.String(length=128), nullable=False),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_scenes_task_id"), ondelete="SET NULL"),
+        sa.PrimaryKeyConstraint("id"),
     )
     with op.batch_alter_table("scenes", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_scenes_task_id"), ["task_id"], unique=False)
 
-    op.create_table("budgets",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("task_id", sa.String(length=64), nullable=True),
-    sa.Column("round_id", sa.String(length=32), nullable=True),
-    sa.Column("resource", sa.String(length=32), nullable=False),
-    sa.Column("limit", sa.Float(), nullable=False),
-    sa.Column("used", sa.Float(), nullable=False),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.CheckConstraint("resource IN ('samples', 'operator_seconds', 'reviews', 'episodes')", name="ck_budgets_resource"),
-    sa.ForeignKeyConstraint(["round_id"], ["rounds.id"], name=op.f("fk_budgets_round_id"), ondelete="CASCADE"),
-    sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_budgets_task_id"), ondelete="CASCADE"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "budgets",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("task_id", sa.String(length=64), nullable=True),
+        sa.Column("round_id", sa.String(length=32), nullable=True),
+        sa.Column("resource", sa.String(length=32), nullable=False),
+        sa.Column("limit", sa.Float(), nullable=False),
+        sa.Column("used", sa.Float(), nullable=False),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.CheckConstraint(
+            "resource IN ('samples', 'operator_seconds', 'reviews', 'episodes')", name="ck_budgets_resource"
+        ),
+        sa.ForeignKeyConstraint(["round_id"], ["rounds.id"], name=op.f("fk_budgets_round_id"), ondelete="CASCADE"),
+        sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_budgets_task_id"), ondelete="CASCADE"),
+        sa.PrimaryKeyConstraint("id"),
     )
     with op.batch_alter_table("budgets", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_budgets_round_id"), ["round_id"], unique=False)
         batch_op.create_index(batch_op.f("ix_budgets_task_id"), ["task_id"], unique=False)
 
-    op.create_table("training_runs",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("task_id", sa.String(length=64), nullable=True),
-    sa.Column("round_id", sa.String(length=32), nullable=True),
-    sa.Column("status", sa.String(length=16), nullable=False),
-    sa.Column("config", sa.JSON(), nullable=False),
-    sa.Column("episode_ids", sa.JSON(), nullable=False),
-    sa.Column("progress", sa.Float(), nullable=False),
-    sa.Column("curve", sa.JSON(), nullable=False),
-    sa.Column("error", sa.Text(), nullable=True),
-    sa.Column("started_at", sa.DateTime(timezone=True), nullable=False),
-    sa.Column("finished_at", sa.DateTime(timezone=True), nullable=True),
-    sa.CheckConstraint("status IN ('pending', 'running', 'done', 'failed')", name="ck_training_runs_status"),
-    sa.ForeignKeyConstraint(["round_id"], ["rounds.id"], name=op.f("fk_training_runs_round_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_training_runs_task_id"), ondelete="SET NULL"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "training_runs",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("task_id", sa.String(length=64), nullable=True),
+        sa.Column("round_id", sa.String(length=32), nullable=True),
+        sa.Column("status", sa.String(length=16), nullable=False),
+        sa.Column("config", sa.JSON(), nullable=False),
+        sa.Column("episode_ids", sa.JSON(), nullable=False),
+        sa.Column("progress", sa.Float(), nullable=False),
+        sa.Column("curve", sa.JSON(), nullable=False),
+        sa.Column("error", sa.Text(), nullable=True),
+        sa.Column("started_at", sa.DateTime(timezone=True), nullable=False),
+        sa.Column("finished_at", sa.DateTime(timezone=True), nullable=True),
+        sa.CheckConstraint("status IN ('pending', 'running', 'done', 'failed')", name="ck_training_runs_status"),
+        sa.ForeignKeyConstraint(
+            ["round_id"], ["rounds.id"], name=op.f("fk_training_runs_round_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_training_runs_task_id"), ondelete="SET NULL"),
+        sa.PrimaryKeyConstraint("id"),
     )
     with op.batch_alter_table("training_runs", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_training_runs_round_id"), ["round_id"], unique=False)
         batch_op.create_index(batch_op.f("ix_training_runs_task_id"), ["task_id"], unique=False)
 
-    op.create_table("checkpoints",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("training_run_id", sa.String(length=32), nullable=True),
-    sa.Column("path", sa.String(length=512), nullable=False),
-    sa.Column("epoch", sa.Integer(), nullable=False),
-    sa.Column("step", sa.Integer(), nullable=False),
-    sa.Column("loss", sa.Float(), nullable=True),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.ForeignKeyConstraint(["training_run_id"], ["training_runs.id"], name=op.f("fk_checkpoints_training_run_id"), ondelete="SET NULL"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "checkpoints",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("training_run_id", sa.String(length=32), nullable=True),
+        sa.Column("path", sa.String(length=512), nullable=False),
+        sa.Column("epoch", sa.Integer(), nullable=False),
+        sa.Column("step", sa.Integer(), nullable=False),
+        sa.Column("loss", sa.Float(), nullable=True),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.ForeignKeyConstraint(
+            ["training_run_id"], ["training_runs.id"], name=op.f("fk_checkpoints_training_run_id"), ondelete="SET NULL"
+        ),
+        sa.PrimaryKeyConstraint("id"),
     )
     with op.batch_alter_table("checkpoints", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_checkpoints_training_run_id"), ["training_run_id"], unique=False)
 
-    op.create_table("episodes",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("kind", sa.String(length=16), nullable=False),
-    sa.Column("status", sa.String(length=16), nullable=False),
-    sa.Column("task_id", sa.String(length=64), nullable=True),
-    sa.Column("scene_id", sa.String(length=64), nullable=True),
-    sa.Column("embodiment_id", sa.String(length=64), nullable=True),
-    sa.Column("operator_id", sa.String(length=32), nullable=True),
-    sa.Column("session_id", sa.String(length=32), nullable=True),
-    sa.Column("round_id", sa.String(length=32), nullable=True),
-    sa.Column("checkpoint_id", sa.String(length=32), nullable=True),
-    sa.Column("parent_episode_id", sa.String(length=32), nullable=True),
-    sa.Column("takeover_step", sa.Integer(), nullable=True),
-    sa.Column("dataset_id", sa.String(length=32), nullable=True),
-    sa.Column("derived_from_id", sa.String(length=32), nullable=True),
-    sa.Column("difficulty", sa.String(length=16), nullable=False),
-    sa.Column("seed", sa.Integer(), nullable=True),
-    sa.Column("control_hz", sa.Float(), nullable=False),
-    sa.Column("success", sa.Boolean(), nullable=True),
-    sa.Column("subtask_success", sa.JSON(), nullable=False),
-    sa.Column("completion_time_s", sa.Float(), nullable=True),
-    sa.Column("n_steps", sa.Integer(), nullable=False),
-    sa.Column("duration_s", sa.Float(), nullable=False),
-    sa.Column("cameras", sa.JSON(), nullable=False),
-    sa.Column("store_path", sa.String(length=512), nullable=True),
-    sa.Column("notes", sa.Text(), nullable=False),
-    sa.Column("discarded", sa.Boolean(), nullable=False),
-    sa.Column("discard_reason", sa.Text(), nullable=True),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.Column("finished_at", sa.DateTime(timezone=True), nullable=True),
-    sa.CheckConstraint("difficulty IN ('default', 'hard')", name="ck_episodes_difficulty"),
-    sa.CheckConstraint("kind IN ('demo', 'rollout', 'correction', 'hil_correction', 'intervention')", name="ck_episodes_kind"),
-    sa.CheckConstraint("status IN ('recording', 'finalised', 'interrupted')", name="ck_episodes_status"),
-    sa.ForeignKeyConstraint(["checkpoint_id"], ["checkpoints.id"], name=op.f("fk_episodes_checkpoint_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["dataset_id"], ["datasets.id"], name=op.f("fk_episodes_dataset_id"), ondelete="CASCADE"),
-    sa.ForeignKeyConstraint(["derived_from_id"], ["episodes.id"], name=op.f("fk_episodes_derived_from_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["embodiment_id"], ["embodiments.id"], name=op.f("fk_episodes_embodiment_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["operator_id"], ["users.id"], name=op.f("fk_episodes_operator_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["parent_episode_id"], ["episodes.id"], name=op.f("fk_episodes_parent_episode_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["round_id"], ["rounds.id"], name=op.f("fk_episodes_round_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["session_id"], ["operator_sessions.id"], name=op.f("fk_episodes_session_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_episodes_task_id"), ondelete="SET NULL"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "episodes",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("kind", sa.String(length=16), nullable=False),
+        sa.Column("status", sa.String(length=16), nullable=False),
+        sa.Column("task_id", sa.String(length=64), nullable=True),
+        sa.Column("scene_id", sa.String(length=64), nullable=True),
+        sa.Column("embodiment_id", sa.String(length=64), nullable=True),
+        sa.Column("operator_id", sa.String(length=32), nullable=True),
+        sa.Column("session_id", sa.String(length=32), nullable=True),
+        sa.Column("round_id", sa.String(length=32), nullable=True),
+        sa.Column("checkpoint_id", sa.String(length=32), nullable=True),
+        sa.Column("parent_episode_id", sa.String(length=32), nullable=True),
+        sa.Column("takeover_step", sa.Integer(), nullable=True),
+        sa.Column("dataset_id", sa.String(length=32), nullable=True),
+        sa.Column("derived_from_id", sa.String(length=32), nullable=True),
+        sa.Column("difficulty", sa.String(length=16), nullable=False),
+        sa.Column("seed", sa.Integer(), nullable=True),
+        sa.Column("control_hz", sa.Float(), nullable=False),
+        sa.Column("success", sa.Boolean(), nullable=True),
+        sa.Column("subtask_success", sa.JSON(), nullable=False),
+        sa.Column("completion_time_s", sa.Float(), nullable=True),
+        sa.Column("n_steps", sa.Integer(), nullable=False),
+        sa.Column("duration_s", sa.Float(), nullable=False),
+        sa.Column("cameras", sa.JSON(), nullable=False),
+        sa.Column("store_path", sa.String(length=512), nullable=True),
+        sa.Column("notes", sa.Text(), nullable=False),
+        sa.Column("discarded", sa.Boolean(), nullable=False),
+        sa.Column("discard_reason", sa.Text(), nullable=True),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.Column("finished_at", sa.DateTime(timezone=True), nullable=True),
+        sa.CheckConstraint("difficulty IN ('default', 'hard')", name="ck_episodes_difficulty"),
+        sa.CheckConstraint(
+            "kind IN ('demo', 'rollout', 'correction', 'hil_correction', 'intervention')", name="ck_episodes_kind"
+        ),
+        sa.CheckConstraint("status IN ('recording', 'finalised', 'interrupted')", name="ck_episodes_status"),
+        sa.ForeignKeyConstraint(
+            ["checkpoint_id"], ["checkpoints.id"], name=op.f("fk_episodes_checkpoint_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(
+            ["dataset_id"], ["datasets.id"], name=op.f("fk_episodes_dataset_id"), ondelete="CASCADE"
+        ),
+        sa.ForeignKeyConstraint(
+            ["derived_from_id"], ["episodes.id"], name=op.f("fk_episodes_derived_from_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(
+            ["embodiment_id"], ["embodiments.id"], name=op.f("fk_episodes_embodiment_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(
+            ["operator_id"], ["users.id"], name=op.f("fk_episodes_operator_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(
+            ["parent_episode_id"], ["episodes.id"], name=op.f("fk_episodes_parent_episode_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(["round_id"], ["rounds.id"], name=op.f("fk_episodes_round_id"), ondelete="SET NULL"),
+        sa.ForeignKeyConstraint(
+            ["session_id"], ["operator_sessions.id"], name=op.f("fk_episodes_session_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_episodes_task_id"), ondelete="SET NULL"),
+        sa.PrimaryKeyConstraint("id"),
     )
     with op.batch_alter_table("episodes", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_episodes_created_at"), ["created_at"], unique=False)
@@ -194,98 +229,128 @@ def upgrade() -> None:
         batch_op.create_index(batch_op.f("ix_episodes_status"), ["status"], unique=False)
         batch_op.create_index(batch_op.f("ix_episodes_task_id"), ["task_id"], unique=False)
 
-    op.create_table("evaluations",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("checkpoint_id", sa.String(length=32), nullable=False),
-    sa.Column("task_id", sa.String(length=64), nullable=True),
-    sa.Column("difficulty", sa.String(length=16), nullable=False),
-    sa.Column("n_episodes", sa.Integer(), nullable=False),
-    sa.Column("success_rate", sa.Float(), nullable=False),
-    sa.Column("subtask_success", sa.JSON(), nullable=False),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.CheckConstraint("difficulty IN ('default', 'hard')", name="ck_evaluations_difficulty"),
-    sa.ForeignKeyConstraint(["checkpoint_id"], ["checkpoints.id"], name=op.f("fk_evaluations_checkpoint_id"), ondelete="CASCADE"),
-    sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_evaluations_task_id"), ondelete="SET NULL"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "evaluations",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("checkpoint_id", sa.String(length=32), nullable=False),
+        sa.Column("task_id", sa.String(length=64), nullable=True),
+        sa.Column("difficulty", sa.String(length=16), nullable=False),
+        sa.Column("n_episodes", sa.Integer(), nullable=False),
+        sa.Column("success_rate", sa.Float(), nullable=False),
+        sa.Column("subtask_success", sa.JSON(), nullable=False),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.CheckConstraint("difficulty IN ('default', 'hard')", name="ck_evaluations_difficulty"),
+        sa.ForeignKeyConstraint(
+            ["checkpoint_id"], ["checkpoints.id"], name=op.f("fk_evaluations_checkpoint_id"), ondelete="CASCADE"
+        ),
+        sa.ForeignKeyConstraint(["task_id"], ["tasks.id"], name=op.f("fk_evaluations_task_id"), ondelete="SET NULL"),
+        sa.PrimaryKeyConstraint("id"),
     )
     with op.batch_alter_table("evaluations", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_evaluations_checkpoint_id"), ["checkpoint_id"], unique=False)
         batch_op.create_index(batch_op.f("ix_evaluations_task_id"), ["task_id"], unique=False)
 
-    op.create_table("collection_times",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("episode_id", sa.String(length=32), nullable=False),
-    sa.Column("operator_id", sa.String(length=32), nullable=True),
-    sa.Column("round_id", sa.String(length=32), nullable=True),
-    sa.Column("review_s", sa.Float(), nullable=False),
-    sa.Column("alignment_s", sa.Float(), nullable=False),
-    sa.Column("correction_s", sa.Float(), nullable=False),
-    sa.Column("wall_clock_s", sa.Float(), nullable=False),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.ForeignKeyConstraint(["episode_id"], ["episodes.id"], name=op.f("fk_collection_times_episode_id"), ondelete="CASCADE"),
-    sa.ForeignKeyConstraint(["operator_id"], ["users.id"], name=op.f("fk_collection_times_operator_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["round_id"], ["rounds.id"], name=op.f("fk_collection_times_round_id"), ondelete="SET NULL"),
-    sa.PrimaryKeyConstraint("id"),
-    sa.UniqueConstraint("episode_id")
+    op.create_table(
+        "collection_times",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("episode_id", sa.String(length=32), nullable=False),
+        sa.Column("operator_id", sa.String(length=32), nullable=True),
+        sa.Column("round_id", sa.String(length=32), nullable=True),
+        sa.Column("review_s", sa.Float(), nullable=False),
+        sa.Column("alignment_s", sa.Float(), nullable=False),
+        sa.Column("correction_s", sa.Float(), nullable=False),
+        sa.Column("wall_clock_s", sa.Float(), nullable=False),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.ForeignKeyConstraint(
+            ["episode_id"], ["episodes.id"], name=op.f("fk_collection_times_episode_id"), ondelete="CASCADE"
+        ),
+        sa.ForeignKeyConstraint(
+            ["operator_id"], ["users.id"], name=op.f("fk_collection_times_operator_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(
+            ["round_id"], ["rounds.id"], name=op.f("fk_collection_times_round_id"), ondelete="SET NULL"
+        ),
+        sa.PrimaryKeyConstraint("id"),
+        sa.UniqueConstraint("episode_id"),
     )
     with op.batch_alter_table("collection_times", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_collection_times_operator_id"), ["operator_id"], unique=False)
         batch_op.create_index(batch_op.f("ix_collection_times_round_id"), ["round_id"], unique=False)
 
-    op.create_table("segments",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("episode_id", sa.String(length=32), nullable=False),
-    sa.Column("index", sa.Integer(), nullable=False),
-    sa.Column("actor", sa.String(length=16), nullable=False),
-    sa.Column("label", sa.String(length=64), nullable=False),
-    sa.Column("start_step", sa.Integer(), nullable=False),
-    sa.Column("end_step", sa.Integer(), nullable=True),
-    sa.Column("takeover_step", sa.Integer(), nullable=True),
-    sa.Column("success", sa.Boolean(), nullable=True),
-    sa.Column("notes", sa.Text(), nullable=False),
-    sa.Column("discarded", sa.Boolean(), nullable=False),
-    sa.Column("discard_reason", sa.Text(), nullable=True),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.CheckConstraint("actor IN ('policy', 'human')", name="ck_segments_actor"),
-    sa.ForeignKeyConstraint(["episode_id"], ["episodes.id"], name=op.f("fk_segments_episode_id"), ondelete="CASCADE"),
-    sa.PrimaryKeyConstraint("id"),
-    sa.UniqueConstraint("episode_id", "index", name="uq_segments_episode_index")
+    op.create_table(
+        "segments",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("episode_id", sa.String(length=32), nullable=False),
+        sa.Column("index", sa.Integer(), nullable=False),
+        sa.Column("actor", sa.String(length=16), nullable=False),
+        sa.Column("label", sa.String(length=64), nullable=False),
+        sa.Column("start_step", sa.Integer(), nullable=False),
+        sa.Column("end_step", sa.Integer(), nullable=True),
+        sa.Column("takeover_step", sa.Integer(), nullable=True),
+        sa.Column("success", sa.Boolean(), nullable=True),
+        sa.Column("notes", sa.Text(), nullable=False),
+        sa.Column("discarded", sa.Boolean(), nullable=False),
+        sa.Column("discard_reason", sa.Text(), nullable=True),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.CheckConstraint("actor IN ('policy', 'human')", name="ck_segments_actor"),
+        sa.ForeignKeyConstraint(
+            ["episode_id"], ["episodes.id"], name=op.f("fk_segments_episode_id"), ondelete="CASCADE"
+        ),
+        sa.PrimaryKeyConstraint("id"),
+        sa.UniqueConstraint("episode_id", "index", name="uq_segments_episode_index"),
     )
     with op.batch_alter_table("segments", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_segments_episode_id"), ["episode_id"], unique=False)
 
-    op.create_table("snippets",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("episode_id", sa.String(length=32), nullable=False),
-    sa.Column("centre_step", sa.Integer(), nullable=False),
-    sa.Column("window_steps", sa.Integer(), nullable=False),
-    sa.Column("uncertainty_peak", sa.Float(), nullable=False),
-    sa.Column("rank", sa.Integer(), nullable=False),
-    sa.Column("media_path", sa.String(length=512), nullable=True),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.ForeignKeyConstraint(["episode_id"], ["episodes.id"], name=op.f("fk_snippets_episode_id"), ondelete="CASCADE"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "snippets",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("episode_id", sa.String(length=32), nullable=False),
+        sa.Column("centre_step", sa.Integer(), nullable=False),
+        sa.Column("window_steps", sa.Integer(), nullable=False),
+        sa.Column("uncertainty_peak", sa.Float(), nullable=False),
+        sa.Column("rank", sa.Integer(), nullable=False),
+        sa.Column("media_path", sa.String(length=512), nullable=True),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.ForeignKeyConstraint(
+            ["episode_id"], ["episodes.id"], name=op.f("fk_snippets_episode_id"), ondelete="CASCADE"
+        ),
+        sa.PrimaryKeyConstraint("id"),
     )
     with op.batch_alter_table("snippets", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_snippets_episode_id"), ["episode_id"], unique=False)
 
-    op.create_table("review_decisions",
-    sa.Column("id", sa.String(length=32), nullable=False),
-    sa.Column("episode_id", sa.String(length=32), nullable=False),
-    sa.Column("snippet_id", sa.String(length=32), nullable=True),
-    sa.Column("reviewer_id", sa.String(length=32), nullable=True),
-    sa.Column("round_id", sa.String(length=32), nullable=True),
-    sa.Column("decision", sa.String(length=16), nullable=False),
-    sa.Column("correction_episode_id", sa.String(length=32), nullable=True),
-    sa.Column("notes", sa.Text(), nullable=False),
-    sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
-    sa.CheckConstraint("decision IN ('picked', 'rejected', 'discarded')", name="ck_review_decisions_decision"),
-    sa.ForeignKeyConstraint(["correction_episode_id"], ["episodes.id"], name=op.f("fk_review_decisions_correction_episode_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["episode_id"], ["episodes.id"], name=op.f("fk_review_decisions_episode_id"), ondelete="CASCADE"),
-    sa.ForeignKeyConstraint(["reviewer_id"], ["users.id"], name=op.f("fk_review_decisions_reviewer_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["round_id"], ["rounds.id"], name=op.f("fk_review_decisions_round_id"), ondelete="SET NULL"),
-    sa.ForeignKeyConstraint(["snippet_id"], ["snippets.id"], name=op.f("fk_review_decisions_snippet_id"), ondelete="SET NULL"),
-    sa.PrimaryKeyConstraint("id")
+    op.create_table(
+        "review_decisions",
+        sa.Column("id", sa.String(length=32), nullable=False),
+        sa.Column("episode_id", sa.String(length=32), nullable=False),
+        sa.Column("snippet_id", sa.String(length=32), nullable=True),
+        sa.Column("reviewer_id", sa.String(length=32), nullable=True),
+        sa.Column("round_id", sa.String(length=32), nullable=True),
+        sa.Column("decision", sa.String(length=16), nullable=False),
+        sa.Column("correction_episode_id", sa.String(length=32), nullable=True),
+        sa.Column("notes", sa.Text(), nullable=False),
+        sa.Column("created_at", sa.DateTime(timezone=True), nullable=False),
+        sa.CheckConstraint("decision IN ('picked', 'rejected', 'discarded')", name="ck_review_decisions_decision"),
+        sa.ForeignKeyConstraint(
+            ["correction_episode_id"],
+            ["episodes.id"],
+            name=op.f("fk_review_decisions_correction_episode_id"),
+            ondelete="SET NULL",
+        ),
+        sa.ForeignKeyConstraint(
+            ["episode_id"], ["episodes.id"], name=op.f("fk_review_decisions_episode_id"), ondelete="CASCADE"
+        ),
+        sa.ForeignKeyConstraint(
+            ["reviewer_id"], ["users.id"], name=op.f("fk_review_decisions_reviewer_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(
+            ["round_id"], ["rounds.id"], name=op.f("fk_review_decisions_round_id"), ondelete="SET NULL"
+        ),
+        sa.ForeignKeyConstraint(
+            ["snippet_id"], ["snippets.id"], name=op.f("fk_review_decisions_snippet_id"), ondelete="SET NULL"
+        ),
+        sa.PrimaryKeyConstraint("id"),
     )
     with op.batch_alter_table("review_decisions", schema=None) as batch_op:
         batch_op.create_index(batch_op.f("ix_review_decisions_episode_id"), ["episode_id"], unique=False)
@@ -296,9 +361,16 @@ def upgrade() -> None:
         batch_op.add_column(sa.Column("embodiment_id", sa.String(length=64), nullable=True))
         batch_op.add_column(sa.Column("ended_at", sa.DateTime(timezone=True), nullable=True))
         batch_op.create_index(batch_op.f("ix_operator_sessions_user_id"), ["user_id"], unique=False)
-        batch_op.create_foreign_key(batch_op.f("fk_operator_sessions_embodiment_id"), "embodiments", ["embodiment_id"], ["id"], ondelete="SET NULL")
-        batch_op.create_foreign_key(batch_op.f("fk_operator_sessions_user_id"), "users", ["user_id"], ["id"], ondelete="SET NULL")
-
+        batch_op.create_foreign_key(
+            batch_op.f("fk_operator_sessions_embodiment_id"),
+            "embodiments",
+            ["embodiment_id"],
+            ["id"],
+            ondelete="SET NULL",
+        )
+        batch_op.create_foreign_key(
+            batch_op.f("fk_operator_sessions_user_id"), "users", ["user_id"], ["id"], ondelete="SET NULL"
+        )
 
 
 def downgrade() -> None:
