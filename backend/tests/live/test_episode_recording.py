@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import pytest
 from live_testing import FakeClock, frozen_frame, operator_session, state_of
 
 from vrdagger.data.models import Episode
@@ -96,3 +97,66 @@ def test_the_operators_absolute_wrist_target_is_recorded_in_the_end_effector_fra
     delta = ee_frame_delta(obs, action, n)
     np.testing.assert_allclose(p_ee + r_ee @ delta[:3], p_target, atol=1e-12)
     np.testing.assert_allclose(r_ee @ r6_to_mat(delta[3:]), r_target, atol=1e-12)
+
+
+def test_a_takeover_at_the_policys_rate_records_its_collection_time(tmp_path, store_database):
+    """A HIL correction of a 20 Hz rollout: recorded at 20 Hz, with its review, aligning and operating time on
+    the session's clock (the CollectionTime row of the episode)."""
+    from vrdagger.data.models import CollectionTime, Round, Task
+
+    database = store_database
+    with database.session() as db:
+        parent = Episode(kind="rollout", status="finalised", task_id="valve")
+        db.add(Round(id="round-1", task_id=db.get_one(Task, "valve").id, index=1))
+        db.add(parent)
+        db.flush()
+        parent_id = parent.id
+    source = LiveSessionActor("source", LiveConfig(task="valve", record=False))
+    for _ in range(10):
+        source.env.step(source.env.hold_action(), wrist_mode="delta")
+    saved = source.env.get_state().vector.tolist()
+    source.close()
+    clock = FakeClock()
+    config = LiveConfig(
+        task="valve",
+        mode="hil_takeover",
+        takeover_state=saved,
+        control_hz=20.0,
+        time_limit=0.6,
+        parent_episode_id=parent_id,
+        takeover_step=10,
+        round_id="round-1",
+        review_s=7.5,
+    )
+    session_id = operator_session(database)
+    actor = LiveSessionActor(
+        session_id,
+        config,
+        clock=clock,
+        recorder_factory=store_recorder_factory(tmp_path / "data", database, background=False),
+    )
+    make = frozen_frame(actor)
+    actor.on_message(make(0, (0, 0.3, 0)))  # far from the ghost hand for 3 ticks: aligning
+    for _ in range(3):
+        actor.tick()
+        clock.t += 0.05
+    k = 1
+    while not actor.done:
+        actor.on_message(make(k))
+        actor.tick()
+        clock.t += 0.05
+        k += 1
+    actor.close()
+    with database.session() as db:
+        row = db.query(Episode).filter(Episode.kind == "hil_correction").one()
+        times = db.query(CollectionTime).filter(CollectionTime.episode_id == row.id).one()
+        assert (row.parent_episode_id, row.takeover_step, row.round_id, row.control_hz) == (
+            parent_id,
+            10,
+            "round-1",
+            20.0,
+        )
+        assert times.review_s == 7.5
+        assert times.alignment_s == pytest.approx(0.15)  # three held ticks of 50 ms before the gate opened
+        assert times.correction_s == pytest.approx(row.n_steps * 0.05)
+        assert times.wall_clock_s == pytest.approx(times.review_s + times.alignment_s + times.correction_s)

@@ -120,7 +120,7 @@ class LiveSessionActor(LiveStream):
         self.phase = self.controller.start_episode()
         self.done = False
         self.retargeter.reset()
-        self.recording.start_episode(self.seed, armed=self.controller.arms_recording())
+        self.recording.start_episode(self.seed, armed=self.controller.arms_recording(), now=self.clock())
 
     def reset_episode(self, seed: int | None = None) -> None:
         """End the current episode (interrupted if unfinished) and start a new one from `seed` (default: the
@@ -134,7 +134,7 @@ class LiveSessionActor(LiveStream):
         env = self.env
         if not self.done and (env.success or env.step_count >= env.max_steps):
             self.done = True
-            self.recording.finish()
+            self.recording.finish(self.clock() + 1.0 / self.rate_hz)  # the last step's period is the operator's too
             self.metrics.episodes_finished += 1
 
     # ---- commands ----------------------------------------------------------------------------------------
@@ -186,6 +186,7 @@ class LiveSessionActor(LiveStream):
         if self.phase == Phase.ALIGNING and matched is not None and not self.done:
             if self.alignment.matches(matched, env.data.site_xpos[self._site_ids]):
                 self.phase = Phase.ACTIVE
+                recording.mark_active(now)
         may_record = recording.ready and not self.done and self.phase == Phase.ACTIVE
         state_before = env.get_state().vector if may_record else None
         obs_before = env.observe() if may_record else None

@@ -50,6 +50,13 @@ def load_stream_file(path: str | Path) -> tuple[np.ndarray, np.ndarray, float]:
     return joints, tracked, float(np.asarray(data.get("rate_hz", 90.0)))
 
 
+def _binary(message: str | bytes) -> bytes:
+    """A websocket message as a data-plane frame: the server sends only binary frames."""
+    if isinstance(message, str):
+        raise StreamSourceError(f"expected a binary frame, got a text message: {message[:80]!r}")
+    return message
+
+
 def expert_stream(hello: dict, poses: np.ndarray, n_frames: int, rate_hz: float, seed: int = 0):
     """Scripted motion around the robot hand's current pose (from HELLO + the first POSES frame)."""
     from vrdagger.geometry import lie
@@ -89,13 +96,13 @@ async def stream(
     import websockets
 
     async with websockets.connect(url, max_size=2**20, compression=None) as ws:
-        header, hello = frames.decode_server_frame(await ws.recv())
-        if header.type != frames.FrameType.HELLO:
+        header, hello = frames.decode_server_frame(_binary(await ws.recv()))
+        if header.type != frames.FrameType.HELLO or not isinstance(hello, dict):
             raise StreamSourceError(f"expected HELLO first, got {header.type.name}")
         poses = None
         while poses is None:
-            h, payload = frames.decode_server_frame(await ws.recv())
-            if h.type == frames.FrameType.POSES:
+            h, payload = frames.decode_server_frame(_binary(await ws.recv()))
+            if h.type == frames.FrameType.POSES and isinstance(payload, np.ndarray):
                 poses = payload
         n = max(1, int(seconds * rate_hz))
         if source == "expert":
@@ -110,10 +117,10 @@ async def stream(
 
         async def receiver() -> None:
             async for message in ws:
-                h, payload = frames.decode_server_frame(message)
+                h, payload = frames.decode_server_frame(_binary(message))
                 if h.type == frames.FrameType.PONG:
                     rtts.append(time.perf_counter() - pings.pop(h.seq, time.perf_counter()))
-                elif h.type == frames.FrameType.STATE:
+                elif h.type == frames.FrameType.STATE and isinstance(payload, frames.StateFrame):
                     clock.append((time.perf_counter(), h.time))
                     stats["states"] += 1
                     stats["aligned"] += bool(payload.flags & frames.StateFlag.ALIGNED)

@@ -7,7 +7,14 @@ from dataclasses import asdict, dataclass, field
 from vrdagger.protocol.frames import Mode
 
 # LiveConfig.mode -> the mode STATE frames carry; each has its controller (`vrdagger.live.controllers`)
-MODES = {"teleop": Mode.TELEOP, "intervention": Mode.INTERVENTION, "takeover": Mode.TAKEOVER}
+# a HIL takeover behaves as a takeover on the wire; only what it records differs (a "hil_correction")
+MODES = {
+    "teleop": Mode.TELEOP,
+    "intervention": Mode.INTERVENTION,
+    "takeover": Mode.TAKEOVER,
+    "hil_takeover": Mode.TAKEOVER,
+}
+TAKEOVER_MODES = ("takeover", "hil_takeover")
 
 
 @dataclass
@@ -32,6 +39,8 @@ class LiveConfig:
     takeover_state: list[float] | None = None  # mjSTATE_INTEGRATION vector to restore (takeover mode)
     parent_episode_id: str | None = None
     takeover_step: int | None = None
+    round_id: str | None = None  # the active-loop round a correction belongs to (a `rounds` row), or None
+    review_s: float = 0.0  # the operator's review before this session (watching + deciding), for CollectionTime
     operator_id: str | None = None  # a `users` row (episodes reference it), or None
     pinch_hold_s: float = 0.6  # intervention gesture: left-hand pinch held this long toggles control
     calibration_frames: int = 15
@@ -46,10 +55,13 @@ class LiveConfig:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
         if self.task is None and self.scene_id is None:
             raise ValueError("a live session needs a task or a scene_id")
-        policy_driven = self.mode == "intervention" and self.checkpoint is not None
-        if self.control_hz < 30 and not policy_driven:  # a policy runs at the rate it was trained at
+        # a policy runs at the rate it was trained at, and a correction of its rollout is recorded at that rate
+        policy_rate = (self.mode == "intervention" and self.checkpoint is not None) or self.mode in TAKEOVER_MODES
+        if self.control_hz < 30 and not policy_rate:
             raise ValueError(f"control_hz must be at least 30 for teleoperation, got {self.control_hz}")
-        if self.mode == "takeover" and self.takeover_state is None:
+        if not self.control_hz >= 5:
+            raise ValueError(f"control_hz must be at least 5, got {self.control_hz}")
+        if self.mode in TAKEOVER_MODES and self.takeover_state is None:
             raise ValueError("takeover mode needs takeover_state (the recorded state to restore)")
 
     def to_dict(self) -> dict:

@@ -58,6 +58,8 @@ class EpisodeRecording:
         self.recorder: Recorder | None = None
         self._ended: list[Recorder] = []  # ended episodes whose (background) recorders may still be writing
         self.recorded_steps = 0  # in the current episode
+        self._started_at: float = 0.0  # the session clock when the episode started (aligning began)
+        self._active_at: float | None = None  # ... and when the alignment gate opened
         self.recorded_while_red = 0
         self.record_failures = 0
 
@@ -66,8 +68,27 @@ class EpisodeRecording:
         """Steps are recorded (when the phase and the alignment gate let them)."""
         return self.armed and self.factory is not None
 
-    def start_episode(self, seed: int, armed: bool) -> None:
+    def start_episode(self, seed: int, armed: bool, now: float) -> None:
         self.seed, self.armed, self.recorded_steps = seed, armed, 0
+        self._started_at, self._active_at = now, None
+
+    def mark_active(self, now: float) -> None:
+        """The operator's hand matched the robot's: aligning is over, control (and the correction) starts."""
+        if self._active_at is None:
+            self._active_at = now
+
+    def collection_time(self, now: float) -> dict[str, float]:
+        """Where the operator's time went in this episode, on the session's clock (the CollectionTime columns):
+        the review before the session (`LiveConfig.review_s`), aligning until the gate opened, then operating."""
+        active_at = now if self._active_at is None else self._active_at
+        aligning, operating = active_at - self._started_at, now - active_at
+        review = float(self.config.review_s)
+        return {
+            "review_s": review,
+            "alignment_s": aligning,
+            "correction_s": operating,
+            "wall_clock_s": review + aligning + operating,
+        }
 
     def meta(self) -> dict:
         """The episode's row and store meta (`vrdagger.data.recorder.EpisodeMeta` fields)."""
@@ -81,6 +102,7 @@ class EpisodeRecording:
             "session_id": self.session_id,
             "parent_episode_id": c.parent_episode_id,
             "takeover_step": c.takeover_step,
+            "round_id": c.round_id,
             "difficulty": c.difficulty,
             "seed": self.seed,
             "control_hz": c.control_hz,
@@ -155,10 +177,15 @@ class EpisodeRecording:
             self.recorder.add_segment(actor, label, takeover_step=takeover_step)
 
     # ---- the episode's end -------------------------------------------------------------------------------
-    def finish(self) -> None:
-        """The episode ended by itself (success or time limit): finalise it with the env's outcome."""
+    def finish(self, now: float) -> None:
+        """The episode ended by itself (success or time limit): finalise it with the env's outcome and the
+        operator's collection time."""
         if (recorder := self.recorder) is not None:
-            recorder.finish(success=bool(self.env.success), completion_time_s=self.env.info()["completion_time"])
+            recorder.finish(
+                success=bool(self.env.success),
+                completion_time_s=self.env.info()["completion_time"],
+                collection_time=self.collection_time(now),
+            )
             self._retire(recorder)
 
     def interrupt(self) -> None:

@@ -29,8 +29,8 @@ def is_failure(frame: bytes) -> bool:
     """An ERROR frame with code 500 (the socket closes after it)."""
     if frame[3:4] != _ERROR:
         return False
-    _, (code, _) = frames.decode_server_frame(frame)
-    return code == frames.ErrorCode.SERVER_FAILURE
+    _, body = frames.decode_server_frame(frame)
+    return isinstance(body, frames.ErrorBody) and body.code == frames.ErrorCode.SERVER_FAILURE
 
 
 def answer_greeting(endpoint, frame: bytes, timeout_s: float = 10.0) -> bool:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from vrdagger.live.config import LiveConfig
 from vrdagger.live.controllers.base import ModeController
+from vrdagger.live.controllers.hil_takeover import HILTakeoverController
 from vrdagger.live.controllers.intervention import InterventionController
 from vrdagger.live.controllers.takeover import TakeoverController
 from vrdagger.live.controllers.teleop import TeleopController
@@ -13,6 +14,7 @@ CONTROLLERS: dict[str, type[ModeController]] = {
     "teleop": TeleopController,
     "intervention": InterventionController,
     "takeover": TakeoverController,
+    "hil_takeover": HILTakeoverController,
 }
 
 
