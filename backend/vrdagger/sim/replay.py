@@ -4,12 +4,14 @@
     track = replay_body_poses("valve", states, "xhand_right")   # states: (T, state size) mjSTATE_INTEGRATION
     track.bodies, track.times, track.poses                       # poses: (T, nbody, 7) px py pz qw qx qy qz
     frames = replay_frames("valve", states, "external", (240, 320))   # (T, 240, 320, 3) uint8
+    progress = replay_progress("valve", states)                      # (T,) the task's progress in [0, 1]
 
 States that do not fit the scene (another model, NaN) raise `StateError` naming what is wrong.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +19,7 @@ import numpy as np
 from vrdagger.sim.env import VRDaggerEnv
 from vrdagger.sim.glb_export import body_names
 from vrdagger.sim.state import SimState, StateError, state_size
+from vrdagger.sim.tasks.base import StateView
 
 
 @dataclass(frozen=True)
@@ -26,28 +29,39 @@ class BodyPoseTrack:
     poses: np.ndarray  # (T, nbody, 7) float32 world position and quaternion (w, x, y, z)
 
 
-def _checked(env: VRDaggerEnv, states: np.ndarray, task: str, embodiment: str) -> np.ndarray:
-    states = np.asarray(states, dtype=np.float64)
-    if states.ndim != 2 or states.shape[1] != state_size(env.model):
-        raise StateError(
-            f"states have shape {states.shape}, the {task} scene with {embodiment} needs (T, {state_size(env.model)})"
-        )
-    return states
+def _replay(
+    task: str,
+    states: np.ndarray,
+    embodiment: str,
+    read: Callable[[VRDaggerEnv], np.ndarray | float],
+    allocate: Callable[[VRDaggerEnv, int], np.ndarray],
+) -> tuple[np.ndarray, list[str]]:
+    """Restore each state in turn (exactly, `SimState`) and write `read(env)` into row i of `allocate(env, T)`;
+    also the scene's body names."""
+    env = VRDaggerEnv(task, embodiment)
+    try:
+        states = np.asarray(states, dtype=np.float64)
+        if states.ndim != 2 or states.shape[1] != state_size(env.model):
+            raise StateError(
+                f"states have shape {states.shape}, the {task} scene with {embodiment} needs "
+                f"(T, {state_size(env.model)})"
+            )
+        out = allocate(env, len(states))
+        for i, vector in enumerate(states):
+            env.set_state(SimState(vector, env.signature))
+            out[i] = read(env)
+        return out, body_names(env.model)
+    finally:
+        env.close()
 
 
 def replay_body_poses(task: str, states: np.ndarray, embodiment: str = "xhand_right") -> BodyPoseTrack:
-    """Restore each state in turn (exactly, `SimState.restore`) and read every body's world pose."""
-    env = VRDaggerEnv(task, embodiment)
-    try:
-        states = _checked(env, states, task, embodiment)
-        poses = np.empty((len(states), env.model.nbody, 7), np.float32)
-        for i, vector in enumerate(states):
-            env.set_state(SimState(vector, env.signature))
-            poses[i] = env.body_poses()
-        # the state vector starts with the simulated time (mjSTATE_TIME is its first component)
-        return BodyPoseTrack(body_names(env.model), states[:, 0].copy(), poses)
-    finally:
-        env.close()
+    """Every body's world pose at each state."""
+    poses, bodies = _replay(
+        task, states, embodiment, VRDaggerEnv.body_poses, lambda env, n: np.empty((n, env.model.nbody, 7), np.float32)
+    )
+    # the state vector starts with the simulated time (mjSTATE_TIME is its first component)
+    return BodyPoseTrack(bodies, np.asarray(states, dtype=np.float64)[:, 0].copy(), poses)
 
 
 def replay_frames(
@@ -58,13 +72,15 @@ def replay_frames(
     embodiment: str = "xhand_right",
 ) -> np.ndarray:
     """(T, H, W, 3) uint8: `camera` ("external" or "wrist") rendered at each restored state, `size` = (H, W)."""
-    env = VRDaggerEnv(task, embodiment)
-    try:
-        states = _checked(env, states, task, embodiment)
-        frames = np.empty((len(states), *size, 3), np.uint8)
-        for i, vector in enumerate(states):
-            env.set_state(SimState(vector, env.signature))
-            frames[i] = env.render(camera, size)
-        return frames
-    finally:
-        env.close()
+    frames, _ = _replay(
+        task, states, embodiment, lambda env: env.render(camera, size), lambda _, n: np.empty((n, *size, 3), np.uint8)
+    )
+    return frames
+
+
+def replay_progress(task: str, states: np.ndarray, embodiment: str = "xhand_right") -> np.ndarray:
+    """(T,) the task's progress towards its goal (`Task.progress`) at each restored state."""
+    progress, _ = _replay(
+        task, states, embodiment, lambda env: env.task.progress(StateView.of(env.data))[0], lambda _, n: np.empty(n)
+    )
+    return progress

@@ -121,6 +121,11 @@ class Task(ABC):
     def subtask(self, s: StateView) -> np.ndarray:
         """(B,) bool: the subtask's condition holds in this state."""
 
+    @abstractmethod
+    def progress(self, s: StateView) -> np.ndarray:
+        """(B,) float in [0, 1]: how far towards the goal the scene is, as a person watching it would judge
+        (1 at the goal). The simulated supervisor reads it to see where a rollout stalls."""
+
     def unpack(self, privileged: np.ndarray) -> dict[str, np.ndarray]:
         """Split a privileged vector (..., k) into its named fields."""
         out, i = {}, 0

@@ -90,6 +90,9 @@ class DrawerTask(Task):
     def success(self, s: StateView) -> np.ndarray:
         return self.opening(s) >= OPEN_GOAL
 
+    def progress(self, s: StateView) -> np.ndarray:
+        return np.clip(self.opening(s) / OPEN_GOAL, 0.0, 1.0)
+
     def subtask(self, s: StateView) -> np.ndarray:
         found = s.sensordata[:, self.contact_adr]
         return np.take_along_axis(found, self._target(s)[:, None], axis=1)[:, 0] > 0.5

@@ -105,6 +105,18 @@ class PanTask(Task):
         near = np.linalg.norm(pos[:, :2] - self.target_pos(s)[:, :2], axis=1) < PLACE_RADIUS
         return near & (pos[:, 2] < PAN_REST_Z + 0.015) & (cos_tilt > np.cos(MAX_TILT))
 
+    def progress(self, s: StateView) -> np.ndarray:
+        """Two halves, as the task reads to a person: lifting the pan (up to the subtask's 3 cm, in hand), then
+        carrying it to the burner (the remaining xy distance, against the nominal start's distance); 1 placed."""
+        pos = s.qpos[:, self.pan_qpos : self.pan_qpos + 3]
+        held = s.sensordata[:, self.contact_adr] > 0.5
+        lift = np.where(held, np.clip((pos[:, 2] - PAN_REST_Z) / 0.03, 0.0, 1.0), 0.0)
+        distance = np.linalg.norm(pos[:, :2] - self.target_pos(s)[:, :2], axis=1)
+        start = np.linalg.norm(BURNERS - NOMINAL_PAN, axis=1).max()
+        carried = np.clip(1.0 - (distance - PLACE_RADIUS) / (start - PLACE_RADIUS), 0.0, 1.0)
+        moving = lift >= 1.0
+        return np.where(self.success(s), 1.0, np.where(moving, 0.5 + 0.5 * carried, 0.5 * lift))
+
     def subtask(self, s: StateView) -> np.ndarray:
         lifted = s.qpos[:, self.pan_qpos + 2] > PAN_REST_Z + 0.03
         return lifted & (s.sensordata[:, self.contact_adr] > 0.5)
