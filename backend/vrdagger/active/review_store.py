@@ -94,9 +94,12 @@ def decide(
     snippet_id: str | None = None,
     reviewer_id: str | None = None,
     notes: str = "",
+    takeover_step: int | None = None,
+    review_s: float = 0.0,
 ) -> ReviewDecision:
     """Record the operator's decision on a failed rollout: "picked" (a snippet, or none for HIL), "rejected"
-    (no snippet needs a correction) or "discarded" (the rollout is unusable)."""
+    (no snippet needs a correction) or "discarded" (the rollout is unusable). A pick names the step the
+    correction starts from (`takeover_step`); `review_s` is the time the review took (watching + deciding)."""
     if decision not in DECISIONS:
         raise ValueError(f"decision must be one of {DECISIONS}, got {decision!r}")
     if decision != "picked" and snippet_id is not None:
@@ -115,6 +118,8 @@ def decide(
         raise NotInQueue(f"snippet {snippet_id!r} is not one of rollout {episode_id!r}'s snippets")
     if decision == "picked" and snippet_id is None and offered:
         raise ValueError(f"rollout {episode_id!r} was offered as snippets: pick one of {sorted(offered)}")
+    if takeover_step is not None and not 0 <= takeover_step < episode.n_steps:
+        raise ValueError(f"takeover step {takeover_step} lies outside rollout {episode_id!r}'s {episode.n_steps} steps")
     row = ReviewDecision(
         episode_id=episode.id,
         round_id=round_id,
@@ -122,6 +127,8 @@ def decide(
         snippet_id=snippet_id,
         reviewer_id=reviewer_id,
         notes=notes,
+        takeover_step=takeover_step if decision == "picked" else None,
+        review_s=float(review_s),
     )
     session.add(row)
     session.flush()

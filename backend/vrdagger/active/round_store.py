@@ -13,21 +13,32 @@ from sqlalchemy.orm import Session
 from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.exceptions import NotInQueue, RoundAlreadyOpen
 from vrdagger.active.rounds import CORRECTION_KINDS, SAMPLE_KINDS, RoundUsage, spent_budgets
-from vrdagger.data.models import Budget, CollectionTime, Episode, Round, utc_now
+from vrdagger.data.models import METHODS, Budget, CollectionTime, Episode, Round, utc_now
 
 
-def open_round(session: Session, task_id: str, budgets: RoundBudgets, checkpoint_id: str | None = None) -> Round:
+def open_round(
+    session: Session,
+    task_id: str,
+    budgets: RoundBudgets,
+    checkpoint_id: str | None = None,
+    method: str = "corrective",
+    seed: int = 0,
+) -> Round:
     """The task's open round, or a new one numbered after the last (rounds count from 1).
 
-    Asking again while it is open returns the same round (a retry); asking with other budgets or another
-    checkpoint is refused (RoundAlreadyOpen), since the open round's collection would not follow them.
+    Asking again while it is open returns the same round (a retry); asking with other budgets, another
+    checkpoint or another method is refused (RoundAlreadyOpen), since the open round's collection would not
+    follow them. `seed` is where the round's rollout seeds start.
     """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     current = session.scalar(select(Round).where(Round.task_id == task_id, Round.status == "open"))
     if current is not None:
-        if budgets_of(session, current) != budgets or current.checkpoint_id != checkpoint_id:
+        same = (budgets_of(session, current), current.checkpoint_id, current.method) == (budgets, checkpoint_id, method)
+        if not same:
             raise RoundAlreadyOpen(
                 f"task {task_id!r} already has open round {current.index} ({current.id}) "
-                f"with other budgets or checkpoint; close it first"
+                f"with other budgets, checkpoint or method; close it first"
             )
         return current
     last = session.scalar(select(func.max(Round.index)).where(Round.task_id == task_id)) or 0
@@ -38,6 +49,8 @@ def open_round(session: Session, task_id: str, budgets: RoundBudgets, checkpoint
         target_samples=budgets.retrain_after_samples,
         max_reviews=budgets.reviews_per_batch,
         checkpoint_id=checkpoint_id,
+        method=method,
+        seed=seed,
     )
     session.add(row)
     session.flush()
@@ -62,19 +75,22 @@ def budgets_of(session: Session, round_row: Round) -> RoundBudgets:
 def usage_of(session: Session, round_id: str) -> RoundUsage:
     """Corrections started, samples kept and operator seconds charged in the round, counted from its rows."""
     in_round = Episode.round_id == round_id
-    corrections = session.scalar(select(func.count(Episode.id)).where(in_round, Episode.kind.in_(CORRECTION_KINDS)))
-    samples = session.scalar(
+    # aggregates without GROUP BY: always exactly one row
+    corrections = session.execute(
+        select(func.count(Episode.id)).where(in_round, Episode.kind.in_(CORRECTION_KINDS))
+    ).scalar_one()
+    samples = session.execute(
         select(func.count(Episode.id)).where(
             in_round, Episode.kind.in_(SAMPLE_KINDS), Episode.status == "finalised", Episode.discarded.is_(False)
         )
-    )
-    seconds = session.scalar(
+    ).scalar_one()
+    seconds = session.execute(
         select(
             func.coalesce(
                 func.sum(CollectionTime.review_s + CollectionTime.alignment_s + CollectionTime.correction_s), 0.0
             )
         ).where(CollectionTime.round_id == round_id)
-    )
+    ).scalar_one()
     return RoundUsage(corrections=int(corrections), samples=int(samples), operator_s=float(seconds))
 
 

@@ -32,6 +32,7 @@ EPISODE_KINDS = ("demo", "rollout", "correction", "hil_correction", "interventio
 EPISODE_STATUSES = ("recording", "finalised", "interrupted")
 SEGMENT_ACTORS = ("policy", "human")
 DECISIONS = ("picked", "rejected", "discarded")
+METHODS = ("corrective", "hil", "bc")  # how a round collects its samples (vrdagger.active.methods)
 DIFFICULTIES = ("default", "hard")
 JOB_STATUSES = ("pending", "running", "done", "failed")
 
@@ -119,6 +120,7 @@ class Round(Base):
     __table_args__ = (
         UniqueConstraint("task_id", "index", name="uq_rounds_task_index"),
         _one_of("status", ("open", "training", "closed"), "ck_rounds_status"),
+        _one_of("method", METHODS, "ck_rounds_method"),
     )
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
@@ -127,6 +129,8 @@ class Round(Base):
     status: Mapped[str] = mapped_column(String(16), default="open")
     target_samples: Mapped[int] = mapped_column(Integer, default=50)
     max_reviews: Mapped[int] = mapped_column(Integer, default=25)
+    method: Mapped[str] = mapped_column(String(16), default="corrective")
+    seed: Mapped[int] = mapped_column(Integer, default=0)  # rollouts of the round use seeds from it
     # the policy collecting this round; no foreign key, which would close a cycle rounds -> checkpoints ->
     # training_runs -> rounds
     checkpoint_id: Mapped[str | None] = mapped_column(String(32))
@@ -293,6 +297,7 @@ class Snippet(Base):
     """A short window of a failed rollout centred on an uncertainty peak, shown to the operator for review."""
 
     __tablename__ = "snippets"
+    __table_args__ = (UniqueConstraint("episode_id", "rank", name="uq_snippets_episode_rank"),)
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
     episode_id: Mapped[str] = mapped_column(ForeignKey("episodes.id", ondelete="CASCADE"), index=True)
@@ -306,7 +311,10 @@ class Snippet(Base):
 
 class ReviewDecision(Base):
     __tablename__ = "review_decisions"
-    __table_args__ = (_one_of("decision", DECISIONS, "ck_review_decisions_decision"),)
+    __table_args__ = (
+        _one_of("decision", DECISIONS, "ck_review_decisions_decision"),
+        UniqueConstraint("episode_id", "round_id", name="uq_review_decisions_episode_round"),
+    )
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True, default=new_id)
     episode_id: Mapped[str] = mapped_column(ForeignKey("episodes.id", ondelete="CASCADE"), index=True)
@@ -315,6 +323,8 @@ class ReviewDecision(Base):
     round_id: Mapped[str | None] = mapped_column(ForeignKey("rounds.id", ondelete="SET NULL"), index=True)
     decision: Mapped[str] = mapped_column(String(16))
     correction_episode_id: Mapped[str | None] = mapped_column(ForeignKey("episodes.id", ondelete="SET NULL"))
+    takeover_step: Mapped[int | None] = mapped_column(Integer)  # where the correction starts (picked decisions)
+    review_s: Mapped[float] = mapped_column(Float, default=0.0)  # watching + deciding, as measured or modelled
     notes: Mapped[str] = mapped_column(Text, default="")
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utc_now)
 
