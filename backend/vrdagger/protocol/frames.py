@@ -11,6 +11,7 @@ import json
 import math
 import struct
 from dataclasses import dataclass, field
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -300,9 +301,28 @@ def decode_state_body(data: bytes) -> StateFrame:
     return StateFrame(ack, err, tau, lat, flags, Mode(mode), Phase(phase), errors, recorded, haptics)
 
 
-def decode_server_frame(data: bytes) -> tuple[Header, object]:
-    """Decode a server frame: HELLO -> dict, POSES -> (n, 7) array, STATE -> StateFrame, PONG -> (echoed, wall),
-    ERROR -> (code, msg). Raises FrameError (same checks as the TypeScript `decodeServerFrame`)."""
+class PongBody(NamedTuple):
+    """A PONG's body: a plain `(echoed, wall)` tuple with names."""
+
+    echoed_client_time: float
+    server_wall_time: float
+
+
+class ErrorBody(NamedTuple):
+    """An ERROR's body: a plain `(code, message)` tuple with names."""
+
+    code: int
+    message: str
+
+
+# what `decode_server_frame` returns after the header, by frame type (narrow it with isinstance)
+ServerPayload = dict[str, Any] | np.ndarray | StateFrame | PongBody | ErrorBody
+
+
+def decode_server_frame(data: bytes) -> tuple[Header, ServerPayload]:
+    """Decode a server frame: HELLO -> dict, POSES -> (n, 7) array, STATE -> StateFrame, PONG -> PongBody
+    (echoed, wall), ERROR -> ErrorBody (code, msg). Raises FrameError (same checks as the TypeScript
+    `decodeServerFrame`)."""
     header = decode_header(data)
     size = len(data)
     body = data[HEADER_BYTES:]
@@ -331,7 +351,7 @@ def decode_server_frame(data: bytes) -> tuple[Header, object]:
         return header, poses
     if header.type == FrameType.PONG:
         _expect_size(kind, size, PONG_FRAME_BYTES)
-        return header, struct.unpack_from("<dd", body)
+        return header, PongBody(*struct.unpack_from("<dd", body))
     if header.type == FrameType.STATE:
         return header, decode_state_body(data)
     if header.type == FrameType.ERROR:
@@ -340,7 +360,7 @@ def decode_server_frame(data: bytes) -> tuple[Header, object]:
         code, length = struct.unpack_from("<HH", body)
         _expect_size(kind, size, HEADER_BYTES + 4 + length)
         try:
-            return header, (code, body[4 : 4 + length].decode())
+            return header, ErrorBody(code, body[4 : 4 + length].decode())
         except UnicodeDecodeError:
             raise _malformed("ERROR payload is not valid UTF-8") from None
     raise FrameError(ErrorCode.UNKNOWN_TYPE, f"{kind} is not a server frame")
