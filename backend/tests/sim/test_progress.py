@@ -28,4 +28,5 @@ def test_progress_rises_to_one_over_an_experts_episode(task):
     assert progress.shape == (len(states),) and np.all((progress >= 0) & (progress <= 1))
     assert progress[0] < 0.2 and progress[-1] == 1.0
     first, _, last = np.array_split(progress, 3)
-    assert first.mean() < last.mean() and first.max() < 1.0  # it rises on the whole (reaching comes first)
+    assert first.mean() < last.mean() and first.max() < 1.0  # it rises on the whole
+    assert first[-1] > first[0]  # a purposeful reach reads as progress, not as a stall

@@ -28,6 +28,8 @@ def check(spec: str = typer.Argument(..., help="embodiment id (e.g. xhand_right)
         typer.echo(f"error: {prefix}{first}{more}", err=True)
         raise typer.Exit(code=1)
     s = report.spec
+    if s is None:  # a report without errors holds the spec it checked
+        raise RuntimeError(f"{spec}: the check reported no error but holds no spec")
     typer.echo(f"{s.name}: ok")
     for note in report.notes:
         typer.echo(f"  {note}")

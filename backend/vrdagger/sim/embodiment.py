@@ -96,6 +96,14 @@ def _require(raw: dict, key: str, where: Path) -> object:
     return raw[key]
 
 
+def _axis(frame: dict, key: str, default: tuple[float, float, float], where: Path) -> tuple[float, float, float]:
+    try:
+        x, y, z = (float(v) for v in frame.get(key, default))
+    except (TypeError, ValueError) as exc:
+        raise EmbodimentError(f"{where}: frame.{key} needs 3 numbers [x, y, z]: {exc}") from exc
+    return x, y, z
+
+
 def load_spec(path: str | Path) -> EmbodimentSpec:
     """Parse an embodiment YAML file (structure only; `hand_check.check_embodiment` checks it against MJCF)."""
     path = Path(path)
@@ -107,8 +115,11 @@ def load_spec(path: str | Path) -> EmbodimentSpec:
         raise EmbodimentError(f"{path}: not valid YAML: {exc}") from exc
     if not isinstance(raw, dict):
         raise EmbodimentError(f"{path}: expected a mapping at the top level")
+    raw_joints = _require(raw, "joints", path) or []
+    if not isinstance(raw_joints, list):
+        raise EmbodimentError(f"{path}: 'joints' must be a list")
     joints = []
-    for i, j in enumerate(_require(raw, "joints", path) or []):
+    for i, j in enumerate(raw_joints):
         try:
             lo, hi = (float(v) for v in j["range"])
             joints.append(
@@ -124,7 +135,12 @@ def load_spec(path: str | Path) -> EmbodimentSpec:
     if not joints:
         raise EmbodimentError(f"{path}: 'joints' is empty")
     frame = raw.get("frame") or {}
-    fingertips = {str(k): str(v) for k, v in (_require(raw, "fingertips", path) or {}).items()}
+    if not isinstance(frame, dict):
+        raise EmbodimentError(f"{path}: 'frame' must be a mapping")
+    raw_fingertips = _require(raw, "fingertips", path) or {}
+    if not isinstance(raw_fingertips, dict):
+        raise EmbodimentError(f"{path}: 'fingertips' must be a mapping of finger to site")
+    fingertips = {str(k): str(v) for k, v in raw_fingertips.items()}
     return EmbodimentSpec(
         name=str(_require(raw, "name", path)),
         mjcf=(path.parent / str(_require(raw, "mjcf", path))).resolve(),
@@ -137,8 +153,8 @@ def load_spec(path: str | Path) -> EmbodimentSpec:
         wrist_camera=raw.get("wrist_camera"),
         side=str(raw.get("side", "right")),
         description=str(raw.get("description", "")),
-        distal_axis=tuple(float(v) for v in frame.get("distal", (1, 0, 0))),
-        dorsal_axis=tuple(float(v) for v in frame.get("dorsal", (0, 0, 1))),
+        distal_axis=_axis(frame, "distal", (1.0, 0.0, 0.0), path),
+        dorsal_axis=_axis(frame, "dorsal", (0.0, 0.0, 1.0), path),
         source=path,
     )
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import trimesh
+import trimesh.visual  # a subpackage: named here so that its attribute is declared, not only set at runtime
 
 from vrdagger.sim.geom_shapes import PLANE_THICKNESS, mesh_arrays, plane_half_extents
 
@@ -102,4 +103,7 @@ def model_to_scene(model: mujoco.MjModel) -> trimesh.Scene:
 
 
 def model_to_glb(model: mujoco.MjModel) -> bytes:
-    return model_to_scene(model).export(file_type="glb")
+    glb = model_to_scene(model).export(file_type="glb")
+    if not isinstance(glb, bytes):  # trimesh's export returns text or dicts for other file types
+        raise TypeError(f"trimesh exported a {type(glb).__name__} for GLB, not bytes")
+    return glb

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vrdagger.sim.assembly import HAND_PREFIX
 from vrdagger.sim.env import VRDaggerEnv
 from vrdagger.sim.glb_export import body_names
 from vrdagger.sim.state import SimState, StateError, state_size
@@ -78,9 +79,22 @@ def replay_frames(
     return frames
 
 
+APPROACH_WEIGHT = 0.3  # the share of progress a person credits to reaching the object before the task moves
+
+
+def _progress_and_reach(env: VRDaggerEnv) -> np.ndarray:
+    view = StateView.of(env.data)
+    palm = env.data.site(f"{HAND_PREFIX}palm_center").xpos
+    target = env.data.body(env.task.approach_body(view)).xpos
+    return np.array([env.task.progress(view)[0], np.linalg.norm(palm - target)])
+
+
 def replay_progress(task: str, states: np.ndarray, embodiment: str = "xhand_right") -> np.ndarray:
-    """(T,) the task's progress towards its goal (`Task.progress`) at each restored state."""
-    progress, _ = _replay(
-        task, states, embodiment, lambda env: env.task.progress(StateView.of(env.data))[0], lambda _, n: np.empty(n)
-    )
-    return progress
+    """(T,) how far towards the goal the episode is at each restored state, as a person watching judges it:
+    `APPROACH_WEIGHT` for the palm closing on the object (its distance against the first state's), the rest the
+    task's own measure (`Task.progress`); once the task's measure moves, the reach counts as done."""
+    rows, _ = _replay(task, states, embodiment, _progress_and_reach, lambda _, n: np.empty((n, 2)))
+    measure, distance = rows[:, 0], rows[:, 1]
+    reached = np.clip(1.0 - distance / max(distance[0], 1e-6), 0.0, 1.0)
+    reached = np.where(np.maximum.accumulate(measure) > 0, 1.0, reached)
+    return APPROACH_WEIGHT * reached + (1.0 - APPROACH_WEIGHT) * measure

@@ -9,10 +9,18 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Protocol
 
 import mujoco
 
 from vrdagger.sim.demo_tabletop import DemoTabletopMotion, build_demo_tabletop
+
+
+class SceneMotion(Protocol):
+    """What moves a scene that no operator drives: `apply` sets its mocap bodies and controls before each physics
+    step."""
+
+    def apply(self, data: mujoco.MjData) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -20,7 +28,7 @@ class SceneEntry:
     id: str
     name: str
     build: Callable[[], mujoco.MjModel]
-    motion: Callable[[mujoco.MjModel], object] | None = None
+    motion: Callable[[mujoco.MjModel], SceneMotion] | None = None
     task: str | None = None  # the task this scene poses, if any
     embodiment: str | None = None
 

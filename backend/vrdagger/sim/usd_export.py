@@ -119,12 +119,12 @@ def build_stage(
     if data is None:
         data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
-    stage = stage or Usd.Stage.CreateInMemory()
-    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
-    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
-    world = UsdGeom.Xform.Define(stage, "/World")
-    stage.SetDefaultPrim(world.GetPrim())
-    UsdPhysics.Scene.Define(stage, "/World/physicsScene").CreateGravityMagnitudeAttr(
+    target = stage or Usd.Stage.CreateInMemory()
+    UsdGeom.SetStageUpAxis(target, UsdGeom.Tokens.z)
+    UsdGeom.SetStageMetersPerUnit(target, 1.0)
+    world = UsdGeom.Xform.Define(target, "/World")
+    target.SetDefaultPrim(world.GetPrim())
+    UsdPhysics.Scene.Define(target, "/World/physicsScene").CreateGravityMagnitudeAttr(
         float(np.linalg.norm(model.opt.gravity))
     )
     pos, quat = _local_poses(model, data)
@@ -138,7 +138,7 @@ def build_stage(
         name = model.body(b).name or f"body{b}"
         path = parent.AppendChild(prim_name(name, used.setdefault(parent, {"physicsScene"})))
         paths.append(path)
-        xf = UsdGeom.Xform.Define(stage, path)
+        xf = UsdGeom.Xform.Define(target, path)
         xf.GetPrim().CreateAttribute(NAME_ATTR, Sdf.ValueTypeNames.String).Set(name)
         _set_pose(xf, pos[b], quat[b])
         if moving[b]:
@@ -152,8 +152,8 @@ def build_stage(
         parent = paths[b]
         siblings = world_geoms if b == 0 else used.setdefault(parent, set())
         gname = model.geom(g).name or f"geom{g}"
-        _add_geom(stage, model, g, parent.AppendChild(prim_name(gname, siblings)))
-    return stage, paths
+        _add_geom(target, model, g, parent.AppendChild(prim_name(gname, siblings)))
+    return target, paths
 
 
 def export_usd(model: mujoco.MjModel, path: str | Path, data: mujoco.MjData | None = None) -> Path:

@@ -122,6 +122,11 @@ class Task(ABC):
         """(B,) bool: the subtask's condition holds in this state."""
 
     @abstractmethod
+    def approach_body(self, s: StateView) -> str:
+        """The body the hand reaches for first (in the one state of `s`): a person watching a purposeful reach
+        sees progress before the task's own measure moves."""
+
+    @abstractmethod
     def progress(self, s: StateView) -> np.ndarray:
         """(B,) float in [0, 1]: how far towards the goal the scene is, as a person watching it would judge
         (1 at the goal). The simulated supervisor reads it to see where a rollout stalls."""

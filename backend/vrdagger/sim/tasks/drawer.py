@@ -90,6 +90,9 @@ class DrawerTask(Task):
     def success(self, s: StateView) -> np.ndarray:
         return self.opening(s) >= OPEN_GOAL
 
+    def approach_body(self, s: StateView) -> str:
+        return f"drawer{int(self._target(s)[0])}"
+
     def progress(self, s: StateView) -> np.ndarray:
         return np.clip(self.opening(s) / OPEN_GOAL, 0.0, 1.0)
 

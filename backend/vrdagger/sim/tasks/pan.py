@@ -60,10 +60,11 @@ class PanTask(Task):
         handle_mid = pan_xy + 0.18 * np.array([np.cos(yaw), np.sin(yaw)])
         keep_out = [(pan_xy, 0.10), (handle_mid, 0.07), *((b, 0.12) for b in BURNERS)]
         for (_, radius, z), mid in zip(CLUTTER, self.clutter_mocap, strict=True):
-            for _ in range(200):
-                xy = np.array([rng.uniform(0.12, 0.8), rng.uniform(-0.45, 0.45)])
+            xy = np.array([rng.uniform(0.12, 0.8), rng.uniform(-0.45, 0.45)])
+            for _ in range(199):  # at most 200 draws; the last one stays if none is clear
                 if all(np.linalg.norm(xy - c) > r + radius + 0.02 for c, r in keep_out):
                     break
+                xy = np.array([rng.uniform(0.12, 0.8), rng.uniform(-0.45, 0.45)])
             keep_out.append((xy, radius))
             data.mocap_pos[mid] = [xy[0], xy[1], z]
             data.mocap_quat[mid] = yaw_quat(rng.uniform(-np.pi, np.pi))
@@ -104,6 +105,9 @@ class PanTask(Task):
         cos_tilt = 1 - 2 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)
         near = np.linalg.norm(pos[:, :2] - self.target_pos(s)[:, :2], axis=1) < PLACE_RADIUS
         return near & (pos[:, 2] < PAN_REST_Z + 0.015) & (cos_tilt > np.cos(MAX_TILT))
+
+    def approach_body(self, s: StateView) -> str:
+        return "pan"
 
     def progress(self, s: StateView) -> np.ndarray:
         """Two halves, as the task reads to a person: lifting the pan (up to the subtask's 3 cm, in hand), then

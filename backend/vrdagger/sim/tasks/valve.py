@@ -75,5 +75,8 @@ class ValveTask(Task):
     def subtask(self, s: StateView) -> np.ndarray:
         return self.rotation(s) >= PARTIAL_ANGLE
 
+    def approach_body(self, s: StateView) -> str:
+        return "valve_wheel"
+
     def progress(self, s: StateView) -> np.ndarray:
         return np.clip(self.rotation(s) / s.params(self.n_params)[:, 1], 0.0, 1.0)
