@@ -26,7 +26,9 @@ import numpy as np
 from vrdagger.geometry.rotations import gram_schmidt
 from vrdagger.live.actor import LiveSessionActor
 from vrdagger.live.config import LiveConfig
+from vrdagger.live.recording import RecorderFactory
 from vrdagger.protocol import frames
+from vrdagger.protocol.frames import Phase
 from vrdagger.retarget.calibration import calibrate
 
 Controller = Callable[[dict], np.ndarray]  # observation -> delta-mode action
@@ -53,6 +55,7 @@ class EpisodeOutcome:
     alignment_error_mean: float  # m, over tracked control steps
     aligned_fraction: float
     wall_s: float
+    aligning_steps: int = 0  # control periods spent aligning before control began (the gate opened)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -75,6 +78,8 @@ class KeypointDriver:
         controller_factory: ControllerFactory,
         keypoints: Keypoints,
         open_hand_q: np.ndarray | None = None,
+        recorder_factory: RecorderFactory | None = None,
+        session_id: str = "keypoint-driver",
     ):
         if config.side != "right":
             raise ValueError("the keypoint driver streams a right hand")
@@ -82,7 +87,7 @@ class KeypointDriver:
         self.controller_factory = controller_factory
         self.keypoints = keypoints
         self.clock = _Clock()
-        self.actor = LiveSessionActor("keypoint-driver", config, clock=self.clock)
+        self.actor = LiveSessionActor(session_id, config, recorder_factory=recorder_factory, clock=self.clock)
         self.env = self.actor.env
         if open_hand_q is not None and config.hand_scale is None:
             open_hand = keypoints(np.asarray(open_hand_q, float), np.zeros(3), np.eye(3))[:, :3]
@@ -114,8 +119,9 @@ class KeypointDriver:
         self._episodes += 1
         controller = self.controller_factory(env, seed)
         n = env.embodiment.n_joints
-        errors, aligned, steps = [], 0, 0
+        errors, aligned, steps, aligning = [], 0, 0, 0
         while not actor.done:
+            aligning += actor.phase == Phase.ALIGNING
             obs = env.observe()
             q, p, rot = commanded_pose(obs, controller(obs), n)
             joints = self.keypoints(q, p, rot).astype(np.float32)
@@ -150,6 +156,7 @@ class KeypointDriver:
             alignment_error_mean=float(np.mean(errors)) if errors else float("nan"),
             aligned_fraction=aligned / max(1, steps),
             wall_s=time.perf_counter() - start,
+            aligning_steps=aligning,
         )
 
     def close(self) -> None:
