@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 from importlib import metadata
+from typing import NoReturn
 
 import typer
 
@@ -24,7 +25,7 @@ app.add_typer(db_app, name="db")
 WORKER_MODULE = "vrdagger_worker.app"  # started as a process by name; vrdagger never imports the worker
 
 
-def _fail(message: str) -> None:
+def _fail(message: str) -> NoReturn:
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code=1)
 

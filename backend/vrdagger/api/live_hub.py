@@ -15,6 +15,7 @@ import asyncio
 import functools
 import json
 import logging
+import threading
 from dataclasses import dataclass, field
 
 from vrdagger.api.outbox import Outbox
@@ -62,9 +63,15 @@ class HubSession:
     actor: LiveStream | None = None  # embedded only
     bus: InProcessBus | None = None
     runner: ActorRunner | None = None
-    thread: object = None
+    thread: threading.Thread | None = None
     redis: RedisSocketSide | None = None
     task_id: str | None = None  # Redis: the Celery task hosting the actor (its result is the session summary)
+
+    def redis_side(self) -> RedisSocketSide:
+        """The session's Redis side; a session that runs embedded has none."""
+        if self.redis is None:
+            raise RuntimeError(f"live session {self.session_id} runs embedded: it has no Redis side")
+        return self.redis
 
     # embedded conveniences (tests, dashboards)
     @property
@@ -154,7 +161,7 @@ class LiveHub:
 
     async def _ensure_remote(self, live: HubSession) -> None:
         """Start the session's actor on a `live` worker unless one runs (or is starting) for it anywhere."""
-        if await live.redis.claim():
+        if await live.redis_side().claim():
             app = self.celery_app
             if app is None:
                 from celery import Celery
@@ -184,22 +191,24 @@ class LiveHub:
         def threadsafe(frame: bytes, droppable: bool) -> None:
             loop.call_soon_threadsafe(deliver, frame, droppable)
 
-        if live.bus is not None:
-            outbox.unsubscribe = lambda: live.bus.unsubscribe(threadsafe)
-            live.bus.subscribe(threadsafe)
-            live.bus.send(envelope(KIND_HELLO))
+        bus = live.bus
+        if bus is not None:
+            outbox.unsubscribe = lambda: bus.unsubscribe(threadsafe)
+            bus.subscribe(threadsafe)
+            bus.send(envelope(KIND_HELLO))
             return
-        task = loop.create_task(live.redis.frames(deliver, subscribed=seen_hello.set))
+        redis_side = live.redis_side()
+        task = loop.create_task(redis_side.frames(deliver, subscribed=seen_hello.set))
         outbox.unsubscribe = task.cancel
         await asyncio.wait_for(seen_hello.wait(), 10)
-        await live.redis.send(envelope(KIND_HELLO))
+        await redis_side.send(envelope(KIND_HELLO))
 
     async def send(self, live: HubSession, payload: bytes | str) -> None:
         message = envelope(KIND_TEXT) if isinstance(payload, str) else envelope(KIND_BINARY, payload)
         if live.bus is not None:
             live.bus.send(message)
         else:
-            await live.redis.send(message)
+            await live.redis_side().send(message)
 
     def detach(self, live: HubSession, outbox: Outbox) -> None:
         live.outboxes.discard(outbox)
@@ -223,14 +232,17 @@ class LiveHub:
                 if outbox.unsubscribe is not None:
                     outbox.unsubscribe()
             await asyncio.sleep(0)
-            await live.redis.close()  # no STOP: the failed task has ended, a STOP would wait for its successor
+            await live.redis_side().close()  # no STOP: the failed task has ended, a STOP would wait for its successor
 
     async def _stop(self, live: HubSession) -> None:
         if live.runner is not None:
+            thread, actor = live.thread, live.actor
+            if thread is None or actor is None:  # _start_local sets all three
+                raise RuntimeError(f"live session {live.session_id} has a runner but no thread or actor")
             live.runner.stop()
             loop = asyncio.get_running_loop()
-            await loop.run_in_executor(None, live.thread.join, 5.0)
-            await loop.run_in_executor(None, live.actor.close)  # waits for its episode to be written
+            await loop.run_in_executor(None, thread.join, 5.0)
+            await loop.run_in_executor(None, actor.close)  # waits for its episode to be written
         if live.redis is not None:
             await live.redis.send(stop_message())
             await live.redis.close()

@@ -20,7 +20,7 @@ class Outbox:
         self.dropped = 0
         self.greeted = False
         self._closed = False
-        self.unsubscribe: Callable[[], None] | None = None
+        self.unsubscribe: Callable[[], object] | None = None  # its result, if any, is ignored
 
     def push(self, frame: bytes, droppable: bool = False) -> None:
         self._frames.append((frame, droppable))

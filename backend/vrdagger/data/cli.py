@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import NoReturn, TypeVar
 
 import typer
 from pydantic import ValidationError
@@ -22,7 +23,7 @@ from vrdagger.settings import Settings
 dataset_app = typer.Typer(help="Episodes: export, statistics, recovery.", no_args_is_help=True, add_completion=False)
 
 
-def _fail(message: str) -> None:
+def _fail(message: str) -> NoReturn:
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code=1)
 
@@ -36,7 +37,10 @@ def _open() -> tuple[EpisodeStore, Database]:
     return EpisodeStore(settings.data_dir), Database(settings.resolved_database_url)
 
 
-def _filter(cls, **values) -> EpisodeFilter:
+_Filter = TypeVar("_Filter", bound=EpisodeFilter)
+
+
+def _filter(cls: type[_Filter], **values) -> _Filter:
     given = {key: value for key, value in values.items() if value not in (None, [], ())}
     try:
         return cls(**given)

@@ -4,6 +4,8 @@ labels and notes, discarding and restoring segments or whole episodes, and the m
 
 from __future__ import annotations
 
+import enum
+from collections.abc import Sequence
 from datetime import datetime
 from typing import Literal
 
@@ -162,19 +164,25 @@ def _segment(db: Session, episode_id: str, index: int) -> Segment:
 
 
 # --- labels and discards ------------------------------------------------------------------------------------
-_UNSET = object()
+class _Unset(enum.Enum):
+    """The default of a label that the call leaves as it is (None clears a success label)."""
+
+    UNSET = enum.auto()
+
+
+_UNSET = _Unset.UNSET
 
 
 def label_episode(
     db: Session,
     episode_id: str,
     *,
-    success=_UNSET,
+    success: bool | None | _Unset = _UNSET,
     notes: str | None = None,
     subtask_success: dict[str, bool] | None = None,
 ) -> Episode:
     row = get_episode(db, episode_id)
-    if success is not _UNSET:
+    if not isinstance(success, _Unset):
         row.success = success
     if notes is not None:
         row.notes = notes
@@ -184,12 +192,18 @@ def label_episode(
 
 
 def label_segment(
-    db: Session, episode_id: str, index: int, *, label: str | None = None, success=_UNSET, notes: str | None = None
+    db: Session,
+    episode_id: str,
+    index: int,
+    *,
+    label: str | None = None,
+    success: bool | None | _Unset = _UNSET,
+    notes: str | None = None,
 ) -> Segment:
     row = _segment(db, episode_id, index)
     if label is not None:
         row.label = label
-    if success is not _UNSET:
+    if not isinstance(success, _Unset):
         row.success = success
     if notes is not None:
         row.notes = notes
@@ -248,7 +262,7 @@ GROUP_COLUMNS = {
 }
 
 
-def statistics(db: Session, spec: EpisodeFilter, group_by: list[str]) -> list[dict]:
+def statistics(db: Session, spec: EpisodeFilter, group_by: Sequence[str]) -> list[dict]:
     """Counts, steps, success rate, completion time and collection time per sample, per group."""
     keys = [GROUP_COLUMNS[name].label(name) for name in group_by]
     query = (

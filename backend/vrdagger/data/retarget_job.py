@@ -209,11 +209,11 @@ def retarget_dataset(
                 progress(number + 1, len(sources))
     except BaseException as error:
         with database.session() as db:
-            row = db.get(Dataset, dataset_id)
+            row = db.get_one(Dataset, dataset_id)
             row.status, row.error, row.finished_at = "failed", str(error)[:2000], utc_now()
         raise
     with database.session() as db:
-        row = db.get(Dataset, dataset_id)
+        row = db.get_one(Dataset, dataset_id)
         row.status, row.finished_at = "done", utc_now()
         if written == 0:
             row.status, row.error = "failed", "no source episode holds human keypoints"

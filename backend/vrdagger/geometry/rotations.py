@@ -44,7 +44,8 @@ def r6_degenerate(r6: ArrayLike) -> np.ndarray:
 
 @njit(cache=True)
 def _degenerate_rows(r6: np.ndarray) -> np.ndarray:
-    """|a1| < 1e-6 or |a1 x a2| < 1e-6 |a1| |a2|, row by row (compiled: one action's check costs ~1 us)."""
+    """|a1| < 1e-6 or |a1 x a2| < 1e-6 |a1| |a2|, row by row (compiled: it checks every action, and
+    scalar arithmetic in a loop has none of numpy's per-call overhead)."""
     out = np.empty(r6.shape[0], np.bool_)
     for k in range(r6.shape[0]):
         a, b, c, d, e, f = r6[k, 0], r6[k, 1], r6[k, 2], r6[k, 3], r6[k, 4], r6[k, 5]
@@ -70,7 +71,8 @@ def r6_to_mat(r6: ArrayLike) -> np.ndarray:
 
 def gram_schmidt(r6: np.ndarray) -> np.ndarray:
     """One 6-vector -> 3x3 rotation (columns b1, b2, b1 x b2), unchecked: `r6_to_mat` for a single valid input
-    in scalar arithmetic, ~10x faster than the batched map on one vector (it runs every recorded step)."""
+    in scalar arithmetic, which for one vector avoids the batched map's numpy per-call overhead (it runs every
+    recorded step)."""
     a, b, c, d, e, f = (float(v) for v in r6)
     n1 = math.sqrt(a * a + b * b + c * c)
     a, b, c = a / n1, b / n1, c / n1

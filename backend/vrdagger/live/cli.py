@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+from typing import NoReturn
 
 import typer
 
@@ -18,7 +19,7 @@ def client(
     from vrdagger.live.client import StreamSourceError, load_stream_file
     from vrdagger.live.client import stream as run_stream
 
-    def fail(message: str) -> None:
+    def fail(message: str) -> NoReturn:
         typer.echo(f"error: {message}", err=True)
         raise typer.Exit(code=1)
 

@@ -5,8 +5,8 @@ the same calls (`Recorder`), whether they write at once (`MemoryRecorder`, `Stor
 their own (`BackgroundRecorder`), so the actor never asks which kind it holds.
 
 The store recorder runs on its own thread (`BackgroundRecorder`): opening an episode commits a database row and
-creates its directory, and appends write chunks, which must not stall the control step (a 50 Hz step has 20 ms;
-opening an episode alone takes tens of milliseconds on SQLite).
+creates its directory, and appends write chunks, which must not stall the control step (a 50 Hz step has 20 ms,
+and a database commit can take longer than that).
 """
 
 from __future__ import annotations

@@ -18,8 +18,9 @@ quaternion: `mju_quatIntegrate`, `mju_quat2Mat`). Each iteration:
          s.t. q_l - q <= dq <= q_u - q,  |dt_k| <= 0.25 m,  |dw_k| <= 0.5 rad      (`mujoco.mju_boxQP`)
     accept if the cost decreased (mu /= 3; J at the new point), else reject (mu *= 5; same J)
 
-Every buffer is allocated once per retargeter (numpy's per-call overhead, not arithmetic, dominates at this
-size), so a warm-started frame (3 iterations: 4 kinematics passes, 3 Jacobians, 3 box QPs) costs ~0.2 ms.
+Every buffer is allocated once per retargeter: at this size numpy's per-call overhead, not arithmetic, dominates
+the cost of a warm-started frame (3 iterations: 4 kinematics passes, 3 Jacobians, 3 box QPs); its measured time
+is in docs/benchmarks/retarget.json.
 
 with a fixed iteration budget, warm-started from the previous solution (q_{t-1}, T_{t-1}). The first frame (or
 the first after tracking was lost for `reinit_after_s`) starts from the default joint pose and the rigid fit
@@ -230,7 +231,9 @@ class Retargeter:
         """(r, J) of Eq. 1 from the terms themselves (the reference the stacked fast path is tested against)."""
         for term in self.terms:
             term.set_target(FrameTarget(human, q_prev, rot_prev, trans_prev))
-        kin = self.kin.evaluate(q)
+        kin = self.kin.evaluate(q, jacobian=True)
+        if kin.jac is None:
+            raise RuntimeError("the kinematics returned no Jacobian although jacobian=True asked for it")
         ev = Evaluation(q, rot, trans, kin.sites, kin.jac.copy())
         return (
             np.concatenate([t.compute_residual(ev) for t in self.terms]),
@@ -240,10 +243,13 @@ class Retargeter:
     def _lm(self, human: np.ndarray, budget: int) -> float:
         """Bounded Levenberg-Marquardt from the warm start (self.q, self.rot, self.trans); updates them."""
         n, prob = self.n, self.problem
-        prob.set_frame(human, self.q, self.rot, self.trans)
+        q_start = self.q
+        if q_start is None:
+            raise RuntimeError("the solver has no warm start (solve() sets one from the rigid fit before iterating)")
+        prob.set_frame(human, q_start, self.rot, self.trans)
         qs, ts, quats, rots = self._q, self._t, self._quat, self._rot9
         slot = 0
-        qs[0][:] = self.q
+        qs[0][:] = q_start
         ts[0][:] = self.trans
         mujoco.mju_mat2Quat(quats[0], np.ascontiguousarray(self.rot).reshape(9))
         mujoco.mju_normalize4(quats[0])

@@ -1,10 +1,11 @@
 """The arithmetic of the stacked problem and of the LM step, compiled with numba.
 
 At Eq. 1's size (87 residual rows and 18 unknowns for the XHand) numpy's per-call overhead, not arithmetic, was the
-solver's cost: ~40 calls per Levenberg-Marquardt iteration at 2-5 us each on a 2 GHz core, 0.73 ms a frame. Each
-function here replaces a run of those calls with one. The layout is `StackedProblem`'s (its docstring has the
-maths); the MuJoCo calls (kinematics, site Jacobians, the box-constrained QP) stay where they were. A test checks
-cost, J^T J and J^T r against the terms (`vrdagger.retarget.terms`) at random points.
+solver's cost: each Levenberg-Marquardt iteration made dozens of small numpy calls. Each function here replaces a
+run of those calls with one (the solver's time per frame is in docs/benchmarks/retarget.json). The layout is
+`StackedProblem`'s (its docstring has the maths); the MuJoCo calls (kinematics, site Jacobians, the box-constrained
+QP) stay where they were. A test checks cost, J^T J and J^T r against the terms (`vrdagger.retarget.terms`) at
+random points.
 
 `cache=True` keeps the machine code beside the module: the first import on a machine compiles (seconds), later
 processes load it.

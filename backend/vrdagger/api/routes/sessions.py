@@ -29,11 +29,15 @@ def create_session(body: SessionCreate, request: Request, db: DbSession) -> Sess
             raise HTTPException(status_code=404, detail=str(error)) from None
         overrides = body.live_overrides()
         if body.mode == "takeover":
+            if body.episode_id is None or body.step is None:  # SessionCreate's validator refuses this already
+                raise HTTPException(status_code=422, detail="takeover mode needs episode_id and step")
             overrides.update(_takeover_state(request, body.episode_id, body.step))
         if body.checkpoint is not None:
-            overrides.update(_policy_checkpoint(request, body))
+            overrides.update(_policy_checkpoint(request, body, body.checkpoint))
         scene_id = body.task
     else:
+        if body.scene_id is None:  # SessionCreate's validator refuses this already
+            raise HTTPException(status_code=422, detail="give scene_id or task")
         try:
             get_scene(body.scene_id)
         except UnknownScene as error:
@@ -73,23 +77,24 @@ def get_session(session_id: str, db: DbSession) -> SessionOut:
     return SessionOut.from_row(row)
 
 
-def _policy_checkpoint(request: Request, body: SessionCreate) -> dict:
-    """A checkpoint inside DATA_DIR, trained for this task: it drives the session at its own control rate."""
+def _policy_checkpoint(request: Request, body: SessionCreate, checkpoint: str) -> dict:
+    """`checkpoint` (the body's): a file inside DATA_DIR, trained for this task; it drives the session at its own
+    control rate."""
     if body.mode != "intervention":
         raise HTTPException(status_code=422, detail="a checkpoint drives only intervention sessions")
     try:
-        path = inside(request.app.state.settings.data_dir, body.checkpoint)
+        path = inside(request.app.state.settings.data_dir, checkpoint)
     except BadIdentifier:
         raise HTTPException(status_code=422, detail="checkpoint must be a path inside the data directory") from None
     if not path.is_file():
-        raise HTTPException(status_code=404, detail=f"no checkpoint {body.checkpoint!r} in the data directory")
+        raise HTTPException(status_code=404, detail=f"no checkpoint {checkpoint!r} in the data directory")
     from vrdagger.policy.checkpoint import CheckpointError, load_checkpoint
     from vrdagger.policy.live_policy import TRAINED_CONTROL_HZ
 
     try:
         meta = load_checkpoint(path).get("meta", {})
     except CheckpointError as error:  # said with the client's path, not the server's
-        raise HTTPException(status_code=422, detail=str(error).replace(str(path), body.checkpoint)) from None
+        raise HTTPException(status_code=422, detail=str(error).replace(str(path), checkpoint)) from None
     if meta.get("task") not in (None, body.task):
         raise HTTPException(status_code=422, detail=f"checkpoint was trained on {meta['task']!r}, not on {body.task!r}")
     return {"checkpoint": str(path), "control_hz": float(meta.get("control_hz", TRAINED_CONTROL_HZ))}

@@ -21,7 +21,7 @@ class Evaluation:
     rot: np.ndarray
     trans: np.ndarray
     sites: np.ndarray
-    jac: np.ndarray | None
+    jac: np.ndarray
 
     @property
     def n(self) -> int:

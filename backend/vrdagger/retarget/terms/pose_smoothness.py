@@ -32,7 +32,7 @@ class PoseSmoothnessTerm(Term):
         self.weight = float(weight)
         self.scale = np.sqrt(weight) * np.array([translation_scale] * 3 + [rotation_scale] * 3)
         self.n = n_joints
-        self._cache: tuple[int, np.ndarray] | None = None
+        self._cache: tuple[Evaluation, np.ndarray] | None = None
 
     def xi(self, ev: Evaluation) -> np.ndarray:
         if self._cache is not None and self._cache[0] is ev:
