@@ -1,10 +1,10 @@
 """Diffusion-policy benchmark: quality on Valve (state, cpu-small) and speed figures; writes docs/benchmarks/policy.json.
 
-    .venv/bin/python benchmarks/policy_bench.py                  # everything (~15-25 min on 2 cores)
-    .venv/bin/python benchmarks/policy_bench.py --skip-quality   # speed figures only (~2 min)
+    .venv/bin/python benchmarks/policy_bench.py                  # everything (expect roughly 15-25 min on 2 cores)
+    .venv/bin/python benchmarks/policy_bench.py --skip-quality   # speed figures only (expect roughly 2 min)
     .venv/bin/python benchmarks/policy_bench.py --checkpoint var/bench/policy/state/policy.pt   # reuse a run
     .venv/bin/python benchmarks/policy_bench.py --plot-only      # redraw docs/benchmarks/policy.png
-    .venv/bin/python benchmarks/policy_bench.py --seed-sweep 1,2 # quality for more seeds (~8 min each)
+    .venv/bin/python benchmarks/policy_bench.py --seed-sweep 1,2 # quality for more seeds (expect roughly 8 min each)
 
 Quality: 50 scripted-expert demonstrations (seeds from --seed), cpu-small state-mode training (seed --seed),
 100 Default episodes (seeds 1_000_000 + i); plus the MC-dropout check: mean u_t on the demonstration states vs the

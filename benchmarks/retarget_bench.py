@@ -327,7 +327,7 @@ def main() -> None:
     result["targets_met"] = met
     result["machine"]["loadavg_at_end"] = os.getloadavg()
     result["machine"].update(core_speed())
-    if OUT.exists():  # kept for comparison: the same code runs 3x slower on some 2-core hosts than on others
+    if OUT.exists():  # kept for comparison: the same code runs at very different speeds on different 2-core hosts
         previous = json.loads(OUT.read_text())
         result["previous_run"] = {
             "machine": previous.get("machine"),

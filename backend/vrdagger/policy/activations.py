@@ -1,13 +1,14 @@
 """Mish (Misra 2019), x * tanh(softplus(x)), with a faster inference path for large tensors.
 
-PyTorch's CPU mish kernel evaluates tanh and log1p per element, while its sigmoid kernel is vectorised and ~6x
+PyTorch's CPU mish kernel evaluates tanh and log1p per element, while its sigmoid kernel is vectorised and much
 cheaper per element. With u = sigmoid(-x), tanh(softplus(x)) = (1 - u^2) / (1 + u^2), so
 
     mish(x) = 2x / (1 + u^2) - x
 
-five vectorised passes, ~2.5x faster than the native kernel on a batch of MC-dropout passes (absolute error
-~1e-6, as float32 rounding of x allows). Below ~3000 elements (a single pass) the extra kernel launches cost more
-than they save, and with autograd on (training) the native kernel and its fused backward stay.
+five vectorised passes, faster than the native kernel on a batch of MC-dropout passes (absolute error at the level
+of float32 rounding of x). Below FAST_MIN_NUMEL elements (a single pass) the extra kernel launches cost more than
+they save, and with autograd on (training) the native kernel and its fused backward stay. The measured speed-ups:
+docs/policy.md, "Numbers".
 """
 
 from __future__ import annotations

@@ -11,13 +11,13 @@ The fields fall in three groups, and `DiffusionConfig.incompatibilities` only co
 
 Presets (`DiffusionConfig.preset(name)`):
 
-* ``cpu-small``: state mode, U-Net widths 64/128 (kernel 3), a 2-layer MLP encoder, 300 epochs; trains in 6-7 min
-  on 2 CPU cores and samples a chunk with 10 DDIM steps in ~15-20 ms on one core. The U-Net's narrowest
-  representation (widest width x horizon / 2^(levels-1)) must stay well above action_dim x horizon (21 x 16 for
-  the XHand), or the network cannot even pass the noise through: widths 32/64/128 (128 x 4 = 512 numbers)
-  plateaued at an MSE of 0.35 on Valve. On Valve (50 demos, seed 0): 96/192 for 200 epochs reached a loss of 0.021
-  and 84 % success, 64/128 for 200 epochs 0.026 and 64 %, for 300 epochs 0.021 and 88 %, with 0.44x the FLOPs of
-  96/192 (what MC-dropout scoring pays ten times over);
+* ``cpu-small``: state mode, U-Net widths 64/128 (kernel 3), a 2-layer MLP encoder, 300 epochs; sized to train in
+  minutes on 2 CPU cores and to sample a chunk (10 DDIM steps) within the chunk-time target on one core. The
+  U-Net's narrowest representation (widest width x horizon / 2^(levels-1)) must stay well above action_dim x
+  horizon (21 x 16 for the XHand), or the network cannot even pass the noise through: widths 32/64/128 (128 x 4
+  numbers) plateaued on Valve. 64/128 rather than 96/192 for the FLOPs, which MC-dropout scoring pays ten times
+  over: trained for 200 epochs it falls short of 96/192, for 300 epochs it matches or beats it. The figures are in
+  docs/policy.md, "Numbers";
 * ``paper``: rgb mode, a ResNet-18-size encoder per camera (widths 64/128/256/512, two basic blocks per stage,
   GroupNorm, spatial softmax), U-Net widths 256/512/1024, 1200 epochs; for a GPU;
 * ``tiny``: for tests, seconds on a CPU.

@@ -11,8 +11,8 @@ approximate posterior, for the whole DDIM trajectory of its chunk (fresh masks w
 sample), and a reused mask costs one multiplication instead of a draw.
 
 Training uses `F.dropout`. On a CPU, inference masks come from raw random bits instead: one 64-bit draw gives
-four 15-bit uniforms, ~5x cheaper than `F.dropout`'s per-element Bernoulli. p is then rounded to a multiple of
-2^-15 (0.1 -> 0.100006), a difference far below what the variance estimate resolves.
+four 15-bit uniforms, much cheaper than `F.dropout`'s per-element Bernoulli (docs/policy.md, "Numbers"). p is then
+rounded to a multiple of 2^-15 (0.1 -> 0.100006), a difference far below what the variance estimate resolves.
 """
 
 from __future__ import annotations
