@@ -53,6 +53,7 @@ def test_corrective_shows_three_snippets_and_takes_over_inside_the_watched_windo
     assert 1 <= len(windows) <= 3 and all(w.n_steps == min(40, failed.n_steps) for w in windows)
     for window in windows:
         step = method.takeover_step(failed, window)
+        assert window.peak_step is not None  # a snippet has a peak
         assert step == max(0, window.peak_step - 10)  # 0.5 s lead at 20 Hz
         assert window.start <= step <= window.peak_step
 

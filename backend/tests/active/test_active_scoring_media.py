@@ -31,7 +31,8 @@ def test_score_then_media(tmp_path, database, valve_policy):
     scored = score_rollout(MCDropoutScorer(policy, 10), store, database, episode_id, rollout.control_hz)
     assert scored.trace.shape == (160,) and np.all(scored.trace >= 0)
     assert len(scored.windows) == 3 and all(w.n_steps == 40 for w in scored.windows)  # 2 s windows
-    peaks = [w.peak_step for w in scored.windows]
+    peaks = [w.peak_step for w in scored.windows if w.peak_step is not None]
+    assert len(peaks) == len(scored.windows)  # every snippet has a peak
     assert all(abs(a - b) >= 40 for i, a in enumerate(peaks) for b in peaks[i + 1 :])
     assert json.loads(scored.trace_path.read_text())["windows"] == [[w.start, w.stop] for w in scored.windows]
     again = score_rollout(MCDropoutScorer(policy, 10), store, database, episode_id, rollout.control_hz)

@@ -41,14 +41,16 @@ def test_windows_properties_over_random_traces(seed):
         assert window == round(2 * control_hz)
         assert [w.rank for w in windows] == list(range(1, len(windows) + 1))
         for w in windows:  # inside the episode, full length where it fits, around its peak
+            assert w.peak_step is not None and w.peak_u is not None
             assert 0 <= w.start <= w.peak_step < w.stop <= n_steps
             assert w.n_steps == min(window, n_steps)
             assert w.peak_u == trace[w.peak_step]
             if w.peak_step - window // 2 >= 0 and w.peak_step - window // 2 + window <= n_steps:
                 assert w.start == w.peak_step - window // 2  # centred unless an edge is in the way
-        peaks = [w.peak_step for w in windows]
+        peaks = [w.peak_step for w in windows if w.peak_step is not None]  # all of them (checked above)
         assert all(abs(a - b) >= window for i, a in enumerate(peaks) for b in peaks[i + 1 :])
-        assert all(a.peak_u >= b.peak_u for a, b in zip(windows, windows[1:], strict=False))
+        peak_us = [w.peak_u for w in windows if w.peak_u is not None]
+        assert all(a >= b for a, b in zip(peak_us, peak_us[1:], strict=False))
         for w in windows:  # non-maximum suppression: each peak is the highest step outside the earlier ones' reach
             free = np.array([all(abs(t - p) >= window for p in peaks[: w.rank - 1]) for t in range(n_steps)])
             assert w.peak_u == trace[free].max()
@@ -81,6 +83,7 @@ def test_stored_snippet_gives_back_its_steps():
     rng = np.random.default_rng(7)
     trace = rng.random(137)
     for w in select_windows(trace, window_steps=40):  # a Snippet row keeps (centre_step = peak, window_steps)
+        assert w.peak_step is not None
         assert window_bounds(w.peak_step, w.n_steps, len(trace)) == w.span
 
 

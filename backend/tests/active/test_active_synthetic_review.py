@@ -21,7 +21,9 @@ def stuck_at(step: int) -> np.ndarray:
 
 def uncertain_at(*steps: int) -> np.ndarray:
     t = np.arange(STEPS)
-    return 0.01 + sum(np.exp(-0.5 * ((t - s) / 4.0) ** 2) * (1.0 - 0.1 * i) for i, s in enumerate(steps))
+    return 0.01 + sum(
+        (np.exp(-0.5 * ((t - s) / 4.0) ** 2) * (1.0 - 0.1 * i) for i, s in enumerate(steps)), np.zeros(STEPS)
+    )
 
 
 def attentive(seed: int = 0) -> SimulatedSupervisor:
@@ -32,6 +34,7 @@ def test_corrective_picks_the_stalled_snippet_and_takes_over_before_its_peak():
     rollout = FailedRollout("e1", STEPS, HZ, uncertain_at(30, 100, 140))  # the policy gets stuck at step 90
     outcome = review_synthetically(CorrectiveMethod(), rollout, stuck_at(90), attentive(), TimeModel())
     assert outcome.decision == "picked" and outcome.reason == "stall"
+    assert outcome.window is not None
     assert outcome.window.peak_step == 100 and outcome.takeover_step == 90  # 0.5 s lead
     assert outcome.time.watching_s == pytest.approx(6.0)
 
@@ -46,7 +49,8 @@ def test_corrective_rejects_when_no_snippet_shows_a_stall():
 def test_hil_scrubs_to_the_stall_and_pays_for_the_whole_rollout():
     rollout = FailedRollout("e1", STEPS, HZ)  # HIL needs no uncertainty
     outcome = review_synthetically(HILMethod(), rollout, stuck_at(90), attentive(), TimeModel())
-    assert outcome.decision == "picked" and outcome.window.span == (0, STEPS)
+    assert outcome.decision == "picked" and outcome.window is not None and outcome.takeover_step is not None
+    assert outcome.window.span == (0, STEPS)
     assert abs(outcome.takeover_step - 85) <= 20  # the stall's onset, misjudged by 0.25 s
     assert outcome.time.watching_s == pytest.approx(8.0)
 

@@ -20,7 +20,7 @@ def reach_episodes(
             ps.append(p.copy())
             acts.append(a)
             p = p + a
-        ep = {
+        ep: dict[str, np.ndarray] = {
             "proprio": np.array(ps, np.float32),
             "object": np.tile(goal, (length, 1)).astype(np.float32),
             "action": np.array(acts, np.float32),

@@ -29,6 +29,7 @@ def test_mish_keeps_the_native_kernel_under_autograd():
     mish(x).sum().backward()
     reference = x.detach().clone().requires_grad_(True)
     F.mish(reference).sum().backward()
+    assert x.grad is not None and reference.grad is not None
     assert torch.equal(x.grad, reference.grad)
 
 

@@ -116,6 +116,7 @@ def test_evaluate_job_records_one_evaluation_per_difficulty(recorded, trained):
         progress=lambda done, total: reports.append((done, total)),
     )
     assert reports[0] == (0, 4) and reports[-1] == (4, 4)
+    assert evaluated.evaluation_ids is not None  # a checkpoint_id was given
     assert set(evaluated.result.results) == {"default", "hard"} and len(evaluated.evaluation_ids) == 2
     with place.open_database() as database, database.session() as db:
         rows = [db.get(Evaluation, i) for i in evaluated.evaluation_ids]

@@ -80,6 +80,7 @@ def test_fast_conv1d_equals_torch_conv1d(batch, length, c_in, c_out, k, stride):
     torch.manual_seed(0)
     conv = Conv1d(c_in, c_out, k, stride, padding=k // 2)
     x = torch.randn(batch, c_in, length)
+    assert conv.bias is not None
     ref = torch.nn.functional.conv1d(x, conv.weight, conv.bias, stride, padding=k // 2)
     assert conv(x).is_contiguous() and torch.allclose(conv(x), ref, atol=1e-5)
     with torch.inference_mode():  # the cached weight layout, and that a changed weight invalidates it
@@ -99,7 +100,9 @@ def test_unet_prepared_condition_equals_plain_forward():
     k = torch.full((3,), 7)
     with torch.inference_mode():
         assert torch.allclose(net.prepare(cond)(x, k), net(x, k, cond), atol=1e-5)
-        net.step_encoder[1].weight.mul_(1.5)  # the timestep part is cached across chunks until a weight changes
+        linear = net.step_encoder[1]
+        assert isinstance(linear, torch.nn.Linear)
+        linear.weight.mul_(1.5)  # the timestep part is cached across chunks until a weight changes
         assert torch.allclose(net.prepare(cond)(x, k), net(x, k, cond), atol=1e-5)
     assert torch.allclose(net.prepare(cond)(x, k), net(x, k, cond), atol=1e-5)  # with autograd: no cache
     assert net(x, k, cond).shape == (3, 16, 5)

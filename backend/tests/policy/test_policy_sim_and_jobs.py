@@ -82,6 +82,7 @@ def test_training_progress_reaches_the_database(tmp_path, tiny):
     tracker.finish()
     with db.session() as s:
         run = s.get(TrainingRun, "run1")
+        assert run is not None
         assert run.status == "done" and run.progress == 1.0
         assert [p["epoch"] for p in run.curve] == [1, 2, 3] and run.curve[-1]["loss"] == result.loss_history[-1]
         rows = s.query(Checkpoint).filter_by(training_run_id="run1").order_by(Checkpoint.epoch).all()
@@ -106,9 +107,11 @@ def test_training_progress_reaches_the_database(tmp_path, tiny):
             )()
         }
 
+    assert tracker.final_checkpoint_id is not None
     ids = record_evaluation(db, tracker.final_checkpoint_id, "valve", Fake())
     with db.session() as s:
         ev = s.get(Evaluation, ids[0])
+        assert ev is not None
         assert ev.success_rate == 0.4 and ev.subtask_success["rate"] == 0.6
     db.dispose()
 
@@ -125,7 +128,7 @@ def test_cli_train_score_and_bad_input(tmp_path):
     runner = CliRunner()
     files = []
     for i, ep in enumerate(reach_episodes(3)):
-        np.savez(tmp_path / f"ep{i}.npz", **ep)
+        np.savez(tmp_path / f"ep{i}.npz", allow_pickle=True, **ep)  # the default, named so that **ep cannot fill it
         files += ["--episode", str(tmp_path / f"ep{i}.npz")]
     res = runner.invoke(
         _app(),
@@ -152,7 +155,7 @@ def test_cli_train_score_and_bad_input(tmp_path):
 
     bad = dict(reach_episodes(1)[0])
     bad["action"] = bad["action"][:, :1]
-    np.savez(tmp_path / "bad.npz", **bad)
+    np.savez(tmp_path / "bad.npz", allow_pickle=True, **bad)
     res = runner.invoke(
         _app(),
         [

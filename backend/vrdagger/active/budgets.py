@@ -67,10 +67,14 @@ class RoundBudgets:
         unknown = sorted(set(limits) - set(names))
         if unknown:
             raise InvalidBudget(f"unknown budget resources {unknown}; known: {sorted(names)}")
-        values: dict[str, float | int | None] = {"operator_time_s": None}
+        counts: dict[str, int] = {}  # corrections_per_round, retrain_after_samples: the defaults where absent
+        operator_time_s: float | None = None
         for resource, limit in limits.items():
             name = names[resource]
-            if name != "operator_time_s" and float(limit) != int(limit):
+            if name == "operator_time_s":
+                operator_time_s = float(limit)
+                continue
+            if float(limit) != int(limit):
                 raise InvalidBudget(f"{name} must be a whole number, got {limit!r}")
-            values[name] = float(limit) if name == "operator_time_s" else int(limit)
-        return cls(reviews_per_batch=reviews_per_batch, **values)
+            counts[name] = int(limit)
+        return cls(reviews_per_batch=reviews_per_batch, operator_time_s=operator_time_s, **counts)

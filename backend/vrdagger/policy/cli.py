@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, NoReturn
 
 import typer
 
@@ -24,7 +24,7 @@ DataDir = Annotated[Path | None, typer.Option(help="episode store root (default 
 DatabaseUrl = Annotated[str | None, typer.Option(help="database of the episodes' rows (default DATABASE_URL)")]
 
 
-def _fail(message: str) -> None:
+def _fail(message: str) -> NoReturn:
     typer.echo(f"error: {message}", err=True)
     raise typer.Exit(code=1)
 

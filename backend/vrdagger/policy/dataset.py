@@ -85,19 +85,23 @@ def validate_episodes(episodes: Sequence[Episode], config: DiffusionConfig) -> P
                 reference[key] = shape
             elif shape != reference[key]:
                 raise DatasetError(f"episode {i}: {key!r} has per-step shape {shape}, episode 0 has {reference[key]}")
-    image_size = reference[f"image.{cameras[0]}"][:2] if cameras else (0, 0)
-    for cam in cameras:
-        if reference[f"image.{cam}"][:2] != image_size:
-            raise DatasetError(
-                f"camera {cam!r} has image size {reference[f'image.{cam}'][:2]}, camera {cameras[0]!r} has {image_size}"
-            )
+    image_size = (0, 0)
+    if cameras:
+        height, width = reference[f"image.{cameras[0]}"][:2]
+        image_size = (height, width)
+        for cam in cameras:
+            if reference[f"image.{cam}"][:2] != image_size:
+                raise DatasetError(
+                    f"camera {cam!r} has image size {reference[f'image.{cam}'][:2]}, "
+                    f"camera {cameras[0]!r} has {image_size}"
+                )
     return PolicyShapes(
         action_dim=reference["action"][0],
         proprio_dim=reference["proprio"][0],
         object_dim=reference["object"][0] if "object" in reference else 0,
         cameras=cameras,
-        image_size=tuple(image_size),
-    )  # type: ignore[arg-type]
+        image_size=image_size,
+    )
 
 
 def window_index(

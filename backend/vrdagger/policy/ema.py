@@ -12,13 +12,16 @@ statistics) are copied, not averaged.
 from __future__ import annotations
 
 import copy
+from typing import Generic, TypeVar
 
 import torch
 from torch import nn
 
+ModelT = TypeVar("ModelT", bound=nn.Module)
 
-class EMA:
-    def __init__(self, model: nn.Module, power: float = 0.75, max_decay: float = 0.9999) -> None:
+
+class EMA(Generic[ModelT]):
+    def __init__(self, model: ModelT, power: float = 0.75, max_decay: float = 0.9999) -> None:
         self.model = copy.deepcopy(model).eval()
         self.model.requires_grad_(False)
         self.power, self.max_decay = power, max_decay

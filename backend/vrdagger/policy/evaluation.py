@@ -121,7 +121,7 @@ def evaluate(
 
     cfg = policy.config
     cameras = policy.shapes.cameras if cfg.uses_images else ()
-    size = image_size or tuple(policy.shapes.image_size)
+    size = image_size or policy.shapes.image_size
     num_envs = max(1, min(num_envs, n_episodes))
     kwargs = {"time_limit": time_limit} if time_limit is not None else {}
     env = BatchedEnv(task, embodiment, num_envs=num_envs, nthread=nthread, **kwargs)

@@ -22,6 +22,8 @@ EPS = 1e-4
 class Normalizer(nn.Module):
     """Holds (offset, half_range) buffers per field; shapes are fixed at construction so checkpoints load."""
 
+    fitted: torch.Tensor  # a buffer: whether `fit` has run
+
     def __init__(self, dims: dict[str, int]) -> None:
         super().__init__()
         self.keys = tuple(k for k, d in dims.items() if d > 0)

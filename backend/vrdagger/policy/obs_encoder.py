@@ -114,19 +114,13 @@ class ObservationEncoder(nn.Module):
         super().__init__()
         self.config, self.shapes = config, shapes
         self.cameras = shapes.cameras if config.uses_images else ()
-        self.trunks = nn.ModuleDict(
-            {
-                cam: ResNetTrunk(
-                    config.resnet_widths, config.resnet_blocks, config.resnet_groups, config.spatial_keypoints
-                )
-                for cam in self.cameras
-            }
-        )
+        trunks = {
+            cam: ResNetTrunk(config.resnet_widths, config.resnet_blocks, config.resnet_groups, config.spatial_keypoints)
+            for cam in self.cameras
+        }
+        self.trunks = nn.ModuleDict(trunks)
         self.image_heads = nn.ModuleDict(
-            {
-                cam: mlp([self.trunks[cam].out_dim, config.image_feature_dim], config.encoder_dropout)
-                for cam in self.cameras
-            }
+            {cam: mlp([trunks[cam].out_dim, config.image_feature_dim], config.encoder_dropout) for cam in self.cameras}
         )
         state_dim = shapes.proprio_dim + (shapes.object_dim if config.uses_object_state else 0)
         self.state_head = mlp([state_dim, *config.state_mlp_dims], config.encoder_dropout)

@@ -84,7 +84,7 @@ def record_rollouts(
     kwargs = {"time_limit": time_limit} if time_limit is not None else {}
     env = BatchedEnv(task, embodiment, num_envs=num_envs, nthread=nthread, **kwargs)
     cfg = policy.config
-    renderer = _BatchRenderer(env, policy.shapes.cameras, tuple(policy.shapes.image_size)) if cfg.uses_images else None
+    renderer = _BatchRenderer(env, policy.shapes.cameras, policy.shapes.image_size) if cfg.uses_images else None
     policy.eval()
     generator = torch.Generator(device=policy.device).manual_seed(seed)
     out: list[RecordedRollout] = []

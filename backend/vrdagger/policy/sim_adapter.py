@@ -24,7 +24,7 @@ PROPRIO_KEYS = ("hand_qpos", "ee_pose")
 
 
 def policy_fields(obs: Mapping[str, np.ndarray], cameras: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
-    out = {
+    out: dict[str, np.ndarray] = {
         "proprio": np.concatenate([np.asarray(obs[k], dtype=np.float32) for k in PROPRIO_KEYS], axis=-1),
         "object": np.asarray(obs["privileged"], dtype=np.float32),
     }

@@ -81,17 +81,24 @@ class _Callbacks(TrainingCallback):
     def __init__(self, callbacks: Sequence[TrainingCallback]) -> None:
         self.callbacks = list(callbacks)
 
-    def on_start(self, *args: Any) -> None:
+    def on_start(
+        self,
+        run_dir: Path,
+        config: DiffusionConfig,
+        resumed_from_epoch: int,
+        total_epochs: int,
+        dataset: dict[str, int],
+    ) -> None:
         for cb in self.callbacks:
-            cb.on_start(*args)
+            cb.on_start(run_dir, config, resumed_from_epoch, total_epochs, dataset)
 
     def on_epoch(self, report: EpochReport) -> None:
         for cb in self.callbacks:
             cb.on_epoch(report)
 
-    def on_checkpoint(self, *args: Any) -> None:
+    def on_checkpoint(self, path: Path, epoch: int, step: int, loss: float, final: bool) -> None:
         for cb in self.callbacks:
-            cb.on_checkpoint(*args)
+            cb.on_checkpoint(path, epoch, step, loss, final)
 
 
 class TqdmCallback(TrainingCallback):

@@ -17,6 +17,8 @@ is halved len(down_dims) - 1 times, so it must be a multiple of 2^(len(down_dims
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import cast
 
 import torch
 import torch.nn.functional as F
@@ -27,6 +29,8 @@ from vrdagger.policy.dropout import SwitchableDropout
 
 
 class SinusoidalPosEmb(nn.Module):
+    freqs: torch.Tensor  # a buffer
+
     def __init__(self, dim: int) -> None:
         super().__init__()
         half = dim // 2
@@ -47,8 +51,8 @@ def gemm_path(x: torch.Tensor) -> bool:
 
 def time_windows(x: torch.Tensor, k: int, stride: int = 1) -> torch.Tensor:
     """im2col, time-major: (B, C, L) -> (B * L_out, k * C), row (b, t) = x[b, :, t*stride - k//2 + j] for j < k,
-    zero outside. Gathering from (B, L, C) copies contiguous runs of C values: 25-30 % faster per convolution than
-    unfolding the (B, C, L) layout."""
+    zero outside. Gathering from (B, L, C) copies contiguous runs of C values, which is faster per convolution than
+    unfolding the (B, C, L) layout (docs/policy.md, "Numbers")."""
     b, c, _ = x.shape
     rows = x.transpose(1, 2)  # (B, L, C)
     if k > 1:
@@ -59,12 +63,12 @@ def time_windows(x: torch.Tensor, k: int, stride: int = 1) -> torch.Tensor:
 
 
 def channel_major(out: torch.Tensor, b: int) -> torch.Tensor:
-    """GEMM output (B * L, C) -> (B, C, L), contiguous: GroupNorm on the strided view is ~2x slower than the copy
-    and the norm together."""
+    """GEMM output (B * L, C) -> (B, C, L), contiguous: GroupNorm on the strided view is slower than the copy and the
+    norm together."""
     return out.view(b, -1, out.shape[1]).transpose(1, 2).contiguous()
 
 
-def cached_layout(module: nn.Module, build) -> torch.Tensor:
+def cached_layout(module: Conv1d | Upsample1d, build: Callable[[torch.Tensor], torch.Tensor]) -> torch.Tensor:
     """build(weight) -> the weight in a GEMM layout; without autograd kept until the weight changes."""
     if torch.is_grad_enabled() and module.weight.requires_grad:
         return build(module.weight)
@@ -79,17 +83,20 @@ def cached_layout(module: nn.Module, build) -> torch.Tensor:
 class Conv1d(nn.Conv1d):
     """nn.Conv1d ('same' padding, any stride) that runs small inputs as one matrix product (im2col + addmm).
 
-    PyTorch's CPU convolution loops over the batch for small inputs, which makes a batch of 10 (MC dropout) nearly
-    10x a batch of 1; here every row of B x L goes through one GEMM, with the same weights and result, against the
-    weight laid out (k x C_in, C_out), k-major (row j * C_in + c is tap j of input channel c)."""
+    PyTorch's CPU convolution loops over the batch for small inputs, so a batch of MC-dropout passes costs nearly as
+    much as that many single passes; here every row of B x L goes through one GEMM, with the same weights and
+    result, against the weight laid out (k x C_in, C_out), k-major (row j * C_in + c is tap j of input channel c).
+    A layer without a bias takes PyTorch's kernel."""
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        if not gemm_path(x):
-            return super().forward(x)
+    _gemm_weight: tuple[tuple[int, int], torch.Tensor]  # (weight version, GEMM layout), set by cached_layout
+
+    def forward(self, input: torch.Tensor) -> torch.Tensor:
+        if self.bias is None or not gemm_path(input):
+            return super().forward(input)
         k = self.kernel_size[0]
         weight = cached_layout(self, lambda w: w.permute(2, 1, 0).reshape(k * self.in_channels, self.out_channels))
-        out = torch.addmm(self.bias, time_windows(x, k, self.stride[0]), weight)
-        return channel_major(out, x.shape[0])
+        out = torch.addmm(self.bias, time_windows(input, k, self.stride[0]), weight)
+        return channel_major(out, input.shape[0])
 
 
 class Upsample1d(nn.ConvTranspose1d):
@@ -98,7 +105,10 @@ class Upsample1d(nn.ConvTranspose1d):
     Output 2j takes taps 1 and 3 from inputs j and j - 1, output 2j + 1 taps 2 and 0 from inputs j and j + 1: both
     phases are one product of the 3-wide windows (x[j-1], x[j], x[j+1]) with the weight (3 C_in, 2 C_out) whose
     blocks are [[W3, 0], [W1, W2], [0, W0]]; row j of the result holds outputs 2j and 2j + 1, already interleaved.
-    PyTorch's CPU kernel for this layer is ~3x slower at MC-dropout batch sizes."""
+    PyTorch's CPU kernel for this layer is several times slower at MC-dropout batch sizes (docs/policy.md,
+    "Numbers")."""
+
+    _gemm_weight: tuple[tuple[int, int], torch.Tensor]  # (weight version, GEMM layout), set by cached_layout
 
     def __init__(self, channels: int) -> None:
         super().__init__(channels, channels, 4, 2, 1)
@@ -111,11 +121,11 @@ class Upsample1d(nn.ConvTranspose1d):
             [torch.cat([taps[3], zero], 1), torch.cat([taps[1], taps[2]], 1), torch.cat([zero, taps[0]], 1)], 0
         )
 
-    def forward(self, x: torch.Tensor, output_size=None) -> torch.Tensor:
-        if output_size is not None or not gemm_path(x):
-            return super().forward(x, output_size)
-        out = torch.addmm(self.bias.repeat(2), time_windows(x, 3), cached_layout(self, self._phases))
-        return channel_major(out.view(-1, self.out_channels), x.shape[0])
+    def forward(self, input: torch.Tensor, output_size: list[int] | None = None) -> torch.Tensor:
+        if output_size is not None or self.bias is None or not gemm_path(input):
+            return super().forward(input, output_size)
+        out = torch.addmm(self.bias.repeat(2), time_windows(input, 3), cached_layout(self, self._phases))
+        return channel_major(out.view(-1, self.out_channels), input.shape[0])
 
 
 class Conv1dBlock(nn.Sequential):
@@ -207,13 +217,15 @@ class ConditionalUnet1D(nn.Module):
         films = iter(film.split(self.film_sizes, dim=1))
         h = x.transpose(1, 2)
         skips = []
-        for res0, res1, down in self.down:
+        for stage in self.down:
+            res0, res1, down = cast(nn.ModuleList, stage)  # ModuleList yields Module: each stage is a ModuleList
             h = res1(res0(h, next(films)), next(films))
             skips.append(h)
             h = down(h)
         for res in self.mid:
             h = res(h, next(films))
-        for res0, res1, up in self.up:
+        for stage in self.up:
+            res0, res1, up = cast(nn.ModuleList, stage)
             h = torch.cat([h, skips.pop()], dim=1)
             h = up(res1(res0(h, next(films)), next(films)))
         return self.final(h).transpose(1, 2)
@@ -234,7 +246,7 @@ class ConditionalUnet1D(nn.Module):
     def film_step_cached(self, k: int) -> torch.Tensor:
         """film_step for one timestep, (1, sum 2 c_out): a function of the weights alone, so without autograd it is
         kept across chunks (DDIM visits the same few timesteps every time) until a weight changes. Recomputing it
-        read the whole FiLM weight per step, ~6 % of a chunk."""
+        reads the whole FiLM weight per step, a visible share of a chunk's time."""
         if torch.is_grad_enabled():
             return self.film_step(torch.tensor([k], device=self.film.weight.device))
         weights = (*self.step_encoder.parameters(), self.film.weight)
