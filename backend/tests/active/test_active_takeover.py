@@ -18,7 +18,9 @@ from vrdagger.data.models import CollectionTime, Episode, OperatorSession, Revie
 from vrdagger.data.store import EpisodeStore
 from vrdagger.live.actor import LiveSessionActor
 from vrdagger.operators.time_model import TimeModel
+from vrdagger.policy.corrections import training_episode
 from vrdagger.policy.recorded_rollouts import record_rollouts
+from vrdagger.policy.store_adapter import episode_from_store
 from vrdagger.sim.catalog import sync_catalog
 
 
@@ -76,6 +78,12 @@ def test_the_synthetic_operator_corrects_through_the_live_path(database, picked)
     reader = store.open(correction.episode_id)
     assert np.array_equal(reader.read("sim_state")[0], rollout.states[60])  # the clock stood still while aligning
     assert set(reader.modes()) == {"human"}
+    # as training data: the rollout's step before the takeover is its history; only the correction is learnt
+    data = training_episode(store, database, correction.episode_id, history_steps=1)
+    parent = episode_from_store(store, database, episode_id)
+    assert len(data["action"]) == row.n_steps + 1 and data["train_mask"].tolist() == [False] + [True] * row.n_steps
+    assert np.array_equal(data["proprio"][0], parent["proprio"][59])
+    assert np.array_equal(data["proprio"][1], parent["proprio"][60])  # the same state, the same observation
 
 
 def test_takeovers_are_refused_without_a_pick_or_on_a_discarded_rollout(database, picked):

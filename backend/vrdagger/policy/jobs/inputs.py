@@ -28,14 +28,15 @@ def load_episode_file(path: str | Path) -> dict[str, np.ndarray]:
 
 
 def load_episode(
-    item: str, place: DataPlace, database: Database, task: str | None = None
+    item: str, place: DataPlace, database: Database, task: str | None = None, history_steps: int = 0
 ) -> tuple[dict[str, np.ndarray], str]:
-    """(fields, episode id) of a store episode id or an .npz file (whose id is its file name's stem)."""
+    """(fields, episode id) of a store episode id or an .npz file (whose id is its file name's stem); a stored
+    correction comes with `history_steps` of its rollout before the takeover (`corrections.training_episode`)."""
     if item.endswith(".npz"):
         return load_episode_file(item), Path(item).stem
-    from vrdagger.policy.store_adapter import episode_from_store
+    from vrdagger.policy.corrections import training_episode
 
-    return episode_from_store(place.store, database, item, task), item
+    return training_episode(place.store, database, item, history_steps, task), item
 
 
 def scripted_demos(
@@ -58,8 +59,10 @@ def training_episodes(
     demos: int,
     config: DiffusionConfig,
     note: Callable[[str], None] | None = None,
+    with_demos: bool = False,
 ) -> list[dict]:
-    """The episodes `items` names, or `demos` scripted demos when it names none."""
-    if items:
-        return [load_episode(item, place, database, task)[0] for item in items]
-    return scripted_demos(task, demos, config, note)
+    """The episodes `items` names (corrections with their observation history), and `demos` scripted demos:
+    with no items always, with items only when `with_demos`."""
+    history = config.n_obs_steps - 1
+    named = [load_episode(item, place, database, task, history)[0] for item in items]
+    return named + (scripted_demos(task, demos, config, note) if with_demos or not items else [])

@@ -41,6 +41,7 @@ def train_job(
     task: str = "valve",
     demos: int = 50,
     episodes: Sequence[str] = (),
+    with_demos: bool = False,
     run_id: str | None = None,
     resume: bool = True,
     meta: Mapping[str, Any] | None = None,
@@ -49,7 +50,8 @@ def train_job(
     note: Callable[[str], None] | None = None,
 ) -> TrainedRun:
     """Train a policy into `run_dir` (resuming from its last checkpoint) on `episodes` (store ids or .npz
-    files) or, when none are named, on `demos` scripted-expert demonstrations of `task`.
+    files; stored corrections come with their observation history) or, when none are named, on `demos`
+    scripted-expert demonstrations of `task`; `with_demos` trains on both (a DAgger round's retraining).
 
     `config`: see `inputs.config_from`. `run_id`: the TrainingRun row that follows the run (status, progress,
     loss curve, Checkpoint rows; "failed" with the error when the job raises); None writes no rows.
@@ -63,7 +65,7 @@ def train_job(
         tracker = DatabaseProgress(database, run_id, place.data_dir) if run_id else None
         try:
             cfg = config_from(config)
-            data = training_episodes(episodes, place, database, task, demos, cfg, note)
+            data = training_episodes(episodes, place, database, task, demos, cfg, note, with_demos)
             callbacks = [*([tracker] if tracker else []), *([_EpochHook(on_epoch)] if on_epoch else [])]
             checkpoint_meta = {"task": task, **({"run_id": run_id} if run_id else {}), **(meta or {})}
             result = train(
