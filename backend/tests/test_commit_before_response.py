@@ -42,5 +42,8 @@ def test_socket_opened_right_after_create_sees_the_session(server_url):
         with urllib.request.urlopen(request, timeout=10) as response:
             session = json.load(response)
         with connect(f"ws://{server_url}{session['websocket']}", open_timeout=10) as ws:
-            header, hello = frames.decode_server_frame(ws.recv(timeout=10))
+            message = ws.recv(timeout=10)
+            assert isinstance(message, bytes), "the server sends binary frames only"
+            header, hello = frames.decode_server_frame(message)
+            assert isinstance(hello, dict)
             assert header.type == frames.FrameType.HELLO and hello["session_id"] == session["id"]

@@ -33,6 +33,7 @@ def test_body_nodes_carry_world_pose_and_geoms_are_children():
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     scene = trimesh.load(io.BytesIO(model_to_glb(model)), file_type="glb")
+    assert isinstance(scene, trimesh.Scene)
     for name in ("cube", "hand", "table"):
         matrix, _ = scene.graph.get(name)
         np.testing.assert_allclose(matrix[:3, 3], data.body(name).xpos, atol=1e-6)

@@ -86,7 +86,7 @@ def _check_backfill(url: str, data_dir) -> None:
         with database.session() as db:
 
             def columns(episode_id: str) -> tuple:
-                row = db.get(Episode, episode_id)
+                row = db.get_one(Episode, episode_id)
                 return row.task_id, row.scene_id, row.embodiment_id
 
             assert columns(filled) == ("valve", "valve", "xhand_right")

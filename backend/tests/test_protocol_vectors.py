@@ -120,6 +120,7 @@ def test_decode_matches_fields(vector):
         if vector["type"] == "PING":
             assert body is None
         elif vector["type"] == "CONTROL":
+            assert isinstance(body, frames.ControlFrame)
             assert (body.seq, body.time, int(body.command), body.argument) == (
                 f["seq"],
                 f["time"],
@@ -127,6 +128,7 @@ def test_decode_matches_fields(vector):
                 f["argument"],
             )
         else:
+            assert isinstance(body, frames.HandFrame)
             assert (body.left_tracked, body.right_tracked, body.head_tracked) == (
                 f["left_tracked"],
                 f["right_tracked"],
@@ -144,6 +146,7 @@ def test_decode_matches_fields(vector):
     elif vector["type"] == "POSES":
         np.testing.assert_array_equal(payload, np.array(f["poses"], np.float32).reshape(-1, 7))
     elif vector["type"] == "STATE":
+        assert isinstance(payload, frames.StateFrame)
         assert (
             payload.ack,
             payload.flags,

@@ -26,13 +26,14 @@ def test_hello_then_moving_poses_at_display_rate(client):
     session, connection = _open(client)
     with connection as ws:
         header, hello = frames.decode_server_frame(ws.receive_bytes())
-        assert header.type == frames.FrameType.HELLO
+        assert header.type == frames.FrameType.HELLO and isinstance(hello, dict)
         assert hello["session_id"] == session["id"] and hello["protocol"] == 1
         assert 30 <= hello["rate_hz"] <= 60
         hand = hello["bodies"].index("hand")
         stamps, hand_positions = [], []
         for _ in range(40):
             header, poses = _next_of(ws, frames.FrameType.POSES)
+            assert isinstance(poses, np.ndarray)
             assert poses.shape == (len(hello["bodies"]), 7)
             stamps.append(header.time)
             hand_positions.append(poses[hand, :3].copy())
@@ -66,7 +67,9 @@ def test_malformed_frame_gets_an_error_frame_and_the_stream_goes_on(client, bad,
     with connection as ws:
         ws.receive_bytes()  # HELLO
         ws.send_text(bad) if isinstance(bad, str) else ws.send_bytes(bad)
-        _, (error_code, message) = _next_of(ws, frames.FrameType.ERROR)
+        _, error = _next_of(ws, frames.FrameType.ERROR)
+        assert isinstance(error, frames.ErrorBody)
+        error_code, message = error
         assert error_code == code and message
         first, _ = _next_of(ws, frames.FrameType.POSES)
         second, _ = _next_of(ws, frames.FrameType.POSES)
@@ -83,7 +86,9 @@ def test_ping_pong_and_hand_frames_are_accepted(client):
             )
         )
         ws.send_bytes(frames.encode_ping(0, 123.5))
-        _, (echoed, wall) = _next_of(ws, frames.FrameType.PONG)
+        _, pong = _next_of(ws, frames.FrameType.PONG)
+        assert isinstance(pong, frames.PongBody)
+        echoed, wall = pong
         assert echoed == 123.5 and wall > 1e9
         live = next(iter(client.app.state.live_hub.sessions.values()))
         assert live.hand_frames == 1 and live.latest_hand.right_tracked
@@ -110,7 +115,9 @@ def test_a_session_that_cannot_start_gets_error_500_then_a_close_and_a_reconnect
     junk.write_bytes(b"overwritten by a half-finished copy")
     hub.register(session["id"], {"task": "valve", "mode": "intervention", "checkpoint": str(junk)})
     with client.websocket_connect(session["websocket"]) as ws:
-        header, (code, message) = frames.decode_server_frame(ws.receive_bytes())
+        header, error = frames.decode_server_frame(ws.receive_bytes())
+        assert isinstance(error, frames.ErrorBody)
+        code, message = error
         assert header.type == frames.FrameType.ERROR and code == frames.ErrorCode.SERVER_FAILURE
         assert "could not start" in message and "replaced.pt" in message
         assert str(settings.data_dir) not in message  # server directories stay on the server

@@ -30,25 +30,28 @@ def deployment(tmp_path_factory, redis_url: str):
     tmp = tmp_path_factory.mktemp("deployed")
     settings = Settings(data_dir=tmp / "var" / "data", frontend_dist=tmp / "none", redis_url=redis_url)
     celery_app = make_celery(settings)
-    with start_worker(
+    # celery's type comment says start_worker returns an Iterable; @contextmanager makes it a context manager
+    with start_worker(  # pyright: ignore[reportGeneralTypeIssues]
         celery_app, pool="threads", concurrency=2, perform_ping_check=False, queues=["live"], shutdown_timeout=30
     ):
         yield settings
 
 
-def _alive_keys(redis_url: str) -> list[bytes]:
+def _alive_keys(redis_url: str) -> list[bytes | str]:
     return redis.Redis.from_url(redis_url).keys("vrdagger:live:*:alive")
 
 
 @pytest.fixture
 def deployed(deployment: Settings):
     """A backend app on REDIS_URL; on exit its hub stops the sessions and the worker's actors end."""
+    redis_url = deployment.redis_url
+    assert redis_url is not None  # the deployment runs on Redis
     with TestClient(create_app(deployment)) as client:
         yield client
     deadline = time.monotonic() + 15
-    while _alive_keys(deployment.redis_url) and time.monotonic() < deadline:
+    while _alive_keys(redis_url) and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert not _alive_keys(deployment.redis_url), "every actor stopped after the backend's stop message"
+    assert not _alive_keys(redis_url), "every actor stopped after the backend's stop message"
 
 
 def _receive(ws, want: set[FrameType], limit: int = 400):
@@ -65,11 +68,13 @@ def test_hand_frames_through_redis_to_a_celery_worker_and_state_back(deployed):
     hub = client.app.state.live_hub
     with client.websocket_connect(session["websocket"]) as ws:
         header, hello = frames.decode_server_frame(ws.receive_bytes())  # waits for the worker's actor
+        assert isinstance(hello, dict)
         assert header.type == FrameType.HELLO and hello["session_id"] == session["id"]
         assert hello["task"] == "valve" and hello["fingers"]
         live = hub.sessions[session["id"]]
         assert live.redis is not None and live.actor is None, "the actor runs on the worker, not in the backend"
         _, poses = _receive(ws, {FrameType.POSES})
+        assert isinstance(poses, np.ndarray)
         assert poses.shape == (len(hello["bodies"]), 7)
         joints, _ = expert_stream(hello, poses, 60, 90.0)
         states, acks = [], set()
@@ -89,10 +94,13 @@ def test_hand_frames_through_redis_to_a_celery_worker_and_state_back(deployed):
             )
             if k % 3 == 2:  # the actor ticks at 50 Hz; read what came back meanwhile
                 _, state = _receive(ws, {FrameType.STATE})
+                assert isinstance(state, frames.StateFrame)
                 states.append(state)
                 acks.add(state.ack)
         ws.send_bytes(frames.encode_ping(0, 42.5))
-        _, (echoed, wall) = _receive(ws, {FrameType.PONG})
+        _, pong = _receive(ws, {FrameType.PONG})
+        assert isinstance(pong, frames.PongBody)
+        echoed, wall = pong
         assert echoed == 42.5 and abs(wall - time.time()) < 5
     assert len(states) == 20 and max(acks) > 30, "hand frames reached the actor and were applied"
     tracked = [s for s in states if s.flags & StateFlag.TRACKING]
@@ -108,6 +116,7 @@ def test_the_worker_records_into_the_shared_store(deployment):
         with client.websocket_connect(session["websocket"]) as ws:
             _, hello = frames.decode_server_frame(ws.receive_bytes())
             _, poses = _receive(ws, {FrameType.POSES})
+            assert isinstance(hello, dict) and isinstance(poses, np.ndarray)
             joints, _ = expert_stream(hello, poses, 30, 90.0)
             for k, j in enumerate(joints):
                 ws.send_bytes(
@@ -119,7 +128,9 @@ def test_the_worker_records_into_the_shared_store(deployment):
                 )
             recorded = 0
             for _ in range(40):
-                recorded = _receive(ws, {FrameType.STATE})[1].recorded
+                state = _receive(ws, {FrameType.STATE})[1]
+                assert isinstance(state, frames.StateFrame)
+                recorded = state.recorded
                 if recorded >= 5:
                     break
             assert recorded >= 5
@@ -155,9 +166,12 @@ def test_bad_input_through_redis_gets_an_error_frame_and_the_session_goes_on(dep
         ws.receive_bytes()  # HELLO
         first, _ = _receive(ws, {FrameType.POSES})
         ws.send_text(bad) if isinstance(bad, str) else ws.send_bytes(bad)
-        _, (error_code, message) = _receive(ws, {FrameType.ERROR})
+        _, error = _receive(ws, {FrameType.ERROR})
+        assert isinstance(error, frames.ErrorBody)
+        error_code, message = error
         assert error_code == code and message and "\n" not in message
         _, state = _receive(ws, {FrameType.STATE})
+        assert isinstance(state, frames.StateFrame)
         later, _ = _receive(ws, {FrameType.POSES})
     assert state.errors >= 1 and later.seq > first.seq and later.time > first.time
 
@@ -180,6 +194,7 @@ def test_a_lost_actor_is_restarted_when_the_client_reconnects(deployed, deployme
         assert not _alive_keys(deployment.redis_url)
     with client.websocket_connect(session["websocket"]) as ws:
         header, hello = frames.decode_server_frame(ws.receive_bytes())
+        assert isinstance(hello, dict)
         assert header.type == FrameType.HELLO and hello["session_id"] == session["id"]
         _receive(ws, {FrameType.POSES})
     restarted = client.app.state.live_hub.sessions[session["id"]].task_id
@@ -197,7 +212,9 @@ def test_a_worker_that_cannot_start_the_session_answers_with_error_500(deployed,
     hub = client.app.state.live_hub
     hub.register(session["id"], {"task": "valve", "mode": "intervention", "checkpoint": str(junk)})
     with client.websocket_connect(session["websocket"]) as ws:
-        header, (code, message) = frames.decode_server_frame(ws.receive_bytes())
+        header, error = frames.decode_server_frame(ws.receive_bytes())
+        assert isinstance(error, frames.ErrorBody)
+        code, message = error
         assert header.type == FrameType.ERROR and code == frames.ErrorCode.SERVER_FAILURE
         assert "could not start" in message and "replaced.pt" in message
         assert str(deployment.data_dir) not in message

@@ -12,7 +12,10 @@ from vrdagger_worker.app import make_celery
 
 
 def _run_scene_summary(app) -> dict:
-    with start_worker(app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20):
+    # celery's type comment says start_worker returns an Iterable; @contextmanager makes it a context manager
+    with start_worker(  # pyright: ignore[reportGeneralTypeIssues]
+        app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20
+    ):
         result = app.send_task("vrdagger.scenes.summary", args=["tabletop"], queue="default")
         return result.get(timeout=60)
 
@@ -41,7 +44,10 @@ def test_redis_broker(tmp_path: Path, redis_url: str):
 
 def test_unknown_scene_fails_the_task_with_its_reason(tmp_path: Path):
     app = make_celery(Settings(data_dir=tmp_path / "var" / "data"))
-    with start_worker(app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20):
+    # celery's type comment says start_worker returns an Iterable; @contextmanager makes it a context manager
+    with start_worker(  # pyright: ignore[reportGeneralTypeIssues]
+        app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20
+    ):
         result = app.send_task("vrdagger.scenes.summary", args=["nope"], queue="default")
         with pytest.raises(Exception, match="unknown scene 'nope'"):
             result.get(timeout=60)
@@ -91,7 +97,10 @@ def test_cli_and_celery_train_through_the_same_job(tmp_path: Path):
     by_cli = json.loads(result.stdout.strip().splitlines()[-1])
 
     app = make_celery(Settings(data_dir=place.data_dir))
-    with start_worker(app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20):
+    # celery's type comment says start_worker returns an Iterable; @contextmanager makes it a context manager
+    with start_worker(  # pyright: ignore[reportGeneralTypeIssues]
+        app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20
+    ):
         by_task = app.send_task(
             "vrdagger.policy.train",
             args=["run1", {"preset": "tiny", "epochs": 2}],
@@ -114,5 +123,5 @@ def test_cli_and_celery_train_through_the_same_job(tmp_path: Path):
     assert scored["steps"] == 12 and scored["trace_path"] == str(place.data_dir / "uncertainty" / f"{ids[0]}.json")
     assert evaluated["difficulties"]["default"]["n_episodes"] == 1 and len(evaluated["evaluation_ids"]) == 1
     with place.open_database() as database, database.session() as db:
-        assert db.get(TrainingRun, "run1").status == "done"
-        assert db.get(Evaluation, evaluated["evaluation_ids"][0]).checkpoint_id == by_task["checkpoint_id"]
+        assert db.get_one(TrainingRun, "run1").status == "done"
+        assert db.get_one(Evaluation, evaluated["evaluation_ids"][0]).checkpoint_id == by_task["checkpoint_id"]

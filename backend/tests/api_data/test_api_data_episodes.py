@@ -149,7 +149,9 @@ def test_export_streams_an_archive(api, recorded):
     assert response.status_code == 200 and response.headers["content-type"] == "application/x-tar"
     with tarfile.open(fileobj=io.BytesIO(response.content)) as archive:
         names = archive.getnames()
-        info = json.load(archive.extractfile("valve/meta/info.json"))
+        info_file = archive.extractfile("valve/meta/info.json")
+        assert info_file is not None, "info.json is a regular file in the archive"
+        info = json.load(info_file)
     assert "valve/data/chunk-000/file-000.parquet" in names
     assert any(name.startswith("valve/videos/observation.images.wrist/") for name in names)
     assert info["total_episodes"] == 3 and info["total_frames"] == 12 + 10 + 16

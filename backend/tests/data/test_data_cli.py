@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import simdata
 import zarr
 from typer.testing import CliRunner
@@ -27,7 +28,9 @@ def test_export_stats_verify(store, database, database_url, tmp_path):
         env=env,
     )
     assert result.exit_code == 0, result.output
-    assert zarr.open_group(str(tmp_path / "out" / "demos.zarr"), mode="r")["meta/episode_ends"][:].tolist() == [20]
+    ends = zarr.open_group(str(tmp_path / "out" / "demos.zarr"), mode="r")["meta/episode_ends"]
+    assert isinstance(ends, zarr.Array)
+    assert np.asarray(ends[:]).tolist() == [20]
     result = runner.invoke(dataset_app, ["stats", "--group-by", "kind"], env=env)
     assert result.exit_code == 0
     assert {g["group"]["kind"]: g["episodes"] for g in json.loads(result.output)} == {"demo": 1, "rollout": 1}

@@ -39,16 +39,20 @@ def _record_then_kill(
         cwd=HERE,
         env={**os.environ, "PYTHONPATH": str(HERE)},
     )
+    assert process.stdout is not None  # stdout=PIPE
+    last: tuple[str, int, int] | None = None
     try:
         for line in process.stdout:
             episode_id, step, committed = line.split()
+            last = episode_id, int(step), int(committed)
             if int(step) >= kill_after_step:
                 os.kill(process.pid, signal.SIGKILL)  # kill -9, mid-episode, mid-chunk
                 break
     finally:
         process.wait(timeout=30)
     assert process.returncode == -signal.SIGKILL
-    return episode_id, int(step), int(committed)
+    assert last is not None, "the recorder printed no step"
+    return last
 
 
 @pytest.mark.parametrize("chunk_process", [False, True], ids=["chunk-thread", "chunk-process"])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import json
 from pathlib import Path
@@ -36,6 +37,24 @@ def recorded(store, database):
 
 def _expected_action(values):
     return np.concatenate([values["joint_targets"], values["ee_delta"]], axis=1)
+
+
+def _zarr_array(group: zarr.Group, path: str) -> zarr.Array:
+    node = group[path]
+    assert isinstance(node, zarr.Array), f"{path} is a {type(node).__name__}, not an array"
+    return node
+
+
+def _h5(handle: h5py.File, path: str) -> h5py.Group:
+    node = handle[path]
+    assert isinstance(node, h5py.Group), f"{path} is a {type(node).__name__}, not a group"
+    return node
+
+
+def _h5_array(group: h5py.Group, path: str) -> np.ndarray:
+    node = group[path]
+    assert isinstance(node, h5py.Dataset), f"{path} is a {type(node).__name__}, not a dataset"
+    return node[:]
 
 
 def _decode(path: Path) -> np.ndarray:
@@ -88,7 +107,7 @@ def test_lerobot_v3_read_back_with_pyarrow(store, database, recorded, tmp_path):
     reason="lerobot 0.4.4 needs torch 2.10 (and numpy 2.2): not installable beside torch 2.13",
 )
 def test_lerobot_package_if_installed(store, database, recorded, tmp_path):
-    from lerobot.datasets import lerobot_dataset as lerobot
+    lerobot = importlib.import_module("lerobot.datasets.lerobot_dataset")  # optional: not installed beside torch
 
     out = export(store, database, "lerobot", ExportFilter(), tmp_path / "out", name="ds")
     dataset = lerobot.LeRobotDataset("local/ds", root=out)
@@ -99,45 +118,48 @@ def test_diffusion_policy_zarr_read_back_with_zarr(store, database, recorded, tm
     out = export(store, database, "diffusion_zarr", ExportFilter(), tmp_path / "out", name="ds")
     root = zarr.open_group(str(out), mode="r")
     assert root.metadata.zarr_format == 2  # Diffusion Policy's zarr 2.x opens it
-    ends = root["meta/episode_ends"][:]
+    ends = np.asarray(_zarr_array(root, "meta/episode_ends")[:])
     np.testing.assert_array_equal(ends, [20, 32, 42])
     starts = np.concatenate([[0], ends[:-1]])
     for (_episode_id, values), start, end in zip(recorded, starts, ends, strict=True):
-        np.testing.assert_array_equal(root["data/action"][start:end], _expected_action(values))
-        np.testing.assert_array_equal(root["data/state"][start:end], values["proprio"])
-        np.testing.assert_array_equal(root["data/sim_state"][start:end], values["sim_state"])
-        np.testing.assert_array_equal(root["data/keypoints"][start:end], values["keypoints"])
-        np.testing.assert_array_equal(root["data/wrist"][start:end], values["wrist"])
-        np.testing.assert_array_equal(root["data/external"][start:end], values["external"])
+        np.testing.assert_array_equal(_zarr_array(root, "data/action")[start:end], _expected_action(values))
+        np.testing.assert_array_equal(_zarr_array(root, "data/state")[start:end], values["proprio"])
+        np.testing.assert_array_equal(_zarr_array(root, "data/sim_state")[start:end], values["sim_state"])
+        np.testing.assert_array_equal(_zarr_array(root, "data/keypoints")[start:end], values["keypoints"])
+        np.testing.assert_array_equal(_zarr_array(root, "data/wrist")[start:end], values["wrist"])
+        np.testing.assert_array_equal(_zarr_array(root, "data/external")[start:end], values["external"])
     assert root.attrs["episode_ids"] == [episode_id for episode_id, _ in recorded]
 
 
 def test_robomimic_hdf5_read_back_with_h5py(store, database, recorded, tmp_path):
     out = export(store, database, "robomimic", ExportFilter(), tmp_path / "out", name="ds")
     with h5py.File(out, "r") as handle:
-        assert handle["data"].attrs["total"] == 42
-        env_args = json.loads(handle["data"].attrs["env_args"])
+        data = _h5(handle, "data")
+        assert data.attrs["total"] == 42
+        env_args_text = data.attrs["env_args"]
+        assert isinstance(env_args_text, str)
+        env_args = json.loads(env_args_text)
         assert env_args["env_kwargs"]["fps"] == 30.0
-        assert sorted(handle["data"].keys()) == ["demo_0", "demo_1", "demo_2"]
+        assert sorted(data.keys()) == ["demo_0", "demo_1", "demo_2"]
         for index, (episode_id, values) in enumerate(recorded):
-            demo = handle[f"data/demo_{index}"]
+            demo = _h5(handle, f"data/demo_{index}")
             assert demo.attrs["episode_id"] == episode_id and demo.attrs["model_file"] == simdata.MJCF
             assert demo.attrs["num_samples"] == len(values["t"])
-            np.testing.assert_array_equal(demo["states"][:], values["sim_state"])
-            np.testing.assert_array_equal(demo["actions"][:], _expected_action(values))
-            np.testing.assert_array_equal(demo["obs/proprio"][:], values["proprio"])
-            np.testing.assert_array_equal(demo["obs/wrist_image"][:], values["wrist"])
-            np.testing.assert_array_equal(demo["next_obs/proprio"][:-1], values["proprio"][1:])
-            assert demo["dones"][-1] == 1
-        assert [name.decode() for name in handle["mask/failed"][:]] == ["demo_1"]
+            np.testing.assert_array_equal(_h5_array(demo, "states"), values["sim_state"])
+            np.testing.assert_array_equal(_h5_array(demo, "actions"), _expected_action(values))
+            np.testing.assert_array_equal(_h5_array(demo, "obs/proprio"), values["proprio"])
+            np.testing.assert_array_equal(_h5_array(demo, "obs/wrist_image"), values["wrist"])
+            np.testing.assert_array_equal(_h5_array(demo, "next_obs/proprio")[:-1], values["proprio"][1:])
+            assert _h5_array(demo, "dones")[-1] == 1
+        assert [name.decode() for name in _h5_array(handle, "mask/failed")] == ["demo_1"]
 
 
 def test_filters_select_what_is_exported(store, database, recorded, tmp_path):
     out = export(store, database, "diffusion_zarr", ExportFilter(kind=["rollout"]), tmp_path / "out")
-    assert zarr.open_group(str(out), mode="r")["meta/episode_ends"][:].tolist() == [12]
+    assert np.asarray(_zarr_array(zarr.open_group(str(out), mode="r"), "meta/episode_ends")[:]).tolist() == [12]
     with pytest.raises(EmptySelection, match="no episodes"):
         export(store, database, "robomimic", ExportFilter(kind=["intervention"]), tmp_path / "out2")
     with database.session() as db:
         service.discard_episode(db, recorded[1][0], reason="test")
     out = export(store, database, "diffusion_zarr", ExportFilter(), tmp_path / "out3")
-    assert zarr.open_group(str(out), mode="r")["meta/episode_ends"][:].tolist() == [20, 30]
+    assert np.asarray(_zarr_array(zarr.open_group(str(out), mode="r"), "meta/episode_ends")[:]).tolist() == [20, 30]

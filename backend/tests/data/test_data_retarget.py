@@ -82,7 +82,10 @@ def test_retarget_through_a_real_celery_worker(store, database, database_url, th
     source, _ = simdata.record(store, database, 20, human_from=5, cameras=False)
     register_retargeter("tip-distances", lambda embodiment_id: tip_distances)
     app = make_celery(Settings(data_dir=tmp_path / "var" / "data", redis_url=redis_url))
-    with start_worker(app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20):
+    # celery's type comment says start_worker returns an Iterable; @contextmanager makes it a context manager
+    with start_worker(  # pyright: ignore[reportGeneralTypeIssues]
+        app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20
+    ):
         result = app.send_task(
             "vrdagger.datasets.retarget",
             kwargs={

@@ -26,7 +26,9 @@ def test_bad_frames_get_an_error_frame_and_a_count_and_the_session_goes_on(make_
     actor.on_message(make(0))
     actor.tick()
     out = actor.on_envelope(envelope(KIND_BINARY, bad))
-    header, (err, message) = frames.decode_server_frame(out[0][0])
+    header, error = frames.decode_server_frame(out[0][0])
+    assert isinstance(error, frames.ErrorBody)
+    err, message = error
     assert header.type == frames.FrameType.ERROR and err == code and message
     actor.on_message(make(1))
     state = state_of(actor.tick())
@@ -43,8 +45,11 @@ def test_nan_and_far_away_joints_hold_the_last_pose(make_actor):
     nan_frame = bytearray(make(5))
     nan_frame[800:804] = np.float32(np.nan).tobytes()
     reply = actor.on_message(bytes(nan_frame))
-    assert frames.decode_server_frame(reply)[1][0] == frames.ErrorCode.MALFORMED
+    assert reply is not None
+    error = frames.decode_server_frame(reply)[1]
+    assert isinstance(error, frames.ErrorBody) and error.code == frames.ErrorCode.MALFORMED
     far = frames.decode_client_frame(make(6))[1]
+    assert isinstance(far, frames.HandFrame)
     far.right[9, :3] += 100.0  # one joint 100 m away: flagged tracked, not a hand
     actor.on_message(frames.encode_hand_frame(far))
     state = state_of(actor.tick())

@@ -26,7 +26,7 @@ def test_valve_expert_succeeds_through_keypoints_and_the_retargeter():
         driver.close()
     for o in outcomes:
         assert o.success and o.subtask_success, o
-        assert o.completion_time < 8.0
+        assert o.completion_time is not None and o.completion_time < 8.0
         assert o.aligned_fraction > 0.95 and o.alignment_error_mean < 0.05, o
     assert len({o.steps for o in outcomes}) > 1  # different seeds, different episodes
     assert np.isfinite([o.alignment_error_mean for o in outcomes]).all()

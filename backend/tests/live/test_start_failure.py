@@ -10,14 +10,15 @@ from vrdagger.protocol import frames
 
 def test_the_failure_frame_names_the_error_without_server_directories():
     frame = failure_frame(OSError("/srv/vrdagger/data/runs/valve/policy.pt: truncated\nTraceback line"))
-    header, (code, message) = frames.decode_server_frame(frame)
+    header, error = frames.decode_server_frame(frame)
+    assert isinstance(error, frames.ErrorBody)
+    code, message = error
     assert header.type == frames.FrameType.ERROR and code == frames.ErrorCode.SERVER_FAILURE
     assert message == "the live session could not start: OSError: policy.pt: truncated"
     assert is_failure(frame)
     assert not is_failure(frames.encode_error(1, 0.0, frames.ErrorCode.MALFORMED, "bad frame"))
-    assert frames.decode_server_frame(failure_frame(RuntimeError()))[1][1] == (
-        "the live session could not start: RuntimeError"
-    )
+    error = frames.decode_server_frame(failure_frame(RuntimeError()))[1]
+    assert isinstance(error, frames.ErrorBody) and error.message == "the live session could not start: RuntimeError"
 
 
 def _bus_with(*messages: bytes) -> tuple[InProcessBus, list[bytes]]:

@@ -69,4 +69,5 @@ def test_expert_emits_webxr_keypoints():
     kp = expert_keypoints(expert)
     assert kp.shape == (25, 7)
     assert np.allclose(np.linalg.norm(kp[:, 3:], axis=1), 1.0)
+    assert expert.wrist_command is not None
     assert np.allclose(kp[0, :3], expert.wrist_command[0])

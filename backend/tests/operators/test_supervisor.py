@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -60,7 +62,9 @@ def test_scrubbing_stays_inside_the_rollout_and_rejects_without_a_stall():
     progress = np.concatenate([np.full(25, 0.0), np.linspace(0.0, 0.9, 135)])  # stalls from step 0
     assert stall_onset(progress, STRETCH) == 0
     steps = [attentive(seed, scrub_sigma_s=20.0).choose_step(progress, HZ).step for seed in range(50)]
-    assert min(steps) == 0 and max(steps) == 159  # misjudged far either way, clipped to the rollout
+    chosen = [step for step in steps if step is not None]
+    assert len(chosen) == len(steps)  # a stall was seen: every seed chooses a step
+    assert min(chosen) == 0 and max(chosen) == 159  # misjudged far either way, clipped to the rollout
     assert attentive().choose_step(np.linspace(0, 0.9, 160), HZ).step is None
 
 
@@ -89,8 +93,9 @@ def test_same_seed_same_choices():
 
 
 def test_bad_input_is_refused():
+    legacy: Any = np.random.RandomState(0)  # not a Generator, on purpose: the check under test
     with pytest.raises(TypeError, match="numpy Generator"):
-        SimulatedSupervisor(np.random.RandomState(0))
+        SimulatedSupervisor(legacy)
     with pytest.raises(ValueError, match="probability"):
         SimulatedSupervisor(np.random.default_rng(0), lapse_p=1.5)
     with pytest.raises(ValueError, match="no snippet"):

@@ -85,6 +85,7 @@ def test_tracks_a_stream_with_the_wrist_solved_jointly_and_holds_through_losses(
     cal = calibrate([clean[0].joints[:, :3]], rt)
     assert cal.scale == pytest.approx(1 / 1.15, rel=1e-6)
     errors = []
+    result = None
     for s in clean:
         result = rt.solve(cal.apply(s.joints[:, :3]), s.time)
         truth = rt.robot_keypoints_world(s.q, s.rot, s.trans)[rt.fingertip_sites]
@@ -95,6 +96,7 @@ def test_tracks_a_stream_with_the_wrist_solved_jointly_and_holds_through_losses(
         )
     assert np.mean(errors) < 0.002
     held = rt.solve(np.zeros((25, 3)), clean[-1].time + 0.01, tracked=False)
+    assert result is not None
     assert held.held and np.allclose(held.q, result.q) and np.allclose(held.trans, result.trans)
 
 

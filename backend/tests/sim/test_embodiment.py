@@ -28,6 +28,7 @@ def test_xhand_has_the_issue_joint_layout():
 
 def _broken_spec(tmp_path: Path, mutate) -> Path:
     src = load_embodiment("xhand_right").source
+    assert src is not None  # loaded from its YAML file
     raw = yaml.safe_load(src.read_text())
     raw["mjcf"] = str(src.parent / raw["mjcf"])
     mutate(raw)

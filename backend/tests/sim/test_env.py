@@ -122,6 +122,7 @@ def test_delta_and_absolute_wrist_modes(envs):
 def test_time_limit_truncates(envs):
     env = envs["drawer"]
     env.reset(seed=0)
+    info = {}
     for k in range(env.max_steps):
         _, _, terminated, truncated, info = env.step(env.hold_action())
         assert not terminated
