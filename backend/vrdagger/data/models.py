@@ -131,6 +131,7 @@ class Round(Base):
     max_reviews: Mapped[int] = mapped_column(Integer, default=25)
     method: Mapped[str] = mapped_column(String(16), default="corrective")
     seed: Mapped[int] = mapped_column(Integer, default=0)  # rollouts of the round use seeds from it
+    config: Mapped[dict[str, Any]] = mapped_column(JSON, default=dict)  # how the round runs (active.LoopSettings)
     # the policy collecting this round; no foreign key, which would close a cycle rounds -> checkpoints ->
     # training_runs -> rounds
     checkpoint_id: Mapped[str | None] = mapped_column(String(32))

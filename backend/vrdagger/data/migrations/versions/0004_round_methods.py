@@ -1,5 +1,5 @@
-"""rounds: method and rollout seed; review decisions: takeover step and review time; one snippet per rank and
-one decision per rollout and round, enforced by the database (two workers cannot both insert one)
+"""rounds: method, rollout seed and run settings; review decisions: takeover step and review time; one snippet
+per rank and one decision per rollout and round, enforced by the database (two workers cannot both insert one)
 
 Revision ID: 0004
 Revises: 0003
@@ -19,6 +19,7 @@ def upgrade() -> None:
     with op.batch_alter_table("rounds", schema=None) as batch_op:
         batch_op.add_column(sa.Column("method", sa.String(length=16), nullable=False, server_default="corrective"))
         batch_op.add_column(sa.Column("seed", sa.Integer(), nullable=False, server_default="0"))
+        batch_op.add_column(sa.Column("config", sa.JSON(), nullable=False, server_default="{}"))
         batch_op.create_check_constraint("ck_rounds_method", "method IN ('corrective', 'hil', 'bc')")
     with op.batch_alter_table("snippets", schema=None) as batch_op:
         batch_op.create_unique_constraint("uq_snippets_episode_rank", ["episode_id", "rank"])
@@ -37,5 +38,6 @@ def downgrade() -> None:
         batch_op.drop_constraint("uq_snippets_episode_rank", type_="unique")
     with op.batch_alter_table("rounds", schema=None) as batch_op:
         batch_op.drop_constraint("ck_rounds_method", type_="check")
+        batch_op.drop_column("config")
         batch_op.drop_column("seed")
         batch_op.drop_column("method")

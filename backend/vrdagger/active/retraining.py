@@ -1,0 +1,74 @@
+"""Retraining after a round: the first policy's demonstrations plus every correction collected so far, then the
+next round with the new policy.
+
+The training set of round k's policy is the base demonstrations (`LoopSettings.demos` scripted ones, the same
+the first policy saw) and the kept corrections of rounds 1..k of the task (finalised, not discarded), each with
+its rollout's observation history before the takeover and only its own actions learnt. Each round trains into
+its own run directory (`DATA_DIR/runs/round-<id>`), from scratch, so a retraining killed mid-way resumes from
+that directory's last checkpoint (`train_job`, `resume=True`) and a finished one is found there again.
+"""
+
+from __future__ import annotations
+
+from sqlalchemy import select
+
+from vrdagger.active.budgets import RoundBudgets
+from vrdagger.active.round_engine import ROUND_SEED_STRIDE, settings_of, start_round
+from vrdagger.active.round_store import budgets_of, get_round, mark_trained
+from vrdagger.active.rounds import CORRECTION_KINDS
+from vrdagger.data.models import Episode, Round
+from vrdagger.policy.jobs.place import DataPlace
+
+
+def training_set(db, task: str, up_to_index: int) -> list[str]:
+    """The kept corrections of the task's rounds up to `up_to_index`, oldest first."""
+    rounds = select(Round.id).where(Round.task_id == task, Round.index <= up_to_index)
+    query = (
+        select(Episode.id)
+        .where(
+            Episode.round_id.in_(rounds),
+            Episode.kind.in_(CORRECTION_KINDS),
+            Episode.status == "finalised",
+            Episode.discarded.is_(False),
+        )
+        .order_by(Episode.created_at, Episode.id)
+    )
+    return list(db.scalars(query))
+
+
+def retrain(place: DataPlace, round_id: str) -> tuple[str, int]:
+    """Train the policy that follows round `round_id` (which must have spent a budget); (checkpoint path under
+    DATA_DIR, corrections trained on). The round is then closed."""
+    from vrdagger.policy.jobs.train import train_job
+
+    with place.open_database() as database, database.session() as db:
+        row = get_round(db, round_id)
+        if row.status == "open":
+            raise ValueError(f"round {row.index} ({round_id}) is still collecting; a budget must be spent first")
+        task, index, settings = row.task_id, row.index, settings_of(row)
+        corrections = training_set(db, task, index)
+    run_dir = place.runs_dir / f"round-{round_id}"
+    trained = train_job(
+        settings.train,
+        run_dir,
+        place=place,
+        task=task,
+        demos=settings.demos,
+        episodes=corrections,
+        with_demos=True,
+        meta={"round_id": round_id, "round": index, "corrections": len(corrections)},
+    )
+    with place.open_database() as database, database.session() as db:
+        mark_trained(db, round_id)
+    return str(trained.checkpoint.relative_to(place.data_dir)), len(corrections)
+
+
+def next_round(place: DataPlace, round_id: str, checkpoint: str) -> str:
+    """The round after `round_id` (closed), with the same budgets and settings, collecting with `checkpoint`."""
+    with place.open_database() as database, database.session() as db:
+        row = get_round(db, round_id)
+        if row.status != "closed":
+            raise ValueError(f"round {row.index} ({round_id}) is not closed yet")
+        task, budgets, settings = row.task_id, budgets_of(db, row), settings_of(row)
+        seed = row.seed + ROUND_SEED_STRIDE
+    return start_round(place, task, checkpoint, RoundBudgets(**budgets.__dict__), settings, seed=seed)
