@@ -1,6 +1,9 @@
 # Deployment: PostgreSQL, Redis, the backend (API + page + websocket relay) and scalable Celery workers.
 #   docker compose up -d --build
-#   docker compose up -d --scale worker=4
+#   docker compose up -d --scale worker=4 --scale live-worker=2
+# Workers by kind of work: `worker` takes simulation and scoring (rollouts, MC-dropout traces, snippet media,
+# evaluation) and the default queue; `live-worker` live sessions (teleoperation, takeovers, the synthetic
+# operator); `training-worker` training (give it the GPU, e.g. with a `deploy.resources.reservations.devices`).
 # Configuration is by environment (see backend/vrdagger/settings.py); put overrides in a .env file.
 name: vrdagger
 
@@ -66,7 +69,47 @@ services:
     build:
       context: .
       dockerfile: backend/Dockerfile
-    command: ["vrdagger", "worker", "--concurrency", "2"]
+    command: ["vrdagger", "worker", "--concurrency", "2", "--queues", "default,sim"]
+    environment:
+      <<: *app-environment
+    volumes:
+      - datadir:/data
+    depends_on:
+      postgres: {condition: service_healthy}
+      redis: {condition: service_healthy}
+      backend: {condition: service_healthy}  # the backend applies migrations first
+    healthcheck:
+      test: ["CMD-SHELL", "celery -A vrdagger_worker.app inspect ping -d celery@$$HOSTNAME --timeout 5"]
+      interval: 30s
+      timeout: 15s
+      retries: 5
+    restart: unless-stopped
+
+  live-worker:
+    build:
+      context: .
+      dockerfile: backend/Dockerfile
+    command: ["vrdagger", "worker", "--concurrency", "4", "--queues", "live"]
+    environment:
+      <<: *app-environment
+    volumes:
+      - datadir:/data
+    depends_on:
+      postgres: {condition: service_healthy}
+      redis: {condition: service_healthy}
+      backend: {condition: service_healthy}  # the backend applies migrations first
+    healthcheck:
+      test: ["CMD-SHELL", "celery -A vrdagger_worker.app inspect ping -d celery@$$HOSTNAME --timeout 5"]
+      interval: 30s
+      timeout: 15s
+      retries: 5
+    restart: unless-stopped
+
+  training-worker:
+    build:
+      context: .
+      dockerfile: backend/Dockerfile
+    command: ["vrdagger", "worker", "--concurrency", "1", "--queues", "training"]
     environment:
       <<: *app-environment
     volumes:

@@ -86,7 +86,7 @@ def worker_command(concurrency: int, queues: str, pool: str) -> list[str]:
 @app.command()
 def worker(
     concurrency: int = typer.Option(2, min=1),
-    queues: str = "default,live",
+    queues: str = typer.Option("default,sim,training,live", help="queues to consume (by kind of work)"),
     pool: str = typer.Option("prefork", help="prefork | threads | solo"),
 ) -> None:
     """Run a Celery worker on the configured broker (embedded SQLite or Redis)."""
@@ -122,7 +122,9 @@ def up(
     if with_worker:
         # its own process group: Ctrl-C in the terminal reaches it once, through us, not twice
         worker_process = subprocess.Popen(
-            worker_command(concurrency, "default,live", "prefork"), start_new_session=True, preexec_fn=_die_with_parent
+            worker_command(concurrency, "default,sim,training,live", "prefork"),
+            start_new_session=True,
+            preexec_fn=_die_with_parent,
         )
     # uvicorn re-raises SIGTERM after its graceful shutdown; turn it into SystemExit so `finally` runs
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))

@@ -4,17 +4,30 @@ an embedded SQLite broker by default, Redis when REDIS_URL is set."""
 from __future__ import annotations
 
 from celery import Celery
-from kombu import Exchange, Queue
+from kombu.entity import Exchange, Queue
 
 from vrdagger.settings import Settings, get_settings
 
 TASK_MODULES = (
+    "vrdagger_worker.tasks.rounds",
     "vrdagger_worker.tasks.scenes",
     "vrdagger_worker.tasks.datasets",
     "vrdagger_worker.tasks.live",
     "vrdagger_worker.tasks.training",
 )
-QUEUES = ("default", "live")
+# queues by kind of work, so a deployment scales each with its own workers (`--scale`): "sim" simulation and
+# scoring (rollouts, MC-dropout traces, snippet media, evaluation), "training" (a GPU worker can take it), "live"
+# live sessions (teleoperation, takeovers, the synthetic operator), "default" the rest (scenes, exports)
+QUEUES = ("default", "sim", "training", "live")
+TASK_ROUTES = {
+    "vrdagger.rounds.roll_out": {"queue": "sim"},
+    "vrdagger.rounds.prepare_review": {"queue": "sim"},
+    "vrdagger.rounds.operate": {"queue": "live"},
+    "vrdagger.rounds.retrain": {"queue": "training"},
+    "vrdagger.policy.train": {"queue": "training"},
+    "vrdagger.policy.evaluate": {"queue": "sim"},
+    "vrdagger.policy.score": {"queue": "sim"},
+}
 
 
 def make_celery(settings: Settings | None = None) -> Celery:
@@ -28,6 +41,7 @@ def make_celery(settings: Settings | None = None) -> Celery:
         task_acks_late=True,  # a worker killed mid-task leaves the task to be redelivered
         worker_prefetch_multiplier=1,
         task_default_queue="default",
+        task_routes=TASK_ROUTES,
         task_queues=[Queue(name, Exchange(name), routing_key=name) for name in QUEUES],
         broker_connection_retry_on_startup=True,
         result_extended=True,

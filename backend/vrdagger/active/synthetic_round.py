@@ -36,11 +36,17 @@ class OperateReport:
     spent: tuple[str, ...] = ()
 
 
-def _unfinished_correction(db, round_id: str, episode_id: str) -> None:
-    """A correction of this pick that a crash left half-written: removed, so the pick is corrected once."""
+def _unfinished_correction(db, store, round_id: str, episode_id: str) -> None:
+    """A correction of this pick that a crash left half-written: removed (row and directory), so the pick is
+    corrected once."""
     for row in db.scalars(select(Episode).where(Episode.parent_episode_id == episode_id, Episode.round_id == round_id)):
-        if row.status != "finalised":
+        if row.status != "finalised" or row.id not in {d.correction_episode_id for d in _decisions(db, episode_id)}:
+            store.delete(row.id)
             db.delete(row)
+
+
+def _decisions(db, episode_id: str) -> list[ReviewDecision]:
+    return list(db.scalars(select(ReviewDecision).where(ReviewDecision.episode_id == episode_id)))
 
 
 def operate(
@@ -68,7 +74,7 @@ def operate(
                 )
                 if decision is not None and (decision.decision != "picked" or decision.correction_episode_id):
                     continue  # decided (and corrected) before a crash
-                _unfinished_correction(db, round_id, episode_id)
+                _unfinished_correction(db, place.store, round_id, episode_id)
             if decision is None:
                 rollout = failed_rollout(place, database, episode_id)
                 progress = replay_progress(task, place.store.open(episode_id).read("sim_state"))
