@@ -22,6 +22,12 @@ class Settings(BaseSettings):
     redis_url: str | None = Field(default=None, description="Redis URL; unset means the embedded broker")
     data_dir: Path = Field(default=REPO_ROOT / "var" / "data", description="episode store and media")
     secret_key: str = Field(default="dev-insecure-change-me", description="signs session tokens")
+    broker_visibility_timeout_s: int = Field(
+        default=7200,
+        gt=0,
+        description="Redis broker: a task unacknowledged this long (its worker died) is delivered again; keep it "
+        "above the longest task (a training run), or a running task is delivered twice",
+    )
     host: str = "127.0.0.1"
     port: int = 8000
     frontend_dist: Path = Field(default=REPO_ROOT / "frontend" / "dist", description="built page served at /")

@@ -42,6 +42,9 @@ def make_celery(settings: Settings | None = None) -> Celery:
         worker_prefetch_multiplier=1,
         task_default_queue="default",
         task_routes=TASK_ROUTES,
+        # Redis redelivers a dead worker's unacknowledged tasks after this; the embedded SQLite transport cannot
+        # (its in-flight tasks are resumed by `vrdagger loop resume`)
+        broker_transport_options={"visibility_timeout": settings.broker_visibility_timeout_s},
         task_queues=[Queue(name, Exchange(name), routing_key=name) for name in QUEUES],
         broker_connection_retry_on_startup=True,
         result_extended=True,
