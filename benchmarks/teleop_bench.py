@@ -205,20 +205,9 @@ def embedded(seconds: float, sessions: list[int]) -> dict:
 @contextlib.contextmanager
 def live_worker(env: dict, concurrency: int):
     """A Celery worker process on the `live` queue (prefork, as deployed)."""
-    cmd = [
-        sys.executable,
-        "-m",
-        "celery",
-        "-A",
-        "vrdagger_worker.app",
-        "worker",
-        "--pool=prefork",
-        f"--concurrency={concurrency}",
-        "--queues=live",
-        "--without-gossip",
-        "--without-mingle",
-        "--loglevel=WARNING",
-    ]
+    from vrdagger.cli import worker_command
+
+    cmd = worker_command(concurrency, "live", "prefork")  # as `vrdagger worker` runs it (log level INFO)
     with tempfile.TemporaryFile() as log:
         process = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         try:

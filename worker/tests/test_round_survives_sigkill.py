@@ -7,13 +7,13 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 from round_testing import SETTINGS, base_policy, prepared_round, wait_for_closed_rounds
 
+from vrdagger.cli import worker_command
 from vrdagger.data.models import Episode, ReviewDecision, Snippet
 from vrdagger.data.recovery import verify
 from vrdagger.policy.jobs.place import DataPlace
@@ -31,20 +31,7 @@ def _worker(place: DataPlace, redis_url: str, log: Path) -> subprocess.Popen:
         "REDIS_URL": redis_url,
         "BROKER_VISIBILITY_TIMEOUT_S": str(VISIBILITY_S),
     }
-    command = [
-        sys.executable,
-        "-m",
-        "celery",
-        "-A",
-        "vrdagger_worker.app",
-        "worker",
-        "--pool=prefork",
-        "--concurrency=1",
-        f"--queues={','.join(QUEUES)}",
-        "--without-gossip",
-        "--without-mingle",
-        "--loglevel=INFO",
-    ]
+    command = worker_command(1, ",".join(QUEUES), "prefork")
     return subprocess.Popen(command, env=env, stdout=log.open("ab"), stderr=subprocess.STDOUT, start_new_session=True)
 
 
