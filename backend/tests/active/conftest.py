@@ -51,3 +51,16 @@ def valve_policy(tmp_path_factory):
         DiffusionConfig.preset("tiny", epochs=2), demos.episodes, tmp_path_factory.mktemp("valve"), resume=False
     )
     return load_policy(result.final_checkpoint), result.final_checkpoint
+
+
+@pytest.fixture
+def valve_round(tmp_path, database):
+    """The catalog, a Valve round "r1" and an episode store: where a round's rollouts go. (store, round id)"""
+    from vrdagger.data.models import Round
+    from vrdagger.data.store import EpisodeStore
+    from vrdagger.sim.catalog import sync_catalog
+
+    sync_catalog(database)
+    with database.session() as session:
+        session.add(Round(id="r1", task_id="valve", index=1))
+    return EpisodeStore(tmp_path / "data"), "r1"

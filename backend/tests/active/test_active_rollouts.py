@@ -5,18 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from vrdagger.active.rollouts import rollout_episode_id, store_rollout
-from vrdagger.data.models import Episode, Round
-from vrdagger.data.store import EpisodeStore
+from vrdagger.data.models import Episode
 from vrdagger.policy.recorded_rollouts import record_rollouts
-from vrdagger.sim.catalog import sync_catalog
 
 
-def test_rollouts_are_stored_once_with_their_exact_states(tmp_path, database, valve_policy):
+def test_rollouts_are_stored_once_with_their_exact_states(database, valve_policy, valve_round):
     policy, _ = valve_policy
-    sync_catalog(database)
-    with database.session() as db:
-        db.add(Round(id="r1", task_id="valve", index=1))
-    store = EpisodeStore(tmp_path / "data")
+    store, _ = valve_round
     rollouts = record_rollouts(policy, "valve", [21, 22], num_envs=2, nthread=1, time_limit=0.4)
     ids = [store_rollout(store, database, r, task="valve", embodiment="xhand_right", round_id="r1") for r in rollouts]
     assert ids == [rollout_episode_id("r1", 21), rollout_episode_id("r1", 22)]
@@ -33,17 +28,14 @@ def test_rollouts_are_stored_once_with_their_exact_states(tmp_path, database, va
         assert np.array_equal(reader.read("joint_targets"), rollout.actions[:, : rollout.n_joints])
 
 
-def test_a_half_written_rollout_is_written_anew(tmp_path, database, valve_policy):
+def test_a_half_written_rollout_is_written_anew(database, valve_policy, valve_round):
     policy, _ = valve_policy
-    sync_catalog(database)
-    with database.session() as db:
-        db.add(Round(id="r2", task_id="valve", index=1))
-    store = EpisodeStore(tmp_path / "data")
+    store, _ = valve_round
     (rollout,) = record_rollouts(policy, "valve", [31], num_envs=1, nthread=1, time_limit=0.4)
-    episode_id = rollout_episode_id("r2", 31)
+    episode_id = rollout_episode_id("r1", 31)
     with database.session() as db:  # what a worker killed between opening the row and finishing leaves
-        db.add(Episode(id=episode_id, kind="rollout", status="recording", task_id="valve", round_id="r2"))
-    assert store_rollout(store, database, rollout, task="valve", embodiment="xhand_right", round_id="r2") == episode_id
+        db.add(Episode(id=episode_id, kind="rollout", status="recording", task_id="valve", round_id="r1"))
+    assert store_rollout(store, database, rollout, task="valve", embodiment="xhand_right", round_id="r1") == episode_id
     with database.session() as db:
         row = db.get(Episode, episode_id)
         assert row.status == "finalised" and row.n_steps == rollout.n_steps

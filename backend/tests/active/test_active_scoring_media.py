@@ -10,20 +10,15 @@ from vrdagger.active.rollouts import store_rollout
 from vrdagger.active.scoring import score_rollout
 from vrdagger.active.snippet_media import REVIEW_SIZE, write_rollout_media, write_snippet_media
 from vrdagger.data.media import decode_mp4
-from vrdagger.data.models import Round, Snippet
-from vrdagger.data.store import EpisodeStore
+from vrdagger.data.models import Snippet
 from vrdagger.policy.mc_dropout import MCDropoutScorer
 from vrdagger.policy.recorded_rollouts import record_rollouts
-from vrdagger.sim.catalog import sync_catalog
 from vrdagger.sim.replay import replay_body_poses
 
 
-def test_score_then_media(tmp_path, database, valve_policy):
-    policy, checkpoint = valve_policy
-    sync_catalog(database)
-    with database.session() as db:
-        db.add(Round(id="r1", task_id="valve", index=1))
-    store = EpisodeStore(tmp_path / "data")
+def test_score_then_media(database, valve_policy, valve_round):
+    policy, _ = valve_policy
+    store, _ = valve_round
     (rollout,) = record_rollouts(policy, "valve", [41], num_envs=1, nthread=1, time_limit=8.0)
     assert not rollout.success and rollout.n_steps == 160  # 8 s at 20 Hz
     episode_id = store_rollout(store, database, rollout, task="valve", embodiment="xhand_right", round_id="r1")
