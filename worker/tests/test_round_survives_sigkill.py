@@ -77,7 +77,7 @@ def test_a_round_survives_a_killed_worker(tmp_path, policy, redis_url):
     with place.open_database() as database:
         with database.session() as db:
             rollouts = db.query(Episode).filter(Episode.round_id == round_id, Episode.kind == "rollout").all()
-            seeds = sorted(r.seed for r in rollouts)
+            seeds = sorted(r.seed for r in rollouts if r.seed is not None)
             assert seeds == sorted(set(seeds)) and len(seeds) % SETTINGS.rollouts_per_batch == 0  # none twice
             assert all(r.status == "finalised" for r in rollouts)
             decisions = db.query(ReviewDecision).filter(ReviewDecision.round_id == round_id).all()

@@ -1,5 +1,7 @@
 """A round as a Celery workflow, thin over `vrdagger.active.round_engine` (every stage is idempotent there).
 
+    start(round, place)                                              queue "default" (sent by name: the API)
+      -> run_round(round, batch)
     run_round(round, batch)
       = chord(group(roll_out(round, seeds) per seed unit)          queue "sim"
               -> rollouts_done(round, batch))
@@ -20,6 +22,7 @@ nothing twice. Where the data lives travels with each task (`place`: data_dir, d
 from __future__ import annotations
 
 from celery import chord, group, shared_task
+from celery.canvas import Signature
 
 from vrdagger.active import retraining, round_engine
 from vrdagger.active.synthetic_round import operate as operate_queue
@@ -29,17 +32,31 @@ SIM, LIVE, TRAINING = "sim", "live", "training"
 MAX_BATCHES = 8  # rollout batches a round may take to find enough failures before it stops asking
 
 
+def _step(name: str, *args, queue: str | None = None) -> Signature:
+    """An immutable signature of this workflow's task `name` (it ignores its parent's result)."""
+    return Signature(f"vrdagger.rounds.{name}", args=args, options={"queue": queue} if queue else {}, immutable=True)
+
+
 def _place(place: dict) -> DataPlace:
     return DataPlace.resolve(place.get("data_dir"), place.get("database_url"))
 
 
-def run_round(round_id: str, place: dict, *, batch: int = 0, synthetic: bool = False, rounds: int = 1):
+def run_round(round_id: str, place: dict, *, batch: int = 0, synthetic: bool = False, rounds: int = 1) -> Signature:
     """The canvas of one rollout batch of `round_id` and what follows it; call `.apply_async()` on it."""
     seeds = round_engine.rollout_batches(_place(place), round_id, batch)
-    follow = rollouts_done.si(round_id, place, batch, synthetic, rounds)
+    follow = _step("rollouts_done", round_id, place, batch, synthetic, rounds)
     if not seeds:  # BC rolls nothing out
         return follow
-    return chord(group(roll_out.si(round_id, place, unit).set(queue=SIM) for unit in seeds), follow)
+    units = group(_step("roll_out", round_id, place, unit, queue=SIM) for unit in seeds)
+    return chord(units, follow)  # pyright: ignore[reportReturnType] - celery's stubs type chord() as None
+
+
+@shared_task(name="vrdagger.rounds.start", acks_late=True)
+def start(round_id: str, place: dict, batch: int = 0, synthetic: bool = False, rounds: int = 1) -> dict:
+    """The way in for senders that know tasks by name only (the API imports no worker): build `run_round` here
+    and send it. Redelivered, it sends the workflow again, which writes nothing twice (the engine's keys)."""
+    workflow = run_round(round_id, place, batch=batch, synthetic=synthetic, rounds=rounds).apply_async()
+    return {"round_id": round_id, "workflow_id": workflow.id}
 
 
 @shared_task(name="vrdagger.rounds.roll_out", acks_late=True)
@@ -50,10 +67,10 @@ def roll_out(round_id: str, place: dict, seeds: list[int]) -> list[str]:
 @shared_task(name="vrdagger.rounds.rollouts_done", bind=True, acks_late=True)
 def rollouts_done(self, round_id: str, place: dict, batch: int, synthetic: bool, rounds: int):
     queue = round_engine.to_review(_place(place), round_id)
-    follow = review_ready.si(round_id, place, batch, queue, synthetic, rounds)
+    follow = _step("review_ready", round_id, place, batch, queue, synthetic, rounds)
     if not queue:
         return self.replace(follow)
-    return self.replace(chord(group(prepare_review.si(round_id, place, e).set(queue=SIM) for e in queue), follow))
+    return self.replace(chord(group(_step("prepare_review", round_id, place, e, queue=SIM) for e in queue), follow))
 
 
 @shared_task(name="vrdagger.rounds.prepare_review", acks_late=True)
@@ -66,14 +83,14 @@ def review_ready(self, round_id: str, place: dict, batch: int, queue: list[str],
     """The review queue is ready; people take it from the API. The synthetic operator is sent to work it."""
     if not synthetic:
         return {"round_id": round_id, "queued": queue}
-    return self.replace(operate.si(round_id, place, batch, queue, rounds).set(queue=LIVE))
+    return self.replace(_step("operate", round_id, place, batch, queue, rounds, queue=LIVE))
 
 
 @shared_task(name="vrdagger.rounds.operate", bind=True, acks_late=True)
 def operate(self, round_id: str, place: dict, batch: int, queue: list[str], rounds: int):
     report = operate_queue(_place(place), round_id, queue)
     if report.spent:
-        return self.replace(retrain.si(round_id, place, rounds).set(queue=TRAINING))
+        return self.replace(_step("retrain", round_id, place, rounds, queue=TRAINING))
     if batch + 1 >= MAX_BATCHES:
         return {"round_id": round_id, "stopped": f"no budget spent after {MAX_BATCHES} rollout batches"}
     return self.replace(run_round(round_id, place, batch=batch + 1, synthetic=True, rounds=rounds))
