@@ -30,11 +30,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "backend"))
 
 from vrdagger.data.database import Database
+from vrdagger.data.episode_meta import EpisodeMeta
 from vrdagger.data.episodes import ExportFilter
 from vrdagger.data.exports import export
 from vrdagger.data.migrate import upgrade
-from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
-from vrdagger.data.store import EpisodeStore, StepRecord
+from vrdagger.data.recorder import EpisodeRecorder
+from vrdagger.data.step_record import StepRecord
+from vrdagger.data.store import EpisodeStore
 
 HZ = 30.0
 SIZE = 96

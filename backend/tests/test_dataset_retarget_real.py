@@ -7,11 +7,13 @@ import numpy as np
 import pytest
 
 from vrdagger.data.database import Database
+from vrdagger.data.episode_meta import EpisodeMeta
 from vrdagger.data.episodes import ExportFilter
 from vrdagger.data.migrate import upgrade
-from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
+from vrdagger.data.recorder import EpisodeRecorder
 from vrdagger.data.retarget_job import derived_episodes, resolve_retargeter, retarget_dataset
-from vrdagger.data.store import EpisodeStore, StepRecord
+from vrdagger.data.step_record import StepRecord
+from vrdagger.data.store import EpisodeStore
 from vrdagger.operators.human_hand import keypoints_for_command
 from vrdagger.retarget.retargeter import Retargeter
 from vrdagger.sim.catalog import sync_catalog

@@ -8,8 +8,9 @@ import math
 import mujoco
 import numpy as np
 
-from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
-from vrdagger.data.store import StepRecord
+from vrdagger.data.episode_meta import EpisodeMeta
+from vrdagger.data.recorder import EpisodeRecorder
+from vrdagger.data.step_record import StepRecord
 
 MJCF = """
 <mujoco model="finger_and_box">

@@ -109,7 +109,7 @@ def test_crash_between_rename_and_commit_is_completed_from_the_store(store, data
 
 
 def test_orphans_and_dangling_rows_are_cleaned_up(store, database):
-    from vrdagger.data.store import EpisodeWriter
+    from vrdagger.data.episode_writer import EpisodeWriter
 
     # a directory whose process died before its row was committed (nothing committed): removed
     writer = EpisodeWriter(store, "a" * 32, {"kind": "demo"})

@@ -166,7 +166,7 @@ def test_the_chunk_writer_process_refuses_a_recording_that_recovery_holds(store,
     import fcntl
 
     from vrdagger.data import chunk_process
-    from vrdagger.data.store import StoreError
+    from vrdagger.data.store_errors import StoreError
 
     recorder, _ = simdata.record(store, database, 20, chunk_steps=16, finish=False, chunk_process=True)
     writer = recorder.writer

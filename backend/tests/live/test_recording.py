@@ -7,7 +7,7 @@ import pytest
 from sqlalchemy.exc import IntegrityError
 
 from vrdagger.data.models import Episode
-from vrdagger.data.store import StepRecord
+from vrdagger.data.step_record import StepRecord
 from vrdagger.live.recording import MemoryEpisode, MemoryRecorder, store_recorder_factory
 
 META = {

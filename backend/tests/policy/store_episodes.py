@@ -6,8 +6,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
-from vrdagger.data.store import StepRecord
+from vrdagger.data.episode_meta import EpisodeMeta
+from vrdagger.data.recorder import EpisodeRecorder
+from vrdagger.data.step_record import StepRecord
 from vrdagger.operators.experts import make_expert
 from vrdagger.sim.env import VRDaggerEnv
 

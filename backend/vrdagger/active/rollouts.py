@@ -12,9 +12,11 @@ from __future__ import annotations
 import uuid
 
 from vrdagger.data.database import Database
+from vrdagger.data.episode_meta import EpisodeMeta
 from vrdagger.data.models import Episode
-from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
-from vrdagger.data.store import EpisodeStore, StepRecord
+from vrdagger.data.recorder import EpisodeRecorder
+from vrdagger.data.step_record import StepRecord
+from vrdagger.data.store import EpisodeStore
 from vrdagger.policy.recorded_rollouts import RecordedRollout
 
 _NAMESPACE = uuid.UUID("5d0c8a52-6f1e-4f7e-9a8e-2b8f8e0d6a11")  # fixed: ids must be the same on every retry

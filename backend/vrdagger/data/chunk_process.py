@@ -28,7 +28,9 @@ from typing import IO, Any
 import numpy as np
 import zarr
 
-from vrdagger.data.store import StoreError, fsync_tree, member_array, write_chunk_arrays, write_json_atomic
+from vrdagger.data.durable_files import fsync_tree, write_json_atomic
+from vrdagger.data.store_errors import StoreError
+from vrdagger.data.zarr_arrays import member_array, write_chunk_arrays
 
 LENGTH = struct.Struct("<Q")
 OPEN_EPISODES = 8  # arrays the child keeps open, most recently written episodes first

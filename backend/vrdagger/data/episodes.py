@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from sqlalchemy import Integer, Select, func, select
 from sqlalchemy.orm import Session, selectinload
 
+from vrdagger.data.episode_reader import EpisodeReader
 from vrdagger.data.models import (
     DIFFICULTIES,
     EPISODE_KINDS,
@@ -25,7 +26,6 @@ from vrdagger.data.models import (
     Snippet,
 )
 from vrdagger.data.paths import EPISODE_ID, NAME, check_episode_id
-from vrdagger.data.store import EpisodeReader
 
 Kind = Literal["demo", "rollout", "correction", "hil_correction", "intervention"]
 Status = Literal["recording", "finalised", "interrupted"]

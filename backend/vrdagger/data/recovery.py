@@ -23,8 +23,9 @@ from dataclasses import dataclass, field
 from sqlalchemy import select
 
 from vrdagger.data.database import Database
+from vrdagger.data.durable_files import read_json
 from vrdagger.data.models import Episode, Segment, utc_now
-from vrdagger.data.store import EpisodeStore, read_json
+from vrdagger.data.store import EpisodeStore
 
 log = logging.getLogger(__name__)
 

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from vrdagger.data.store import StepRecord
+from vrdagger.data.step_record import StepRecord
 from vrdagger.geometry.rotations import gram_schmidt  # scalar: `ee_frame_delta` runs it every recorded step
 from vrdagger.live.config import LiveConfig
 from vrdagger.live.controllers.base import HUMAN, POLICY, ModeController

@@ -18,7 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from vrdagger.data.store import StepRecord
+from vrdagger.data.step_record import StepRecord
 
 log = logging.getLogger(__name__)
 
@@ -189,7 +189,8 @@ def store_recorder_factory(data_dir, database, background: bool = True) -> Recor
     """Record into the episode store under `data_dir` and the database (`vrdagger.data`), on a background
     thread per episode unless `background=False`; the chunks themselves are written by a child process
     (`vrdagger.data.chunk_process`), whose zarr work then takes no GIL from the control loop."""
-    from vrdagger.data.recorder import EpisodeMeta, EpisodeRecorder
+    from vrdagger.data.episode_meta import EpisodeMeta
+    from vrdagger.data.recorder import EpisodeRecorder
     from vrdagger.data.store import EpisodeStore
 
     store = EpisodeStore(data_dir) if not isinstance(data_dir, EpisodeStore) else data_dir

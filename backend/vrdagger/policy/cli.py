@@ -84,7 +84,7 @@ def train(
     database_url: DatabaseUrl = None,
 ) -> None:
     """Train a diffusion policy (resumes from the run directory's last checkpoint)."""
-    from vrdagger.data.store import StoreError
+    from vrdagger.data.store_errors import StoreError
     from vrdagger.policy.jobs.place import DataPlace
     from vrdagger.policy.jobs.train import train_job
 
@@ -172,7 +172,7 @@ def score(
     database_url: DatabaseUrl = None,
 ) -> None:
     """MC-dropout uncertainty trace u_t of one episode; stored beside it (DATA_DIR/uncertainty/<id>.json)."""
-    from vrdagger.data.store import StoreError
+    from vrdagger.data.store_errors import StoreError
     from vrdagger.policy.jobs.place import DataPlace
     from vrdagger.policy.jobs.score import score_job
 

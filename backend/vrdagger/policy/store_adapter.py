@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from vrdagger.data.database import Database
-from vrdagger.data.store import EpisodeNotFound, EpisodeStore
+from vrdagger.data.store import EpisodeStore
+from vrdagger.data.store_errors import EpisodeNotFound
 from vrdagger.policy.dataset import DatasetError
 from vrdagger.policy.sim_adapter import policy_fields
 

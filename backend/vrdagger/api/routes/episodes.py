@@ -25,7 +25,7 @@ from vrdagger.data import episodes as service
 from vrdagger.data.media import episode_media
 from vrdagger.data.models import Episode, Snippet
 from vrdagger.data.paths import EPISODE_ID, NAME
-from vrdagger.data.store import EpisodeNotFound
+from vrdagger.data.store_errors import EpisodeNotFound
 
 router = APIRouter(tags=["episodes"])
 

@@ -8,7 +8,7 @@ from vrdagger.api.deps import DbSession, get_store
 from vrdagger.api.schemas.sessions import SessionCreate, SessionOut
 from vrdagger.data.models import OperatorSession
 from vrdagger.data.paths import BadIdentifier, inside
-from vrdagger.data.store import EpisodeNotFound
+from vrdagger.data.store_errors import EpisodeNotFound
 from vrdagger.sim.scenes import UnknownScene, get_scene
 
 router = APIRouter(tags=["sessions"])

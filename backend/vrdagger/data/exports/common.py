@@ -10,9 +10,11 @@ import numpy as np
 from sqlalchemy.orm import Session
 
 from vrdagger.data.database import Database
+from vrdagger.data.episode_reader import EpisodeReader
 from vrdagger.data.episodes import ExportFilter, select_episodes, training_mask
 from vrdagger.data.models import Episode, Task
-from vrdagger.data.store import MODES, EpisodeReader, EpisodeStore
+from vrdagger.data.step_record import MODES
+from vrdagger.data.store import EpisodeStore
 
 Progress = Callable[[int, int], None]
 

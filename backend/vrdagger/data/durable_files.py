@@ -1,0 +1,63 @@
+"""Files that survive a crash: fsync of files and directory trees, JSON replaced atomically (temp file, rename)."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def fsync_file(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def fsync_dir(path: Path) -> None:
+    with contextlib.suppress(OSError):
+        fsync_file(path)
+
+
+def fsync_tree(root: Path) -> None:
+    """fsync every file and directory under root; in parallel, since the journal commits them together."""
+    files, directories = [], []
+    for directory, _dirs, names in os.walk(root):
+        files.extend(Path(directory) / name for name in names)
+        directories.append(Path(directory))
+    with ThreadPoolExecutor(max_workers=16) as pool:
+        list(pool.map(fsync_file, files))
+        list(pool.map(fsync_dir, directories))
+
+
+def write_json_atomic(path: Path, payload: dict, fsync: bool = True) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "w") as handle:
+        json.dump(payload, handle, indent=1, default=_json_default)
+        handle.flush()
+        if fsync:
+            os.fsync(handle.fileno())
+    os.replace(tmp, path)
+    if fsync:
+        fsync_dir(path.parent)
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if hasattr(value, "isoformat"):
+        return value.isoformat()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def read_json(path: Path) -> dict:
+    with open(path) as handle:
+        return json.load(handle)
