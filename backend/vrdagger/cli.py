@@ -157,6 +157,7 @@ def up(
 def _mount_subcommands() -> None:
     """The commands each package owns: `hand` (sim), `dataset` (data), `client` (teleop),
     `train`, `evaluate`, `score` (policy)."""
+    from vrdagger.active.cli import loop_app
     from vrdagger.data.cli import dataset_app
     from vrdagger.live.cli import client
     from vrdagger.policy.cli import evaluate, score, train
@@ -166,6 +167,7 @@ def _mount_subcommands() -> None:
     RETARGET_REPORTERS.append(standard_motion_summary)  # sim may not import teleop; the CLI joins them
     app.add_typer(hand_app, name="hand")
     app.add_typer(dataset_app, name="dataset")
+    app.add_typer(loop_app, name="loop")
     app.command("client")(client)
     for command in (train, evaluate, score):
         app.command()(command)
