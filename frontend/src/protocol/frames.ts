@@ -1,6 +1,6 @@
 /**
  * Data-plane frames, protocol version 1: a byte-exact TypeScript twin of
- * `backend/vrdagger/protocol/frames.py`. The layout is specified in `docs/protocol.md` and both codecs are
+ * `backend/vrdagger/protocol/frames/`. The layout is specified in `docs/protocol.md` and both codecs are
  * checked against `docs/protocol-vectors.json`.
  *
  * Every function here is pure: bytes in, typed values out (or the reverse). All numbers are little-endian,

@@ -1,0 +1,30 @@
+"""What a decoder refuses a frame with: the ERROR frame's codes and `FrameError`, which carries one."""
+
+from __future__ import annotations
+
+import enum
+
+
+class ErrorCode(enum.IntEnum):
+    MALFORMED = 400
+    TOO_LARGE = 413
+    UNKNOWN_TYPE = 415
+    UNSUPPORTED_VERSION = 426
+    SERVER_FAILURE = 500  # the server could not start (or run) the session; the socket then closes
+
+
+class FrameError(ValueError):
+    """A frame that cannot be decoded; `code` is the ERROR frame code to answer with."""
+
+    def __init__(self, code: ErrorCode, message: str):
+        super().__init__(message)
+        self.code = code
+
+
+def malformed(message: str) -> FrameError:
+    return FrameError(ErrorCode.MALFORMED, message)
+
+
+def expect_size(kind: str, actual: int, expected: int) -> None:
+    if actual != expected:
+        raise malformed(f"{kind} must be {expected} bytes, got {actual}")
