@@ -10,7 +10,7 @@ from fastapi.staticfiles import StaticFiles
 
 import vrdagger
 from vrdagger.api.live_hub import LiveHub
-from vrdagger.api.routes import episodes, exports, health, scenes, session_socket, sessions
+from vrdagger.api.routes import episodes, exports, health, reviews, rounds, scenes, session_socket, sessions
 from vrdagger.data.database import Database
 from vrdagger.data.migrate import upgrade
 from vrdagger.data.recovery import recover_interrupted
@@ -44,7 +44,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     app = FastAPI(title="vrdagger", version=vrdagger.__version__, lifespan=lifespan)
     app.state.settings = settings
-    for module in (health, scenes, sessions, session_socket, episodes, exports):
+    for module in (health, scenes, sessions, session_socket, episodes, exports, rounds, reviews):
         app.include_router(module.router)
 
     if (settings.frontend_dist / "index.html").exists():
