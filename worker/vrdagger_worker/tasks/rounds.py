@@ -56,7 +56,7 @@ def start(round_id: str, place: dict, batch: int = 0, synthetic: bool = False, r
     """The way in for senders that know tasks by name only (the API imports no worker): build `run_round` here
     and send it. Redelivered, it sends the workflow again, which writes nothing twice (the engine's keys)."""
     workflow = run_round(round_id, place, batch=batch, synthetic=synthetic, rounds=rounds).apply_async()
-    return {"round_id": round_id, "workflow_id": workflow.id}
+    return {"round_id": round_id, "workflow_id": workflow.id if workflow is not None else None}
 
 
 @shared_task(name="vrdagger.rounds.roll_out", acks_late=True)
