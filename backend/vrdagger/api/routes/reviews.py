@@ -62,13 +62,13 @@ def _file(path: FilePath, what: str, media_type: str) -> FileResponse:
     return FileResponse(path, media_type=media_type)
 
 
-def _round_rollout(db: Session, round_id: str, episode_id: str) -> tuple[Round, Episode]:
-    """The round and one failed rollout of it (404 otherwise); a discarded one is a 409."""
+def _round_rollout(db: Session, round_id: str, episode_id: str, *, discarded: bool = False) -> tuple[Round, Episode]:
+    """The round and one failed rollout of it (404 otherwise); a discarded one is a 409 unless `discarded`."""
     row = round_row(db, round_id)
     episode = db.get(Episode, episode_id)
     if episode is None or episode.round_id != round_id or episode.kind != "rollout" or episode.success is not False:
         raise HTTPException(status_code=404, detail=f"episode {episode_id} is not a failed rollout of round {round_id}")
-    if episode.discarded:
+    if episode.discarded and not discarded:
         raise HTTPException(
             status_code=409, detail=f"rollout {episode_id} was discarded ({episode.discard_reason or 'no reason'})"
         )
@@ -125,7 +125,7 @@ def snippet_poses(snippet_id: Hex32Path, db: DbSession, store: Store) -> FileRes
 )
 def rollout_media(round_id: Hex32Path, episode_id: Hex32Path, name: MediaName, db: DbSession, store: Store):
     """A HIL rollout's whole media: `video.mp4` (the external camera) or `poses` (the pose track)."""
-    row, _ = _round_rollout(db, round_id, episode_id)
+    row, _ = _round_rollout(db, round_id, episode_id, discarded=True)
     if row.method != "hil":
         raise HTTPException(status_code=404, detail=f"round {round_id} shows snippets, not whole rollouts")
     directory = store.media_root / episode_id
