@@ -157,6 +157,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/episodes/{episode_id}/uncertainty": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Uncertainty Trace
+         * @description The rollout's MC-dropout trace u_t (written when its round prepares the review; Corrective only).
+         */
+        get: operations["uncertainty_trace_api_episodes__episode_id__uncertainty_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/episodes/statistics": {
         parameters: {
             query?: never;
@@ -217,6 +237,192 @@ export interface paths {
         };
         /** Health */
         get: operations["health_api_health_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/rounds": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * List Rounds
+         * @description Rounds, newest first.
+         */
+        get: operations["list_rounds_api_rounds_get"];
+        put?: never;
+        /**
+         * Create Round
+         * @description Open the task's round (asked again with the same budgets and settings: the same round); with `start`, send
+         *     its workflow (`vrdagger.rounds.start`) to the workers.
+         */
+        post: operations["create_round_api_rounds_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/rounds/{round_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Get Round Out */
+        get: operations["get_round_out_api_rounds__round_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/rounds/{round_id}/budgets": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        /**
+         * Edit Budgets
+         * @description New limits for an open round's budgets; a limit its usage already reaches sends the round to training.
+         */
+        patch: operations["edit_budgets_api_rounds__round_id__budgets_patch"];
+        trace?: never;
+    };
+    "/api/rounds/{round_id}/close": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Close Round
+         * @description The manager stops the round's collection: open -> training (retraining follows). A round already past
+         *     collecting stays as it is.
+         */
+        post: operations["close_round_api_rounds__round_id__close_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/rounds/{round_id}/events": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Round Event Stream
+         * @description The round's changes as server-sent events (`vrdagger.api.round_events`): everything first, then what
+         *     changed at each read; the stream ends when the round is closed.
+         */
+        get: operations["round_event_stream_api_rounds__round_id__events_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/rounds/{round_id}/queue": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Round Queue
+         * @description The failed rollouts offered for review now, oldest first, with what each shows: three snippets
+         *     (Corrective) or the whole rollout (HIL). `ready` is false until the worker wrote the media.
+         */
+        get: operations["round_queue_api_rounds__round_id__queue_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/rounds/{round_id}/reviews/{episode_id}/decision": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Decide
+         * @description Decide on a failed rollout of the queue. A pick returns its takeover session; the same decision again
+         *     returns the decision recorded (and, while its correction is not recorded, a new session).
+         */
+        post: operations["decide_api_rounds__round_id__reviews__episode_id__decision_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/rounds/{round_id}/reviews/{episode_id}/takeover": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Takeover Again
+         * @description A new takeover session for a pick whose correction is not recorded yet (the headset dropped).
+         */
+        post: operations["takeover_again_api_rounds__round_id__reviews__episode_id__takeover_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/rounds/{round_id}/rollouts/{episode_id}/media/{name}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Rollout Media
+         * @description A HIL rollout's whole media: `video.mp4` (the external camera) or `poses` (the pose track).
+         */
+        get: operations["rollout_media_api_rounds__round_id__rollouts__episode_id__media__name__get"];
         put?: never;
         post?: never;
         delete?: never;
@@ -310,10 +516,190 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/snippets/{snippet_id}/poses": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Snippet Poses
+         * @description The snippet's pose track: every body's world pose at each of its steps, for replay in the VR scene.
+         */
+        get: operations["snippet_poses_api_snippets__snippet_id__poses_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/snippets/{snippet_id}/video.mp4": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Snippet Video
+         * @description The snippet's external-camera MP4, at the control rate (`vrdagger.active.snippet_media`).
+         */
+        get: operations["snippet_video_api_snippets__snippet_id__video_mp4_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
 }
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * BudgetsIn
+         * @description What a round may spend before it closes (`vrdagger.active.budgets.RoundBudgets`; docs/active.md).
+         */
+        BudgetsIn: {
+            /**
+             * Corrections Per Round
+             * @description takeovers the round pays for
+             */
+            corrections_per_round: number;
+            /**
+             * Operator Time S
+             * @description operator seconds that close the round; null: no limit
+             */
+            operator_time_s?: number | null;
+            /**
+             * Retrain After Samples
+             * @description kept samples that close the round
+             */
+            retrain_after_samples: number;
+            /**
+             * Reviews Per Batch
+             * @description failed rollouts offered per rollout batch
+             */
+            reviews_per_batch: number;
+        };
+        /** BudgetsOut */
+        BudgetsOut: {
+            corrections_per_round: components["schemas"]["BudgetUse"];
+            operator_time_s: components["schemas"]["BudgetUse"];
+            retrain_after_samples: components["schemas"]["BudgetUse"];
+            /** Reviews Per Batch */
+            reviews_per_batch: number;
+            /**
+             * Spent
+             * @description the budgets used up (a round with any goes to training)
+             */
+            spent: string[];
+        };
+        /**
+         * BudgetsPatch
+         * @description New limits for some of an open round's budgets; the others stay. `operator_time_s: null` removes that
+         *     limit; the other budgets cannot be removed.
+         */
+        BudgetsPatch: {
+            /** Corrections Per Round */
+            corrections_per_round?: number | null;
+            /** Operator Time S */
+            operator_time_s?: number | null;
+            /** Retrain After Samples */
+            retrain_after_samples?: number | null;
+            /** Reviews Per Batch */
+            reviews_per_batch?: number | null;
+        };
+        /** BudgetUse */
+        BudgetUse: {
+            /**
+             * Left
+             * @description null: no limit
+             */
+            left: number | null;
+            /**
+             * Limit
+             * @description null: no limit
+             */
+            limit: number | null;
+            /** Used */
+            used: number;
+        };
+        /**
+         * ClipPoses
+         * @description A snippet's (or a HIL rollout's) pose track, as the worker wrote it: every body's world pose per step.
+         */
+        ClipPoses: {
+            /** Bodies */
+            bodies: string[];
+            /** Control Hz */
+            control_hz: number;
+            /**
+             * Poses
+             * @description per step, per body: px, py, pz, qw, qx, qy, qz
+             */
+            poses: number[][][];
+            /** Start Step */
+            start_step: number;
+            /** Stop Step */
+            stop_step: number;
+            /** Times */
+            times: number[];
+        };
+        /**
+         * DecisionIn
+         * @description A reviewer's decision on one failed rollout of the queue. A Corrective pick names the snippet, a HIL pick
+         *     the step scrubbed to; `review_s` is what the client measured (watching + deciding).
+         */
+        DecisionIn: {
+            /**
+             * Decision
+             * @enum {string}
+             */
+            decision: "picked" | "rejected" | "discarded";
+            /**
+             * Review S
+             * @description watching + deciding, seconds
+             */
+            review_s: number;
+            /** Snippet Id */
+            snippet_id?: string | null;
+            /** Step */
+            step?: number | null;
+        };
+        /** DecisionOut */
+        DecisionOut: {
+            /** Correction Episode Id */
+            correction_episode_id: string | null;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /**
+             * Decision
+             * @enum {string}
+             */
+            decision: "picked" | "rejected" | "discarded";
+            /** Episode Id */
+            episode_id: string;
+            /** Id */
+            id: string;
+            /** Review S */
+            review_s: number;
+            /** Round Id */
+            round_id: string;
+            /** @description a pick's takeover session: connect its websocket now */
+            session?: components["schemas"]["SessionOut"] | null;
+            /** Snippet Id */
+            snippet_id: string | null;
+            /** Takeover Step */
+            takeover_step: number | null;
+        };
         /** Discard */
         Discard: {
             /**
@@ -481,6 +867,14 @@ export interface components {
             task_id: string | null;
         };
         /**
+         * ErrorOut
+         * @description What a refused request gets (404, 409, 503): the reason.
+         */
+        ErrorOut: {
+            /** Detail */
+            detail: string;
+        };
+        /**
          * ExportFilter
          * @description For exports and training the default is the finished, not discarded episodes.
          */
@@ -555,12 +949,82 @@ export interface components {
             /** Detail */
             detail?: components["schemas"]["ValidationError"][];
         };
+        /**
+         * LoopSettingsIn
+         * @description How the round runs (`vrdagger.active.loop_settings.LoopSettings`, less `method`: the round's own).
+         */
+        LoopSettingsIn: {
+            /**
+             * Batch Size
+             * @description rollouts per retry unit
+             * @default 16
+             */
+            batch_size: number;
+            /**
+             * Demos
+             * @description scripted demos every retraining keeps
+             * @default 50
+             */
+            demos: number;
+            /**
+             * Lead S
+             * @description a Corrective takeover starts this early
+             * @default 0.5
+             */
+            lead_s: number;
+            /**
+             * N Passes
+             * @description MC-dropout passes
+             * @default 10
+             */
+            n_passes: number;
+            /**
+             * Nthread
+             * @description simulation threads (0: all cores)
+             * @default 0
+             */
+            nthread: number;
+            /**
+             * Num Envs
+             * @description simulations stepped together
+             * @default 16
+             */
+            num_envs: number;
+            /**
+             * Rollouts Per Batch
+             * @default 64
+             */
+            rollouts_per_batch: number;
+            /**
+             * Time Limit
+             * @description rollout time limit in s (null: the task's)
+             */
+            time_limit?: number | null;
+            /**
+             * Train
+             * @description retraining's config
+             */
+            train?: {
+                [key: string]: unknown;
+            };
+        };
         /** MediaOut */
         MediaOut: {
             /** Camera */
             camera: string;
             /** Url */
             url: string;
+        };
+        /** OperatorTimeOut */
+        OperatorTimeOut: {
+            /** Alignment S */
+            alignment_s: number;
+            /** Correction S */
+            correction_s: number;
+            /** Review S */
+            review_s: number;
+            /** Total S */
+            total_s: number;
         };
         /**
          * PoseTrack
@@ -586,6 +1050,241 @@ export interface components {
             stride: number;
             /** Times */
             times: number[];
+        };
+        /** QueueItem */
+        QueueItem: {
+            /** Control Hz */
+            control_hz: number;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Episode Id */
+            episode_id: string;
+            /** N Steps */
+            n_steps: number;
+            /**
+             * Ready
+             * @description its review media are written
+             */
+            ready: boolean;
+            /** @description HIL rounds only */
+            rollout: components["schemas"]["RolloutMedia"] | null;
+            /** Seed */
+            seed: number | null;
+            /** Snippets */
+            snippets: components["schemas"]["SnippetReview"][];
+            /**
+             * Uncertainty Url
+             * @description the MC-dropout trace, once scored (Corrective)
+             */
+            uncertainty_url: string | null;
+        };
+        /** QueueOut */
+        QueueOut: {
+            /** Items */
+            items: components["schemas"]["QueueItem"][];
+            /**
+             * Method
+             * @enum {string}
+             */
+            method: "corrective" | "hil" | "bc";
+            /** Round Id */
+            round_id: string;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "open" | "training" | "closed";
+        };
+        /**
+         * RolloutMedia
+         * @description HIL: the whole rollout, scrubbed to choose the takeover step.
+         */
+        RolloutMedia: {
+            /** N Steps */
+            n_steps: number;
+            /** Poses Url */
+            poses_url: string | null;
+            /**
+             * Video Url
+             * @description null until the worker wrote the media
+             */
+            video_url: string | null;
+        };
+        /** RoundCounts */
+        RoundCounts: {
+            /**
+             * Corrections
+             * @description takeovers started (correction episodes, kept or not)
+             */
+            corrections: number;
+            /** Decisions */
+            decisions: number;
+            /** Discarded */
+            discarded: number;
+            /**
+             * Failed
+             * @description failed, finalised rollouts
+             */
+            failed: number;
+            /** Picked */
+            picked: number;
+            /**
+             * Queued
+             * @description failed rollouts offered for review now
+             */
+            queued: number;
+            /** Rejected */
+            rejected: number;
+            /** Rollouts */
+            rollouts: number;
+            /**
+             * Samples
+             * @description kept samples
+             */
+            samples: number;
+            /** Snippets */
+            snippets: number;
+        };
+        /** RoundCreate */
+        RoundCreate: {
+            budgets: components["schemas"]["BudgetsIn"];
+            /**
+             * Checkpoint
+             * @description the collecting policy: a file under DATA_DIR (runs/base.pt)
+             */
+            checkpoint: string;
+            /**
+             * Method
+             * @default corrective
+             * @enum {string}
+             */
+            method: "corrective" | "hil" | "bc";
+            /**
+             * Rounds
+             * @description rounds the workflow runs (synthetic: the next ones)
+             * @default 1
+             */
+            rounds: number;
+            /**
+             * Seed
+             * @description the round's rollout seeds start here
+             * @default 0
+             */
+            seed: number;
+            settings?: components["schemas"]["LoopSettingsIn"];
+            /**
+             * Start
+             * @description send the round's workflow to the workers
+             * @default false
+             */
+            start: boolean;
+            /**
+             * Synthetic
+             * @description the workflow's synthetic operator works the queue
+             * @default false
+             */
+            synthetic: boolean;
+            /** Task */
+            task: string;
+        };
+        /** RoundCreated */
+        RoundCreated: {
+            budgets: components["schemas"]["BudgetsOut"];
+            /**
+             * Checkpoint
+             * @description the collecting policy, DATA_DIR-relative
+             */
+            checkpoint: string | null;
+            /** Checkpoint Id */
+            checkpoint_id: string | null;
+            counts: components["schemas"]["RoundCounts"];
+            /** Finished At */
+            finished_at: string | null;
+            /** Id */
+            id: string;
+            /** Index */
+            index: number;
+            /**
+             * Method
+             * @enum {string}
+             */
+            method: "corrective" | "hil" | "bc";
+            operator_time: components["schemas"]["OperatorTimeOut"];
+            /** Seed */
+            seed: number;
+            /** Settings */
+            settings: {
+                [key: string]: unknown;
+            };
+            /**
+             * Started At
+             * Format: date-time
+             */
+            started_at: string;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "open" | "training" | "closed";
+            /** Task */
+            task: string;
+            /**
+             * Workflow Task Id
+             * @description with start: the Celery task `vrdagger.rounds.start` that sends the workflow
+             */
+            workflow_task_id?: string | null;
+        };
+        /** RoundList */
+        RoundList: {
+            /** Items */
+            items: components["schemas"]["RoundOut"][];
+            /** Total */
+            total: number;
+        };
+        /** RoundOut */
+        RoundOut: {
+            budgets: components["schemas"]["BudgetsOut"];
+            /**
+             * Checkpoint
+             * @description the collecting policy, DATA_DIR-relative
+             */
+            checkpoint: string | null;
+            /** Checkpoint Id */
+            checkpoint_id: string | null;
+            counts: components["schemas"]["RoundCounts"];
+            /** Finished At */
+            finished_at: string | null;
+            /** Id */
+            id: string;
+            /** Index */
+            index: number;
+            /**
+             * Method
+             * @enum {string}
+             */
+            method: "corrective" | "hil" | "bc";
+            operator_time: components["schemas"]["OperatorTimeOut"];
+            /** Seed */
+            seed: number;
+            /** Settings */
+            settings: {
+                [key: string]: unknown;
+            };
+            /**
+             * Started At
+             * Format: date-time
+             */
+            started_at: string;
+            /**
+             * Status
+             * @enum {string}
+             */
+            status: "open" | "training" | "closed";
+            /** Task */
+            task: string;
         };
         /** SceneInfo */
         SceneInfo: {
@@ -710,6 +1409,63 @@ export interface components {
             uncertainty_peak: number;
             /** Window Steps */
             window_steps: number;
+        };
+        /** SnippetReview */
+        SnippetReview: {
+            /**
+             * Centre Step
+             * @description the uncertainty peak
+             */
+            centre_step: number;
+            /** Id */
+            id: string;
+            /** Poses Url */
+            poses_url: string | null;
+            /** Rank */
+            rank: number;
+            /** Start Step */
+            start_step: number;
+            /**
+             * Stop Step
+             * @description exclusive
+             */
+            stop_step: number;
+            /** Uncertainty Peak */
+            uncertainty_peak: number;
+            /**
+             * Video Url
+             * @description null until the worker wrote the media
+             */
+            video_url: string | null;
+            /** Window Steps */
+            window_steps: number;
+        };
+        /**
+         * UncertaintyTrace
+         * @description A scored rollout's MC-dropout trace (DATA_DIR/uncertainty/<episode>.json).
+         */
+        UncertaintyTrace: {
+            /** Episode Id */
+            episode_id: string;
+            /**
+             * Peaks
+             * @default []
+             */
+            peaks: {
+                [key: string]: unknown;
+            }[];
+            /**
+             * Trace
+             * @description u_t, one value per control step
+             */
+            trace: number[];
+            /**
+             * Windows
+             * @default []
+             */
+            windows: number[][];
+        } & {
+            [key: string]: unknown;
         };
         /** ValidationError */
         ValidationError: {
@@ -1103,6 +1859,47 @@ export interface operations {
             };
         };
     };
+    uncertainty_trace_api_episodes__episode_id__uncertainty_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                episode_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description the trace */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["UncertaintyTrace"];
+                };
+            };
+            /** @description unknown, or not written yet */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     episode_statistics_api_episodes_statistics_get: {
         parameters: {
             query?: {
@@ -1229,6 +2026,478 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Health"];
+                };
+            };
+        };
+    };
+    list_rounds_api_rounds_get: {
+        parameters: {
+            query?: {
+                limit?: number;
+                method?: ("corrective" | "hil" | "bc") | null;
+                offset?: number;
+                status?: ("open" | "training" | "closed") | null;
+                task?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RoundList"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    create_round_api_rounds_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["RoundCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RoundCreated"];
+                };
+            };
+            /** @description unknown task, or no such checkpoint */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the task has an open round with other budgets or settings */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+            /** @description the round is open but its workflow could not be sent */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_round_out_api_rounds__round_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                round_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RoundOut"];
+                };
+            };
+            /** @description no such round */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    edit_budgets_api_rounds__round_id__budgets_patch: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                round_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["BudgetsPatch"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RoundOut"];
+                };
+            };
+            /** @description no such round */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the round no longer collects */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    close_round_api_rounds__round_id__close_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                round_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RoundOut"];
+                };
+            };
+            /** @description no such round */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    round_event_stream_api_rounds__round_id__events_get: {
+        parameters: {
+            query?: {
+                /** @description seconds between reads */
+                interval?: number;
+                /** @description a comment line after this many quiet s */
+                keepalive?: number;
+            };
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                round_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description server-sent events: round, budget, queue, decision, correction; end when closed */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/event-stream": string;
+                };
+            };
+            /** @description no such round */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    round_queue_api_rounds__round_id__queue_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                round_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["QueueOut"];
+                };
+            };
+            /** @description no such round */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    decide_api_rounds__round_id__reviews__episode_id__decision_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                episode_id: string;
+                /** @description 32 lowercase hex digits */
+                round_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["DecisionIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DecisionOut"];
+                };
+            };
+            /** @description no such round, rollout of its queue, or snippet of that rollout */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description decided otherwise already, a discarded rollout, a round that no longer collects, or a pick whose correction is recorded */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    takeover_again_api_rounds__round_id__reviews__episode_id__takeover_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                episode_id: string;
+                /** @description 32 lowercase hex digits */
+                round_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SessionOut"];
+                };
+            };
+            /** @description no such round, rollout of its queue, or snippet of that rollout */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description decided otherwise already, a discarded rollout, a round that no longer collects, or a pick whose correction is recorded */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    rollout_media_api_rounds__round_id__rollouts__episode_id__media__name__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                episode_id: string;
+                /** @description video.mp4 or poses */
+                name: string;
+                /** @description 32 lowercase hex digits */
+                round_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ClipPoses"];
+                    "video/mp4": unknown;
+                };
+            };
+            /** @description unknown, or not written yet */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
                 };
             };
         };
@@ -1382,6 +2651,88 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    snippet_poses_api_snippets__snippet_id__poses_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                snippet_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description the pose track */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ClipPoses"];
+                };
+            };
+            /** @description unknown, or not written yet */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    snippet_video_api_snippets__snippet_id__video_mp4_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description 32 lowercase hex digits */
+                snippet_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description the MP4 */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "video/mp4": unknown;
+                };
+            };
+            /** @description unknown, or not written yet */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description Validation Error */
             422: {
