@@ -77,7 +77,7 @@ class _BatchRenderer:
     def __init__(self, env, cameras: Sequence[str], size: tuple[int, int]) -> None:
         import mujoco
 
-        from vrdagger.sim.env import offscreen_renderer
+        from vrdagger.sim.rendering import offscreen_renderer
         from vrdagger.sim.state import STATE_SPEC
 
         self.mujoco, self.spec = mujoco, STATE_SPEC

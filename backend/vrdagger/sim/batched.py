@@ -18,7 +18,9 @@ import numpy as np
 
 from vrdagger.sim import assembly as asm
 from vrdagger.sim.action import wrist_target_single
-from vrdagger.sim.env import VRDaggerEnv, observe_batch, reset_state, update_latches
+from vrdagger.sim.env import VRDaggerEnv
+from vrdagger.sim.episode_state import reset_state, update_latches
+from vrdagger.sim.observations import observe_batch
 from vrdagger.sim.state import STATE_SPEC, SimState, StateError
 from vrdagger.sim.tasks.base import StateView, check_difficulty
 

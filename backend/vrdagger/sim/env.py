@@ -32,41 +32,15 @@ import numpy as np  # noqa: E402
 from vrdagger.sim import assembly as asm  # noqa: E402
 from vrdagger.sim.action import WRIST_MODES, ActionError, ActionLayout, wrist_target_single  # noqa: E402
 from vrdagger.sim.embodiment import EmbodimentSpec, load_embodiment  # noqa: E402
+from vrdagger.sim.episode_state import reset_state, update_latches  # noqa: E402
+from vrdagger.sim.observations import ee_pose9  # noqa: E402
+from vrdagger.sim.rendering import offscreen_renderer  # noqa: E402
 from vrdagger.sim.state import SimState  # noqa: E402
 from vrdagger.sim.tasks import Task, make_task  # noqa: E402
 from vrdagger.sim.tasks.base import StateView, check_difficulty  # noqa: E402
 
 CAMERAS = ("wrist", "external")
 DEFAULT_TIME_LIMIT = 8.0
-
-
-def ee_pose9(free: np.ndarray) -> np.ndarray:
-    """Free-joint qpos (7,) -> (9,) position and 6D rotation (first two columns of R), via mju_quat2Mat."""
-    mat = np.empty(9)
-    mujoco.mju_quat2Mat(mat, free[3:7])
-    return np.concatenate([free[:3], mat[0::3], mat[1::3]])
-
-
-def observe_batch(index: asm.SceneIndex, task: Task, s: StateView) -> dict[str, np.ndarray]:
-    """Observations of B simulations at once (arrays (B, ...)), the same numbers as `VRDaggerEnv.observe`."""
-    free = s.qpos[:, index.free_qpos : index.free_qpos + 7]
-    return {
-        "hand_qpos": s.qpos[:, index.hand_qpos].copy(),
-        "ee_pose": np.array([ee_pose9(f) for f in free]).reshape(len(free), 9),
-        "privileged": task.privileged(s),
-        "fingertip_force": s.sensordata[:, index.touch_adr].copy(),
-        "time": s.time[:, None].copy(),
-    }
-
-
-def update_latches(userdata: np.ndarray, success: np.ndarray, subtask: np.ndarray, time: np.ndarray) -> None:
-    """Latch success / subtask flags and their first times into userdata rows (B, nuserdata), in place."""
-    new_success = success & (userdata[:, asm.USERDATA_SUCCESS] < 0.5)
-    userdata[new_success, asm.USERDATA_SUCCESS] = 1.0
-    userdata[new_success, asm.USERDATA_SUCCESS_TIME] = time[new_success]
-    new_sub = (subtask | success) & (userdata[:, asm.USERDATA_SUBTASK] < 0.5)
-    userdata[new_sub, asm.USERDATA_SUBTASK] = 1.0
-    userdata[new_sub, asm.USERDATA_SUBTASK_TIME] = time[new_sub]
 
 
 class VRDaggerEnv:
@@ -276,63 +250,10 @@ class VRDaggerEnv:
             self._renderer = None
 
 
-def reset_state(
-    model: mujoco.MjModel,
-    data: mujoco.MjData,
-    index: asm.SceneIndex,
-    task: Task,
-    embodiment: EmbodimentSpec,
-    seed: int,
-    difficulty: str,
-) -> None:
-    """Write the initial state of episode (seed, difficulty) into `data` (shared by the batched env)."""
-    rng = np.random.default_rng(seed)
-    mujoco.mj_resetData(model, data)
-    params = task.sample(rng, difficulty, model, data)
-    pos, quat = task.sample_hand_start(rng, difficulty)
-    data.qpos[index.free_qpos : index.free_qpos + 3] = pos
-    data.qpos[index.free_qpos + 3 : index.free_qpos + 7] = quat
-    data.mocap_pos[index.mocap] = pos
-    data.mocap_quat[index.mocap] = quat
-    default = np.clip(embodiment.default_pose, index.ctrl_lo, index.ctrl_hi)
-    data.qpos[index.hand_qpos] = default
-    data.ctrl[index.actuators] = default
-    data.userdata[:] = 0.0
-    data.userdata[asm.USERDATA_SUCCESS_TIME] = -1.0
-    data.userdata[asm.USERDATA_SUBTASK_TIME] = -1.0
-    data.userdata[asm.USERDATA_DIFFICULTY] = 1.0 if difficulty == "hard" else 0.0
-    data.userdata[asm.USERDATA_SEED] = float(seed)
-    data.userdata[asm.USERDATA_PARAMS : asm.USERDATA_PARAMS + task.n_params] = params
-    mujoco.mj_forward(model, data)
-
-
-def offscreen_renderer(model: mujoco.MjModel, size: tuple[int, int]) -> mujoco.Renderer:
-    """A (height, width) offscreen renderer without shadows, reflections or skybox (cheap policy images)."""
-    _ensure_offscreen_gl()
-    renderer = mujoco.Renderer(model, height=size[0], width=size[1])
-    flags = renderer.scene.flags
-    flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-    flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-    flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 0
-    return renderer
-
-
-def _ensure_offscreen_gl() -> None:
-    """Use EGL when mujoco was imported before MUJOCO_GL was set and there is no display (headless servers)."""
-    from mujoco.rendering.classic import gl_context
-
-    if getattr(gl_context, "_MUJOCO_GL", "x") == "" and not os.environ.get("DISPLAY"):
-        os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-        from mujoco.egl import GLContext
-
-        gl_context.GLContext = GLContext
-        gl_context._MUJOCO_GL = "egl"
-
-
 def _copy_model(model: mujoco.MjModel) -> mujoco.MjModel:
     import copy
 
     return copy.copy(model)
 
 
-__all__ = ["ActionError", "VRDaggerEnv", "observe_batch", "reset_state", "update_latches"]
+__all__ = ["ActionError", "VRDaggerEnv"]
