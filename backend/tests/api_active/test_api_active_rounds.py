@@ -3,6 +3,7 @@ collection closed, and `start` sending the workflow through a real worker."""
 
 from __future__ import annotations
 
+import shutil
 from datetime import datetime
 
 import pytest
@@ -151,3 +152,21 @@ def test_start_sends_the_workflow_to_a_real_worker(blank, round_body, settings):
         started = app.AsyncResult(body["workflow_task_id"]).get(timeout=120)
         assert started["round_id"] == body["id"]
         assert app.AsyncResult(started["workflow_id"]).get(timeout=120) == {"round_id": body["id"], "queued": []}
+
+
+def test_an_unreachable_broker_is_a_503_and_the_round_stays_open(tmp_path, valve_checkpoint, round_body):
+    from fastapi.testclient import TestClient
+
+    from vrdagger.api.app import create_app
+    from vrdagger.settings import Settings
+
+    settings = Settings(
+        data_dir=tmp_path / "var" / "data", frontend_dist=tmp_path / "no-frontend", redis_url="redis://127.0.0.1:9"
+    )
+    (settings.data_dir / "runs").mkdir(parents=True)
+    shutil.copy(valve_checkpoint, settings.data_dir / "runs" / "base.pt")
+    with TestClient(create_app(settings)) as client:
+        response = client.post("/api/rounds", json=round_body(start=True))
+        assert response.status_code == 503 and "could not be sent" in response.json()["detail"]
+        (row,) = client.get("/api/rounds").json()["items"]
+        assert row["status"] == "open"

@@ -46,6 +46,7 @@ router = APIRouter(tags=["rounds"])
 
 Hex32Path = Annotated[str, Path(pattern=EPISODE_ID.pattern, description="32 lowercase hex digits")]
 START_QUEUE = "default"  # the workers' queue for the rest (vrdagger_worker.app.QUEUES): the start task routes there
+SEND_RETRY = {"max_retries": 3, "interval_start": 0, "interval_step": 0.5, "interval_max": 1.0}
 NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": ErrorOut, "description": "no such round"}}
 
 
@@ -79,7 +80,10 @@ def celery_app(request: Request):
         from celery import Celery
 
         settings: Settings = request.app.state.settings
-        app = request.app.state.celery = Celery("vrdagger", broker=settings.broker_url, backend=settings.result_backend)
+        app = Celery("vrdagger", broker=settings.broker_url, backend=settings.result_backend)
+        # a request waits seconds, not Celery's default 20 retries, for a broker or result store that is down
+        app.conf.result_backend_transport_options = {"retry_policy": SEND_RETRY}
+        request.app.state.celery = app
     return app
 
 
@@ -136,7 +140,11 @@ def create_round(body: RoundCreate, request: Request, db: DbSession, settings: A
         options = {"batch": 0, "synthetic": body.synthetic, "rounds": body.rounds}
         try:
             sent = celery_app(request).send_task(
-                "vrdagger.rounds.start", args=[round_id, place], kwargs=options, queue=START_QUEUE
+                "vrdagger.rounds.start",
+                args=[round_id, place],
+                kwargs=options,
+                queue=START_QUEUE,
+                retry_policy=SEND_RETRY,
             )
         except Exception as error:  # the broker is down: the round stays open, a retry sends it again
             raise HTTPException(
