@@ -88,20 +88,28 @@ class ActionLayout:
         return arr
 
 
+@dataclass(frozen=True, eq=False)
+class WristLimits:
+    """What bounds a wrist command: the step in ``delta`` mode (metres, radians) and the workspace box (world)."""
+
+    max_delta_pos: float
+    max_delta_rot: float
+    lo: np.ndarray
+    hi: np.ndarray
+
+
 def wrist_targets(
     action: np.ndarray,
     layout: ActionLayout,
     ee_pos: np.ndarray,
     ee_quat: np.ndarray,
     mode: str,
-    max_delta_pos: float,
-    max_delta_rot: float,
-    lo: np.ndarray,
-    hi: np.ndarray,
+    limits: WristLimits,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(target positions (..., 3), target quaternions (..., 4)) for validated actions, see the module doc."""
     p = action[..., layout.wrist_pos]
     rot = r6_to_mat(action[..., layout.wrist_rot6d])
+    max_delta_pos, max_delta_rot = limits.max_delta_pos, limits.max_delta_rot
     if mode == "delta":
         norm = np.linalg.norm(p, axis=-1, keepdims=True)
         p = p * np.minimum(1.0, max_delta_pos / np.maximum(norm, 1e-12))
@@ -116,7 +124,7 @@ def wrist_targets(
         pos = p
     else:
         raise ActionError(f"wrist mode must be one of {WRIST_MODES}, got {mode!r}")
-    return np.clip(pos, lo, hi), mat_to_quat(rot)
+    return np.clip(pos, limits.lo, limits.hi), mat_to_quat(rot)
 
 
 def _gram_schmidt_quat(r6: np.ndarray) -> np.ndarray:
@@ -132,14 +140,12 @@ def wrist_target_single(
     ee_pos: np.ndarray,
     ee_quat: np.ndarray,
     mode: str,
-    max_delta_pos: float,
-    max_delta_rot: float,
-    lo: np.ndarray,
-    hi: np.ndarray,
+    limits: WristLimits,
 ) -> tuple[np.ndarray, np.ndarray]:
     """`wrist_targets` for one unbatched action (same maths, scalar MuJoCo routines)."""
     p = action[layout.wrist_pos].copy()
     q = _gram_schmidt_quat(action[layout.wrist_rot6d])
+    max_delta_pos, max_delta_rot = limits.max_delta_pos, limits.max_delta_rot
     if mode == "delta":
         norm = float(np.sqrt(p @ p))
         if norm > max_delta_pos:
@@ -162,4 +168,4 @@ def wrist_target_single(
         pos = p
     else:
         raise ActionError(f"wrist mode must be one of {WRIST_MODES}, got {mode!r}")
-    return np.minimum(np.maximum(pos, lo), hi), q
+    return np.minimum(np.maximum(pos, limits.lo), limits.hi), q

@@ -90,17 +90,7 @@ class BatchedEnv:
             t = self.template
             # the single env's scalar routine, row by row: bit-identical wrist targets to VRDaggerEnv.step
             targets = [
-                wrist_target_single(
-                    a[i],
-                    self.layout,
-                    free[k, :3],
-                    free[k, 3:7],
-                    wrist_mode,
-                    t.max_delta_pos,
-                    t.max_delta_rot,
-                    t.workspace_lo,
-                    t.workspace_hi,
-                )
+                wrist_target_single(a[i], self.layout, free[k, :3], free[k, 3:7], wrist_mode, t.wrist_limits)
                 for k, i in enumerate(active)
             ]
             pos = np.array([p for p, _ in targets])

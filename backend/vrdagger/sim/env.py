@@ -30,7 +30,13 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from vrdagger.sim import assembly as asm  # noqa: E402
-from vrdagger.sim.action import WRIST_MODES, ActionError, ActionLayout, wrist_target_single  # noqa: E402
+from vrdagger.sim.action import (  # noqa: E402
+    WRIST_MODES,
+    ActionError,
+    ActionLayout,
+    WristLimits,
+    wrist_target_single,
+)
 from vrdagger.sim.embodiment import EmbodimentSpec, load_embodiment  # noqa: E402
 from vrdagger.sim.episode_state import reset_state, update_latches  # noqa: E402
 from vrdagger.sim.observations import ee_pose9  # noqa: E402
@@ -86,8 +92,6 @@ class VRDaggerEnv:
         self.control_dt = 1.0 / control_hz
         self.time_limit = float(time_limit)
         self.terminate_on_success = terminate_on_success
-        self.max_delta_pos = float(max_delta_pos)
-        self.max_delta_rot = float(max_delta_rot)
         self.layout = ActionLayout(self.embodiment.n_joints)
         self.wrist_mode = self._check_mode(wrist_mode)
         unknown = [c for c in cameras if c not in CAMERAS]
@@ -96,8 +100,12 @@ class VRDaggerEnv:
         self.cameras = tuple(cameras)
         self.image_size = (int(image_size[0]), int(image_size[1]))
         self._renderer: Any = None
-        self.workspace_lo = np.array(self.task.workspace_lo)
-        self.workspace_hi = np.array(self.task.workspace_hi)
+        self.wrist_limits = WristLimits(
+            float(max_delta_pos),
+            float(max_delta_rot),
+            np.array(self.task.workspace_lo),
+            np.array(self.task.workspace_hi),
+        )
         self.signature = f"{self.task.name}/{self.embodiment.name}/nq{model.nq}/nv{model.nv}/nu{model.nu}"
         self._reset_done = False
         self.reset(seed=0)
@@ -158,17 +166,7 @@ class VRDaggerEnv:
         a = self.layout.validate(action)
         d, ix = self.data, self.index
         free = d.qpos[ix.free_qpos : ix.free_qpos + 7]
-        pos, quat = wrist_target_single(
-            a,
-            self.layout,
-            free[:3],
-            free[3:7],
-            mode,
-            self.max_delta_pos,
-            self.max_delta_rot,
-            self.workspace_lo,
-            self.workspace_hi,
-        )
+        pos, quat = wrist_target_single(a, self.layout, free[:3], free[3:7], mode, self.wrist_limits)
         d.ctrl[ix.actuators] = np.clip(a[self.layout.hand], ix.ctrl_lo, ix.ctrl_hi)
         d.mocap_pos[ix.mocap] = pos
         d.mocap_quat[ix.mocap] = quat
