@@ -206,6 +206,16 @@ def test_bad_input_is_one_line_and_exit_1(make_place, tmp_path):
     result = _loop(place, "run", "--checkpoint", "runs/base.pt", *SMALL)
     assert result.exit_code == 1 and "vrdagger loop resume --task valve" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
+    # nor one with the same settings rolling out from another seed
+    other = make_place("other-seed")
+    small = LoopSettings(
+        rollouts_per_batch=4, batch_size=2, num_envs=2, nthread=1, train={"preset": "tiny", "epochs": 2}, demos=4
+    )
+    budgets = RoundBudgets(corrections_per_round=2, reviews_per_batch=3, retrain_after_samples=2)
+    _loop(other, "status")  # migrates and syncs the catalog
+    start_round(other, "valve", "runs/base.pt", budgets, small, seed=5)
+    result = _loop(other, "run", "--checkpoint", "runs/base.pt", *SMALL)
+    assert result.exit_code == 1 and "rolling out from seed 5, not 100" in result.stderr
 
 
 def test_behaviour_cloning_rolls_out_nothing_and_says_so(make_place):

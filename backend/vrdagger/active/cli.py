@@ -531,6 +531,12 @@ def run(
         round_id = start_round(place, task, relative, budgets, settings, seed=seed)
     except (ActiveError, ValueError) as error:
         _fail(f"{_message(error)} (`vrdagger loop resume --task {task}` continues the open round)")
+    taken_up = _round(place, round_id)
+    if taken_up.seed != seed:
+        _fail(
+            f"task {task!r} has open {taken_up.name.split(' (')[0]} ({round_id}) rolling out from seed "
+            f"{taken_up.seed}, not {seed} (`vrdagger loop resume --task {task}` continues it)"
+        )
     _drive(place, round_id, rounds, synthetic, max_batches)
 
 
