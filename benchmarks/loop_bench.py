@@ -39,11 +39,8 @@ import platform
 import shutil
 import sys
 import time
-from contextlib import contextmanager
-from functools import partial
 from pathlib import Path
 from typing import Any
-from unittest import mock
 
 import numpy as np
 from machine import cpu_model  # pyright: ignore[reportMissingImports] - the script's own folder, on sys.path when run
@@ -191,17 +188,6 @@ def roll_out_until(place: DataPlace, round_id: str, failures: int, max_rollouts:
             batch += 1
 
 
-@contextmanager
-def training_bar(on_epoch):
-    """`retraining.retrain` takes no progress hook: for the call, its `train_job` shows the tqdm epoch bar and
-    reports each epoch to `on_epoch`."""
-    from vrdagger.policy.jobs import train as train_jobs
-
-    job = partial(train_jobs.train_job, progress_bar=True, on_epoch=on_epoch)
-    with mock.patch.object(train_jobs, "train_job", job):
-        yield
-
-
 def run(args: argparse.Namespace) -> dict:
     quick = args.quick
     failures = args.failures or (3 if quick else 25)
@@ -344,8 +330,9 @@ def run(args: argparse.Namespace) -> dict:
     # retraining (short: --train-epochs), then the figures
     epoch_s: list[float] = []
     start = time.perf_counter()
-    with training_bar(lambda report: epoch_s.append(report.epoch_time_s)):
-        new_checkpoint, n_corrections = retraining.retrain(place, round_id)
+    new_checkpoint, n_corrections = retraining.retrain(
+        place, round_id, progress_bar=True, on_epoch=lambda report: epoch_s.append(report.epoch_time_s)
+    )
     train_s = time.perf_counter() - start
     prepare_s = train_s - sum(epoch_s)
     preset_epochs = config_from({"preset": settings.train["preset"]}).epochs

@@ -86,3 +86,26 @@ def test_operator_time_alone_closes_a_round(database, add_episode):
         for rollout in rollouts:
             save_collection_time(session, rollout, times(200.0), round_id=round_id)
         assert refresh_round(session, round_id)[1] == ("operator_time_s",)
+
+
+def test_a_persons_finished_correction_is_tied_to_its_pick_when_the_round_is_recounted(database, add_episode):
+    """A person's takeover is recorded by its live session (it names the rollout and the round, not the
+    decision); recounting the round ties it to the pick, and a correction still recording is not tied."""
+    from vrdagger.active.review_store import decide
+    from vrdagger.active.round_store import close_collection
+    from vrdagger.data.models import ReviewDecision
+
+    with database.session() as session:
+        round_id = open_round(session, "valve", RoundBudgets(corrections_per_round=5)).id
+    first, second = add_episode(round_id=round_id), add_episode(round_id=round_id)
+    with database.session() as session:
+        for rollout in (first, second):
+            decide(session, round_id=round_id, episode_id=rollout, decision="picked", takeover_step=3)
+    finished = add_episode("correction", round_id=round_id, parent_episode_id=first, takeover_step=3)
+    add_episode("correction", round_id=round_id, parent_episode_id=second, takeover_step=3, status="recording")
+    with database.session() as session:
+        refresh_round(session, round_id)
+        links = {d.episode_id: d.correction_episode_id for d in session.scalars(select(ReviewDecision))}
+        assert links == {first: finished, second: None}
+        assert close_collection(session, round_id).status == "training"
+        assert close_collection(session, round_id).status == "training"  # closing again changes nothing

@@ -27,8 +27,6 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn
@@ -344,26 +342,12 @@ def _waiting(place: DataPlace, round_id: str, queue: list[str]) -> int:
     )
 
 
-@contextmanager
-def _training_bar() -> Iterator[None]:
-    """`retraining.retrain` takes no progress hook; for the length of the call its `train_job` shows the tqdm
-    epoch bar (`retrain` looks the job up when it is called)."""
-    from functools import partial
-    from unittest import mock
-
-    from vrdagger.policy.jobs import train as train_jobs
-
-    with mock.patch.object(train_jobs, "train_job", partial(train_jobs.train_job, progress_bar=True)):
-        yield
-
-
 def _retrain(place: DataPlace, view: _Round) -> tuple[str, str]:
     """Retrain after the round (found again when it was done) and open the next round: (checkpoint, next id)."""
     from vrdagger.active import retraining
 
     _note(f"{view.name}: retraining on the base demonstrations and the corrections so far")
-    with _training_bar():
-        checkpoint, _ = retraining.retrain(place, view.id)
+    checkpoint, _ = retraining.retrain(place, view.id, progress_bar=True)
     return checkpoint, retraining.next_round(place, view.id, checkpoint)
 
 

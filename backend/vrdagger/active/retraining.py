@@ -10,6 +10,9 @@ that directory's last checkpoint (`train_job`, `resume=True`) and a finished one
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
 from sqlalchemy import select
 
 from vrdagger.active.budgets import RoundBudgets
@@ -18,6 +21,9 @@ from vrdagger.active.round_store import budgets_of, get_round, mark_trained
 from vrdagger.active.rounds import CORRECTION_KINDS
 from vrdagger.data.models import Episode, Round
 from vrdagger.policy.jobs.place import DataPlace
+
+if TYPE_CHECKING:
+    from vrdagger.policy.training import EpochReport
 
 
 def training_set(db, task: str, up_to_index: int) -> list[str]:
@@ -36,9 +42,16 @@ def training_set(db, task: str, up_to_index: int) -> list[str]:
     return list(db.scalars(query))
 
 
-def retrain(place: DataPlace, round_id: str) -> tuple[str, int]:
+def retrain(
+    place: DataPlace,
+    round_id: str,
+    *,
+    progress_bar: bool = False,
+    on_epoch: Callable[[EpochReport], None] | None = None,
+) -> tuple[str, int]:
     """Train the policy that follows round `round_id` (which must have spent a budget); (checkpoint path under
-    DATA_DIR, corrections trained on). The round is then closed."""
+    DATA_DIR, corrections trained on). The round is then closed. `progress_bar` shows the epochs on stderr,
+    `on_epoch` is told each one."""
     from vrdagger.policy.jobs.train import train_job
 
     with place.open_database() as database, database.session() as db:
@@ -57,6 +70,8 @@ def retrain(place: DataPlace, round_id: str) -> tuple[str, int]:
         episodes=corrections,
         with_demos=True,
         meta={"round_id": round_id, "round": index, "corrections": len(corrections)},
+        progress_bar=progress_bar,
+        on_epoch=on_epoch,
     )
     with place.open_database() as database, database.session() as db:
         mark_trained(db, round_id)

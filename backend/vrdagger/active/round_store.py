@@ -13,7 +13,7 @@ from sqlalchemy.orm import Session
 from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.exceptions import NotInQueue, RoundAlreadyOpen
 from vrdagger.active.rounds import CORRECTION_KINDS, SAMPLE_KINDS, RoundUsage, spent_budgets
-from vrdagger.data.models import METHODS, Budget, CollectionTime, Episode, Round, utc_now
+from vrdagger.data.models import METHODS, Budget, CollectionTime, Episode, ReviewDecision, Round, utc_now
 
 
 def open_round(
@@ -100,6 +100,7 @@ def refresh_round(session: Session, round_id: str) -> tuple[RoundUsage, tuple[st
     Returns the usage and the names of the spent budgets.
     """
     row = get_round(session, round_id)
+    link_finished_corrections(session, round_id)
     usage = usage_of(session, round_id)
     used = usage.used()
     for budget in session.scalars(select(Budget).where(Budget.round_id == round_id)):
@@ -110,6 +111,45 @@ def refresh_round(session: Session, round_id: str) -> tuple[RoundUsage, tuple[st
         row.status = "training"
     session.flush()
     return usage, spent
+
+
+def link_finished_corrections(session: Session, round_id: str) -> int:
+    """Tie each finalised correction of the round to the pick it came from, where it is not tied yet (a person's
+    takeover is recorded by its live session, which knows its rollout but not the decision); how many were."""
+    picks = session.scalars(
+        select(ReviewDecision).where(
+            ReviewDecision.round_id == round_id,
+            ReviewDecision.decision == "picked",
+            ReviewDecision.correction_episode_id.is_(None),
+        )
+    )
+    linked = 0
+    for pick in picks:
+        correction = session.scalar(
+            select(Episode.id)
+            .where(
+                Episode.round_id == round_id,
+                Episode.parent_episode_id == pick.episode_id,
+                Episode.kind.in_(CORRECTION_KINDS),
+                Episode.status == "finalised",
+            )
+            .order_by(Episode.created_at, Episode.id)
+        )
+        if correction is not None:
+            pick.correction_episode_id = correction
+            linked += 1
+    return linked
+
+
+def close_collection(session: Session, round_id: str) -> Round:
+    """The manager stops the round's collection early: open -> training (retraining follows), usage recounted
+    first so the round's numbers are final. A round already past collecting stays as it is."""
+    row = get_round(session, round_id)
+    refresh_round(session, round_id)
+    if row.status == "open":
+        row.status = "training"
+        session.flush()
+    return row
 
 
 def mark_trained(session: Session, round_id: str) -> Round:

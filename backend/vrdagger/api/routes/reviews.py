@@ -20,12 +20,19 @@ from sqlalchemy.orm import Session
 from vrdagger.active.collection_times import save_collection_time
 from vrdagger.active.exceptions import ActiveError
 from vrdagger.active.review_store import ensure_takeover_allowed
-from vrdagger.active.round_store import refresh_round
 from vrdagger.active.rounds import CORRECTION_KINDS
 from vrdagger.active.takeover import takeover_config
 from vrdagger.api.deps import AppSettings, DbSession, Store
 from vrdagger.api.round_events import ROLLOUT_POSES, ROLLOUT_VIDEO, queue_items
-from vrdagger.api.routes.rounds import NOT_FOUND, Hex32Path, data_place, http_error, invalid, round_row
+from vrdagger.api.routes.rounds import (
+    NOT_FOUND,
+    Hex32Path,
+    data_place,
+    http_error,
+    invalid,
+    refresh_and_retrain,
+    round_row,
+)
 from vrdagger.api.schemas.rounds import (
     ClipPoses,
     DecisionIn,
@@ -81,10 +88,10 @@ def _collecting(row: Round) -> None:
 
 
 @router.get("/api/rounds/{round_id}/queue", response_model=QueueOut, responses=NOT_FOUND)
-def round_queue(round_id: Hex32Path, db: DbSession, store: Store) -> QueueOut:
+def round_queue(round_id: Hex32Path, request: Request, db: DbSession, store: Store) -> QueueOut:
     """The failed rollouts offered for review now, oldest first, with what each shows: three snippets
     (Corrective) or the whole rollout (HIL). `ready` is false until the worker wrote the media."""
-    row = round_row(db, round_id)
+    row = refresh_and_retrain(request, db, round_id)
     items = queue_items(db, store.media_root, row)
     return QueueOut(round_id=row.id, method=cast(Method, row.method), status=cast(RoundStatus, row.status), items=items)
 
@@ -234,7 +241,7 @@ def decide(
     if not picked:
         time = OperatorTime(watching_s=decision.review_s)  # the review is all its time: watching + deciding
         save_collection_time(db, episode_id, time.collection_time_columns(), round_id=round_id)
-        refresh_round(db, round_id)
+        refresh_and_retrain(request, db, round_id)
         return DecisionOut.from_row(decision)
     if _correction_of(db, decision) is not None:
         return DecisionOut.from_row(decision)

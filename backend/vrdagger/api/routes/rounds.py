@@ -7,6 +7,7 @@ call them and map their refusals to status codes (`http_error`)."""
 from __future__ import annotations
 
 import dataclasses
+import logging
 from typing import Annotated, Any
 
 from fastapi import APIRouter, HTTPException, Path, Query, Request
@@ -24,7 +25,7 @@ from vrdagger.active.exceptions import (
     NotInQueue,
     RoundAlreadyOpen,
 )
-from vrdagger.active.round_store import budgets_of, get_round, refresh_round
+from vrdagger.active.round_store import budgets_of, close_collection, get_round, refresh_round
 from vrdagger.api.deps import AppSettings, DbSession, Store
 from vrdagger.api.round_events import round_events, round_out
 from vrdagger.api.schemas.rounds import (
@@ -42,6 +43,7 @@ from vrdagger.data.paths import EPISODE_ID, BadIdentifier, inside
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.settings import Settings
 
+log = logging.getLogger(__name__)
 router = APIRouter(tags=["rounds"])
 
 Hex32Path = Annotated[str, Path(pattern=EPISODE_ID.pattern, description="32 lowercase hex digits")]
@@ -180,21 +182,45 @@ def list_rounds(
     return RoundList(total=int(total), items=[round_out(db, row) for row in rows])
 
 
+def retrain_when_spent(request: Request, db: Session, round_id: str, before: str) -> None:
+    """A round that has just stopped collecting (a budget spent, or closed) is sent to retraining, by task name
+    on the training queue; the retraining opens the next round. Sent after the status is committed, so the
+    worker reads it."""
+    if before != "open" or round_row(db, round_id).status != "training":
+        return
+    db.commit()
+    settings: Settings = request.app.state.settings
+    place = {"data_dir": str(settings.data_dir), "database_url": settings.resolved_database_url}
+    try:
+        celery_app(request).send_task(
+            "vrdagger.rounds.retrain", args=[round_id, place, 1], queue="training", retry_policy=SEND_RETRY
+        )
+    except Exception:  # noqa: BLE001 - the broker is down: the round waits in "training"; `vrdagger loop resume`
+        log.exception("round %s: the retraining could not be sent", round_id)
+
+
+def refresh_and_retrain(request: Request, db: Session, round_id: str) -> Round:
+    """Recount the round (corrections that people's sessions finished get tied to their picks) and retrain
+    it when that spent a budget."""
+    before = round_row(db, round_id).status
+    refresh_round(db, round_id)
+    retrain_when_spent(request, db, round_id, before)
+    return round_row(db, round_id)
+
+
 @router.get("/api/rounds/{round_id}", response_model=RoundOut, responses=NOT_FOUND)
-def get_round_out(round_id: Hex32Path, db: DbSession) -> RoundOut:
-    return round_out(db, round_row(db, round_id))
+def get_round_out(round_id: Hex32Path, request: Request, db: DbSession) -> RoundOut:
+    return round_out(db, refresh_and_retrain(request, db, round_id))
 
 
 @router.post("/api/rounds/{round_id}/close", response_model=RoundOut, responses=NOT_FOUND)
-def close_round(round_id: Hex32Path, db: DbSession) -> RoundOut:
-    """The manager stops the round's collection: open -> training (retraining follows). A round already past
+def close_round(round_id: Hex32Path, request: Request, db: DbSession) -> RoundOut:
+    """The manager stops the round's collection: open -> training, and retraining is sent. A round already past
     collecting stays as it is."""
-    row = round_row(db, round_id)
-    refresh_round(db, round_id)  # usage recounted, so the round's numbers are final
-    if row.status == "open":
-        row.status = "training"
-        db.flush()
-    return round_out(db, row)
+    before = round_row(db, round_id).status
+    close_collection(db, round_id)
+    retrain_when_spent(request, db, round_id, before)
+    return round_out(db, round_row(db, round_id))
 
 
 @router.patch(
