@@ -334,6 +334,10 @@ def main() -> None:
             "all_streams": previous.get("all_streams"),
             "targets_met": previous.get("targets_met"),
         }
+        before = (previous.get("all_streams") or {}).get("ours", {}).get("time_ms_p50")
+        if before:  # a change is a regression only beyond noise: p50 within 10 % of the previous run
+            ratio = result["all_streams"]["ours"]["time_ms_p50"] / before
+            result["p50_vs_previous"] = {"ratio": ratio, "within_10_percent": ratio <= 1.10}
     result["wall_s"] = time.perf_counter() - started
     OUT.write_text(json.dumps(result, indent=1) + "\n")
     plot(curves, dt)

@@ -315,9 +315,11 @@ def main() -> None:
         "embodiment": "xhand_right",
         "targets": TARGETS,
     }
-    if OUT.exists():  # keep the other path's numbers when only one path is run
-        previous = json.loads(OUT.read_text())
-        result.update({k: previous[k] for k in ("embedded", "redis") if k in previous})
+    previous = json.loads(OUT.read_text()) if OUT.exists() else {}
+    # keep the other path's numbers when only one path is run, and the previous run beside this one
+    result.update({k: previous[k] for k in ("embedded", "redis") if k in previous})
+    if previous:
+        result["previous_run"] = {k: previous.get(k) for k in ("machine", "embedded", "redis", "acceptance")}
     for path, run in (("embedded", embedded), ("redis", redis_path)):
         if args.path in (path, "both"):
             print(f"{path}:", file=sys.stderr)
@@ -329,9 +331,24 @@ def main() -> None:
         if path in result
     }
     result["acceptance"] = acceptance(result)
+    if previous:
+        result["p50_vs_previous"] = p50_vs_previous(result, previous)
     OUT.write_text(json.dumps(result, indent=1) + "\n")
     plot(result)
     print(json.dumps(result["acceptance"], indent=1))
+
+
+def p50_vs_previous(result: dict, previous: dict) -> dict:
+    """Server time per frame, p50, against the previous run per path and session count: a change is a regression
+    only beyond noise (within 10 %)."""
+    out = {}
+    for path in ("embedded", "redis"):
+        for case, now in result.get(path, {}).items():
+            before = previous.get(path, {}).get(case)
+            if case.startswith("sessions_") and isinstance(before, dict) and now is not before:
+                ratio = now["server_frame_ms"]["p50"] / before["server_frame_ms"]["p50"]
+                out[f"{path}/{case}"] = {"ratio": ratio, "within_10_percent": ratio <= 1.10}
+    return out
 
 
 if __name__ == "__main__":
