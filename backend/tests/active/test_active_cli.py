@@ -41,6 +41,20 @@ def _new_place(root: Path, sqlite_template: Path, policy: Path) -> DataPlace:
     return DataPlace(root / "data", f"sqlite:///{root / 'db.sqlite'}")
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _one_thread():
+    """Every run compared here on one torch thread, in this process and in the subprocess (OMP_NUM_THREADS):
+    other thread counts sum the matrix products in another order, and a last-bit change can move a peak."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    os.environ["OMP_NUM_THREADS"] = "1"
+    yield
+    torch.set_num_threads(before)
+    os.environ.pop("OMP_NUM_THREADS", None)
+
+
 @pytest.fixture
 def make_place(tmp_path, sqlite_template, valve_policy):
     return lambda name: _new_place(tmp_path / name, sqlite_template, valve_policy[1])
