@@ -81,14 +81,7 @@ class _Callbacks(TrainingCallback):
     def __init__(self, callbacks: Sequence[TrainingCallback]) -> None:
         self.callbacks = list(callbacks)
 
-    def on_start(
-        self,
-        run_dir: Path,
-        config: DiffusionConfig,
-        resumed_from_epoch: int,
-        total_epochs: int,
-        dataset: dict[str, int],
-    ) -> None:
+    def on_start(self, run_dir, config, resumed_from_epoch, total_epochs, dataset) -> None:
         for cb in self.callbacks:
             cb.on_start(run_dir, config, resumed_from_epoch, total_epochs, dataset)
 
