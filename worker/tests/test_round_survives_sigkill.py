@@ -47,7 +47,8 @@ def policy(tmp_path_factory) -> Path:
     return path
 
 
-def test_a_round_survives_a_killed_worker(tmp_path, policy, redis_url):
+def test_a_round_survives_a_killed_worker(tmp_path, policy, empty_redis_url):
+    redis_url = empty_redis_url
     place, round_id = prepared_round(tmp_path / "var", policy)
     app = make_celery(Settings(data_dir=place.data_dir, redis_url=redis_url))
     from vrdagger_worker.tasks.rounds import run_round

@@ -63,5 +63,5 @@ def test_two_rounds_on_the_embedded_broker(tmp_path, policy):
     _two_rounds(tmp_path, policy, None)
 
 
-def test_two_rounds_on_redis(tmp_path, policy, redis_url):
-    _two_rounds(tmp_path, policy, redis_url)
+def test_two_rounds_on_redis(tmp_path, policy, empty_redis_url):
+    _two_rounds(tmp_path, policy, empty_redis_url)

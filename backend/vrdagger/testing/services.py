@@ -40,11 +40,14 @@ def _wait_for(predicate, timeout: float, what: str) -> None:
     raise RuntimeError(f"{what} did not come up within {timeout:.0f} s")
 
 
+TEST_REDIS_DB = 15  # on a server that is already running, tests keep to a database of their own
+
+
 @contextlib.contextmanager
 def redis_server() -> Iterator[str]:
-    """Yield a Redis URL: the running server on 6379, or a private redis-server on a free port."""
+    """Yield a Redis URL: database 15 of the running server on 6379, or a private redis-server on a free port."""
     if port_open(6379):
-        yield "redis://127.0.0.1:6379/0"
+        yield f"redis://127.0.0.1:6379/{TEST_REDIS_DB}"
         return
     binary = shutil.which("redis-server")
     if binary is None:
@@ -143,3 +146,15 @@ def _can_connect(url: str) -> bool:
         return True
     except psycopg.OperationalError:
         return False
+
+
+def flush_redis(url: str) -> None:
+    """Empty the Redis database `url` names: what one test left queued (a workflow's tail, a dead worker's
+    unacknowledged task) must not reach the next test's workers."""
+    import redis
+
+    client = redis.Redis.from_url(url)
+    try:
+        client.flushdb()
+    finally:
+        client.close()
