@@ -1,35 +1,7 @@
-"""The binary data-plane protocol (docs/protocol.md). Imports nothing else of vrdagger."""
+"""The binary data-plane protocol (docs/protocol.md). Imports nothing else of vrdagger.
 
-from vrdagger.protocol.frames import (  # noqa: F401
-    HAND_JOINTS,
-    MAX_FRAME_BYTES,
-    NO_ACK,
-    VERSION,
-    Button,
-    Command,
-    ControlFrame,
-    ErrorBody,
-    ErrorCode,
-    FrameError,
-    FrameType,
-    HandFrame,
-    Header,
-    InputKind,
-    Mode,
-    Phase,
-    PongBody,
-    ServerPayload,
-    StateFlag,
-    StateFrame,
-    decode_client_frame,
-    decode_header,
-    decode_server_frame,
-    encode_control,
-    encode_error,
-    encode_hand_frame,
-    encode_hello,
-    encode_ping,
-    encode_pong,
-    encode_poses,
-    encode_state,
-)
+The codec is `vrdagger.protocol.frames`; this package re-exports its index (its `__all__`) unchanged.
+"""
+
+from vrdagger.protocol.frames import *  # noqa: F403
+from vrdagger.protocol.frames import __all__ as __all__
