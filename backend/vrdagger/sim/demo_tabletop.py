@@ -10,7 +10,18 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-DEMO_TABLETOP_XML = """
+
+def _finger(name: str, x: float, length: float) -> str:
+    """One of the three long fingers: a capsule along +y from the palm's edge at `x`, flexing about x."""
+    return f"""      <body name="{name}" pos="{x:g} 0.05 0">
+        <joint name="{name}_flex" axis="1 0 0" range="-1.5 0"/>
+        <geom class="finger" fromto="0 0 0 0 {length:g} 0"/>
+      </body>"""
+
+
+_FINGERS = "\n".join(_finger(*f) for f in (("index", 0.03, 0.07), ("middle", 0, 0.075), ("ring", -0.03, 0.065)))
+
+DEMO_TABLETOP_XML = f"""
 <mujoco model="tabletop">
   <option timestep="0.002" gravity="0 0 -9.81"/>
   <visual><global offwidth="256" offheight="256"/></visual>
@@ -36,18 +47,7 @@ DEMO_TABLETOP_XML = """
         <joint name="thumb_flex" axis="0 1 0" range="0 1.5"/>
         <geom class="finger" fromto="0 0 0 0.05 0 0"/>
       </body>
-      <body name="index" pos="0.03 0.05 0">
-        <joint name="index_flex" axis="1 0 0" range="-1.5 0"/>
-        <geom class="finger" fromto="0 0 0 0 0.07 0"/>
-      </body>
-      <body name="middle" pos="0 0.05 0">
-        <joint name="middle_flex" axis="1 0 0" range="-1.5 0"/>
-        <geom class="finger" fromto="0 0 0 0 0.075 0"/>
-      </body>
-      <body name="ring" pos="-0.03 0.05 0">
-        <joint name="ring_flex" axis="1 0 0" range="-1.5 0"/>
-        <geom class="finger" fromto="0 0 0 0 0.065 0"/>
-      </body>
+{_FINGERS}
     </body>
     <body name="cube" pos="0.1 0.05 0.8">
       <freejoint name="cube_root"/>

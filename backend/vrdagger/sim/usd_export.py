@@ -75,14 +75,8 @@ def _add_geom(stage: Usd.Stage, model: mujoco.MjModel, g: int, path: Sdf.Path) -
         prim = UsdGeom.Sphere.Define(stage, path)
         prim.CreateRadiusAttr(float(size[0]))
         scale = None
-    elif kind == t.mjGEOM_CAPSULE:
-        prim = UsdGeom.Capsule.Define(stage, path)
-        prim.CreateRadiusAttr(float(size[0]))
-        prim.CreateHeightAttr(float(2 * size[1]))
-        prim.CreateAxisAttr("Z")
-        scale = None
-    elif kind == t.mjGEOM_CYLINDER:
-        prim = UsdGeom.Cylinder.Define(stage, path)
+    elif kind == t.mjGEOM_CAPSULE or kind == t.mjGEOM_CYLINDER:
+        prim = (UsdGeom.Capsule if kind == t.mjGEOM_CAPSULE else UsdGeom.Cylinder).Define(stage, path)
         prim.CreateRadiusAttr(float(size[0]))
         prim.CreateHeightAttr(float(2 * size[1]))
         prim.CreateAxisAttr("Z")
