@@ -82,34 +82,19 @@ def test_retarget_through_a_real_celery_worker(store, database, database_url, th
     source, _ = simdata.record(store, database, 20, human_from=5, cameras=False)
     register_retargeter("tip-distances", lambda embodiment_id: tip_distances)
     app = make_celery(Settings(data_dir=tmp_path / "var" / "data", redis_url=redis_url))
+
+    def retarget(name: str, retargeter: str):
+        kwargs = {"source_filter": {"episode_ids": [source.id]}, "embodiment_id": "tips3", "name": name}
+        kwargs |= {"retargeter": retargeter, "database_url": database_url, "data_dir": str(store.data_dir)}
+        return app.send_task("vrdagger.datasets.retarget", kwargs=kwargs)
+
     # celery's type comment says start_worker returns an Iterable; @contextmanager makes it a context manager
     with start_worker(  # pyright: ignore[reportGeneralTypeIssues]
         app, pool="threads", concurrency=1, perform_ping_check=False, shutdown_timeout=20
     ):
-        result = app.send_task(
-            "vrdagger.datasets.retarget",
-            kwargs={
-                "source_filter": {"episode_ids": [source.id]},
-                "embodiment_id": "tips3",
-                "name": "via celery",
-                "retargeter": "tip-distances",
-                "database_url": database_url,
-                "data_dir": str(store.data_dir),
-            },
-        )
-        out = result.get(timeout=60)
+        out = retarget("via celery", "tip-distances").get(timeout=60)
         assert len(out["episodes"]) == 1
-        bad = app.send_task(
-            "vrdagger.datasets.retarget",
-            kwargs={
-                "source_filter": {"episode_ids": [source.id]},
-                "embodiment_id": "tips3",
-                "name": "x",
-                "retargeter": "os:system",
-                "database_url": database_url,
-                "data_dir": str(store.data_dir),
-            },
-        )
+        bad = retarget("x", "os:system")
         with pytest.raises(Exception, match="unknown retargeter"):
             bad.get(timeout=60)
     assert store.open(out["episodes"][0]).read("joint_targets").shape == (20, 3)

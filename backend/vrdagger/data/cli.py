@@ -6,6 +6,8 @@ Mounted by the main CLI as `vrdagger dataset`. Bad input exits with code 1 and o
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import NoReturn, TypeVar
 
@@ -28,13 +30,19 @@ def _fail(message: str) -> NoReturn:
     raise typer.Exit(code=1)
 
 
-def _open() -> tuple[EpisodeStore, Database]:
+@contextmanager
+def _opened() -> Iterator[tuple[EpisodeStore, Database]]:
+    """The store and the (migrated) database of the configured DATA_DIR; the database is disposed after."""
     settings = Settings()
     from vrdagger.data.migrate import upgrade
 
     settings.ensure_dirs()
     upgrade(settings.resolved_database_url)
-    return EpisodeStore(settings.data_dir), Database(settings.resolved_database_url)
+    database = Database(settings.resolved_database_url)
+    try:
+        yield EpisodeStore(settings.data_dir), database
+    finally:
+        database.dispose()
 
 
 _Filter = TypeVar("_Filter", bound=EpisodeFilter)
@@ -87,22 +95,21 @@ def export_command(
     )
     if out.exists() and not out.is_dir():
         _fail(f"{out} exists and is not a directory")
-    store, database = _open()
-    from tqdm import tqdm
+    with _opened() as (store, database):
+        from tqdm import tqdm
 
-    bar = tqdm(total=None, unit="episode", desc=f"export {format}", disable=None)
+        bar = tqdm(total=None, unit="episode", desc=f"export {format}", disable=None)
 
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.n)
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
 
-    try:
-        path = export(store, database, format, spec, out, name=name, progress=progress)
-    except ExportError as error:
-        _fail(str(error))
-    finally:
-        bar.close()
-        database.dispose()
+        try:
+            path = export(store, database, format, spec, out, name=name, progress=progress)
+        except ExportError as error:
+            _fail(str(error))
+        finally:
+            bar.close()
     typer.echo(str(path))
 
 
@@ -122,33 +129,23 @@ def stats_command(
     if unknown:
         _fail(f"unknown group {unknown[0]!r} (one of {', '.join(GROUP_COLUMNS)})")
     spec = _filter(EpisodeFilter, kind=kind, task_id=task)
-    store, database = _open()
-    try:
-        with database.session() as db:
-            typer.echo(json.dumps(statistics(db, spec, groups), indent=1))
-    finally:
-        database.dispose()
+    with _opened() as (_, database), database.session() as db:
+        typer.echo(json.dumps(statistics(db, spec, groups), indent=1))
 
 
 @dataset_app.command("recover")
 def recover_command() -> None:
     """Salvage interrupted recordings and make the store and the database agree (also done at startup)."""
-    store, database = _open()
-    try:
+    with _opened() as (store, database):
         report = recover_interrupted(store, database)
-    finally:
-        database.dispose()
     typer.echo(json.dumps(report.__dict__, indent=1))
 
 
 @dataset_app.command("verify")
 def verify_command() -> None:
     """Check that every episode row has its directory and vice versa; exit 1 if not."""
-    store, database = _open()
-    try:
+    with _opened() as (store, database):
         report = verify(store, database)
-    finally:
-        database.dispose()
     typer.echo(json.dumps(report.__dict__, indent=1))
     if not report.ok:
         _fail(

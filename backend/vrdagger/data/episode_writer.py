@@ -16,7 +16,7 @@ import fcntl
 import os
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 import zarr
@@ -34,6 +34,16 @@ if TYPE_CHECKING:
 FORMAT_VERSION = 1
 STAGING_PREFIX = ".new-"  # a recording directory before it is visible (see EpisodeWriter)
 MAX_STEPS = 1 << 24  # capacity of an array while recording (155 h at 30 Hz); only written chunks use disk
+
+
+class WriterOptions(TypedDict, total=False):
+    """How an `EpisodeWriter` writes (the defaults are its own): steps per chunk, fsync every chunk, chunks
+    written in the background, by a child process rather than a thread."""
+
+    chunk_steps: int
+    fsync_chunks: bool
+    background: bool
+    chunk_process: bool
 
 
 class EpisodeWriter:

@@ -31,7 +31,7 @@ import shutil
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, Unpack
 
 import numpy as np
 import zarr
@@ -39,7 +39,7 @@ import zarr
 from vrdagger.data.durable_files import read_json
 from vrdagger.data.episode_finalisation import clamp_segments, finish_directory
 from vrdagger.data.episode_reader import EpisodeReader
-from vrdagger.data.episode_writer import STAGING_PREFIX, EpisodeWriter
+from vrdagger.data.episode_writer import STAGING_PREFIX, EpisodeWriter, WriterOptions
 from vrdagger.data.paths import check_episode_id, inside
 from vrdagger.data.store_errors import EpisodeNotFound
 from vrdagger.data.zarr_arrays import member_array, truncate
@@ -102,24 +102,8 @@ class EpisodeStore:
         return stale
 
     # --- writing -----------------------------------------------------------------------------------------
-    def create(
-        self,
-        episode_id: str,
-        meta: dict,
-        chunk_steps: int = 32,
-        fsync_chunks: bool = False,
-        background: bool = True,
-        chunk_process: bool = False,
-    ) -> EpisodeWriter:
-        return EpisodeWriter(
-            self,
-            episode_id,
-            meta,
-            chunk_steps=chunk_steps,
-            fsync_chunks=fsync_chunks,
-            background=background,
-            chunk_process=chunk_process,
-        )
+    def create(self, episode_id: str, meta: dict, **options: Unpack[WriterOptions]) -> EpisodeWriter:
+        return EpisodeWriter(self, episode_id, meta, **options)
 
     def write_episode(self, episode_id: str, meta: dict, arrays: dict[str, np.ndarray]) -> dict:
         """Write a complete episode from whole arrays (derived datasets, imports), with the same atomicity."""
