@@ -100,3 +100,19 @@ def database_url(request, tmp_path: Path, sqlite_template: Path) -> str:
     url = request.getfixturevalue("migrated_postgres")
     _truncate_all(url)
     return url
+
+
+# ---- a tiny trained Valve policy, shared by the policy, active-loop and active API suites --------------------
+@pytest.fixture(scope="session")
+def tiny_valve(tmp_path_factory):
+    """The tiny Valve policy of `vrdagger.testing.tiny_policy`, trained once per session: it fails, which is what
+    review needs. (the training's result, the demos)"""
+    from vrdagger.testing.tiny_policy import train_tiny_valve_policy
+
+    return train_tiny_valve_policy(tmp_path_factory.mktemp("valve"))
+
+
+@pytest.fixture(scope="session")
+def valve_checkpoint(tiny_valve) -> Path:
+    """The tiny Valve policy's final checkpoint."""
+    return tiny_valve[0].final_checkpoint

@@ -21,18 +21,12 @@ SETTINGS = LoopSettings(
 
 
 def base_policy(path: Path) -> None:
-    """A tiny Valve policy (4 scripted demos, 2 epochs) at `path`: it fails, so there is something to review."""
+    """The tiny Valve policy (`vrdagger.testing.tiny_policy`) at `path`: it fails, so there is something to review."""
     import shutil
 
-    import torch
+    from vrdagger.testing.tiny_policy import train_tiny_valve_policy
 
-    from vrdagger.policy.configuration_diffusion import DiffusionConfig
-    from vrdagger.policy.demos import collect_expert_demos
-    from vrdagger.policy.training import train
-
-    torch.set_num_threads(1)
-    demos = collect_expert_demos("valve", 4, seed=0, num_envs=4, nthread=1)
-    result = train(DiffusionConfig.preset("tiny", epochs=2), demos.episodes, path.parent / "base-run", resume=False)
+    result, _ = train_tiny_valve_policy(path.parent / "base-run")
     path.parent.mkdir(parents=True, exist_ok=True)
     shutil.copy(result.final_checkpoint, path)
 

@@ -36,21 +36,11 @@ def add_episode(database: Database):
 
 
 @pytest.fixture(scope="session")
-def valve_policy(tmp_path_factory):
-    """A tiny Valve state policy (4 scripted demos, 2 epochs): it fails, which is what review needs."""
-    import torch
-
+def valve_policy(valve_checkpoint):
+    """The tiny Valve policy (tests/conftest.py), loaded: it fails, which is what review needs. (policy, checkpoint)"""
     from vrdagger.policy.checkpoint import load_policy
-    from vrdagger.policy.configuration_diffusion import DiffusionConfig
-    from vrdagger.policy.demos import collect_expert_demos
-    from vrdagger.policy.training import train
 
-    torch.set_num_threads(1)
-    demos = collect_expert_demos("valve", 4, seed=0, num_envs=4, nthread=1)
-    result = train(
-        DiffusionConfig.preset("tiny", epochs=2), demos.episodes, tmp_path_factory.mktemp("valve"), resume=False
-    )
-    return load_policy(result.final_checkpoint), result.final_checkpoint
+    return load_policy(valve_checkpoint), valve_checkpoint
 
 
 @pytest.fixture

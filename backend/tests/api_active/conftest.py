@@ -1,6 +1,6 @@
-"""Fixtures for the active loop's API: a tiny Valve policy that fails, and rounds prepared through the real engine
-(rollouts, the review queue, traces, snippets and media), copied per test into the DATA_DIR of a real app on a
-real SQLite file."""
+"""Fixtures for the active loop's API: rounds prepared through the real engine with the tiny Valve policy that fails
+(`valve_checkpoint`, tests/conftest.py): rollouts, the review queue, traces, snippets and media, copied per test
+into the DATA_DIR of a real app on a real SQLite file."""
 
 from __future__ import annotations
 
@@ -29,23 +29,6 @@ BUDGETS = {"corrections_per_round": 3, "reviews_per_batch": 3, "retrain_after_sa
 
 def app_settings(var: Path) -> Settings:
     return Settings(data_dir=var / "data", frontend_dist=var.parent / "no-frontend")
-
-
-@pytest.fixture(scope="session")
-def valve_checkpoint(tmp_path_factory) -> Path:
-    """A tiny Valve state policy (4 scripted demos, 2 epochs): it fails, which is what review needs."""
-    import torch
-
-    from vrdagger.policy.configuration_diffusion import DiffusionConfig
-    from vrdagger.policy.demos import collect_expert_demos
-    from vrdagger.policy.training import train
-
-    torch.set_num_threads(1)
-    demos = collect_expert_demos("valve", 4, seed=0, num_envs=4, nthread=1)
-    result = train(
-        DiffusionConfig.preset("tiny", epochs=2), demos.episodes, tmp_path_factory.mktemp("valve"), resume=False
-    )
-    return Path(result.final_checkpoint)
 
 
 def install_checkpoint(settings: Settings, checkpoint: Path) -> None:

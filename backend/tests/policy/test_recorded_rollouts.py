@@ -5,27 +5,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import torch
 
-from vrdagger.policy.configuration_diffusion import DiffusionConfig
-from vrdagger.policy.demos import collect_expert_demos
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy
 from vrdagger.policy.recorded_rollouts import record_rollouts
-from vrdagger.policy.training import train
 from vrdagger.sim.env import VRDaggerEnv
 from vrdagger.sim.state import SimState
 
 
 @pytest.fixture(scope="module")
-def valve_policy(tmp_path_factory) -> DiffusionPolicy:
-    torch.set_num_threads(1)
-    demos = collect_expert_demos("valve", 4, seed=0, num_envs=4, nthread=1)
-    result = train(
-        DiffusionConfig.preset("tiny", epochs=2), demos.episodes, tmp_path_factory.mktemp("valve"), resume=False
-    )
+def valve_policy(valve_checkpoint) -> DiffusionPolicy:
     from vrdagger.policy.checkpoint import load_policy
 
-    return load_policy(result.final_checkpoint)
+    return load_policy(valve_checkpoint)
 
 
 def test_rollouts_keep_every_state_and_replay_exactly(valve_policy):
