@@ -37,7 +37,7 @@ from vrdagger.policy.checkpoint import load_checkpoint, load_policy
 from vrdagger.policy.configuration_diffusion import DiffusionConfig
 from vrdagger.policy.dataset import EpisodeDataset
 from vrdagger.policy.demos import collect_expert_demos
-from vrdagger.policy.evaluation import evaluate
+from vrdagger.policy.evaluation import EvaluationOptions, evaluate
 from vrdagger.policy.mc_dropout import MCDropoutScorer
 from vrdagger.policy.training import build_policy, train
 
@@ -145,14 +145,8 @@ def speed(
     out["train_batch_size"] = config.batch_size
     # evaluation, 2 cores
     torch.set_num_threads(2)
-    ev = evaluate(
-        policy,
-        "valve",
-        n_episodes=eval_episodes,
-        num_envs=min(256, eval_episodes),
-        nthread=2,
-        time_limit=eval_time_limit,
-    )
+    options = EvaluationOptions("valve", n_episodes=eval_episodes, num_envs=min(256, eval_episodes), nthread=2)
+    ev = evaluate(policy, options, time_limit=eval_time_limit)
     r = ev.results["default"]
     out["evaluation"] = {
         "episodes": eval_episodes,
@@ -282,7 +276,7 @@ def quality(args, checkpoint: Path | None) -> tuple[dict, object, list, tuple[li
     else:
         train_info = {"checkpoint_reused": str(checkpoint)}
     policy = load_policy(checkpoint)
-    ev = evaluate(policy, "valve", n_episodes=100, difficulties=("default", "hard"), num_envs=100, nthread=2)
+    ev = evaluate(policy, EvaluationOptions("valve", 100, ("default", "hard"), num_envs=100, nthread=2))
     in_traces, out_traces = ood_traces(policy, demos.episodes, args.seed)
     in_u, out_u = [t.mean() for t in in_traces], [t.mean() for t in out_traces]
     summary = ev.summary()["difficulties"]

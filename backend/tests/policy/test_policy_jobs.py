@@ -14,6 +14,7 @@ from vrdagger.data.models import Checkpoint, Evaluation, TrainingRun
 from vrdagger.policy.checkpoint import load_checkpoint
 from vrdagger.policy.configuration_diffusion import ConfigError
 from vrdagger.policy.dataset import DatasetError
+from vrdagger.policy.evaluation import EvaluationOptions
 from vrdagger.policy.jobs.evaluate import evaluate_job
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.policy.jobs.score import score_job
@@ -107,11 +108,8 @@ def test_evaluate_job_records_one_evaluation_per_difficulty(recorded, trained):
     reports = []
     evaluated = evaluate_job(
         run.checkpoint,
+        EvaluationOptions(n_episodes=2, difficulties=["default", "hard"], num_envs=2, nthread=1),
         place=place,
-        n_episodes=2,
-        difficulties=["default", "hard"],
-        num_envs=2,
-        nthread=1,
         checkpoint_id=run.checkpoint_id,
         progress=lambda done, total: reports.append((done, total)),
     )
@@ -124,4 +122,5 @@ def test_evaluate_job_records_one_evaluation_per_difficulty(recorded, trained):
             (run.checkpoint_id, "default", 2),
             (run.checkpoint_id, "hard", 2),
         }
-    assert evaluate_job(run.checkpoint, place=place, n_episodes=1, num_envs=1, nthread=1).evaluation_ids is None
+    one = EvaluationOptions(n_episodes=1, num_envs=1, nthread=1)
+    assert evaluate_job(run.checkpoint, one, place=place).evaluation_ids is None

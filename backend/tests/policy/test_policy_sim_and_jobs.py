@@ -5,41 +5,28 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pytest
-import torch
 from synthetic_episodes import reach_episodes
 from typer import Typer
 from typer.testing import CliRunner
 
 from vrdagger.policy import cli
 from vrdagger.policy.checkpoint import load_policy
-from vrdagger.policy.configuration_diffusion import DiffusionConfig
-from vrdagger.policy.demos import collect_expert_demos
-from vrdagger.policy.evaluation import evaluate
+from vrdagger.policy.evaluation import EvaluationOptions, evaluate
 from vrdagger.policy.mc_dropout import MCDropoutScorer
 from vrdagger.policy.sim_adapter import sanitize_actions
 from vrdagger.policy.training import train
 
 
-@pytest.fixture(scope="module")
-def valve_policy(tmp_path_factory):
-    torch.set_num_threads(1)
-    demos = collect_expert_demos("valve", 4, seed=0, num_envs=4, nthread=1)
-    cfg = DiffusionConfig.preset("tiny", epochs=2)
-    result = train(cfg, demos.episodes, tmp_path_factory.mktemp("valve"), resume=False)
-    return result, demos
-
-
-def test_expert_demos_have_policy_fields(valve_policy):
-    _, demos = valve_policy
+def test_expert_demos_have_policy_fields(tiny_valve):
+    _, demos = tiny_valve
     assert len(demos.episodes) == 4 and len(demos.seeds) == 4
     ep = demos.episodes[0]
     assert ep["proprio"].shape[1] == 12 + 9 and ep["action"].shape[1] == 12 + 9
     assert len(ep["proprio"]) == len(ep["action"]) == len(ep["object"])
 
 
-def test_batched_evaluation_one_policy_call_per_chunk(valve_policy):
-    result, _ = valve_policy
+def test_batched_evaluation_one_policy_call_per_chunk(tiny_valve):
+    result, _ = tiny_valve
     policy = load_policy(result.final_checkpoint)
     calls = []
     original = policy.select_actions
@@ -49,7 +36,7 @@ def test_batched_evaluation_one_policy_call_per_chunk(valve_policy):
         return original(obs, **kw)
 
     policy.select_actions = counting
-    ev = evaluate(policy, "valve", n_episodes=6, num_envs=3, nthread=1, time_limit=1.2)
+    ev = evaluate(policy, EvaluationOptions("valve", n_episodes=6, num_envs=3, nthread=1), time_limit=1.2)
     r = ev.results["default"]
     assert r.n_episodes == 6 and len(r.success) == 6 and r.seeds == list(range(1_000_000, 1_000_006))
     assert 0.0 <= r.success_rate <= 1.0 and r.subtask_rate >= r.success_rate
@@ -183,7 +170,7 @@ def test_cli_train_score_and_bad_input(tmp_path):
     assert res.exit_code == 1 and "unknown preset" in res.stderr
 
 
-def test_scoring_a_valve_demo(valve_policy):
-    result, demos = valve_policy
+def test_scoring_a_valve_demo(tiny_valve):
+    result, demos = tiny_valve
     trace = MCDropoutScorer(load_policy(result.final_checkpoint)).score_episode(demos.episodes[0])
     assert trace.shape == (len(demos.episodes[0]["action"]),) and np.all(np.isfinite(trace))

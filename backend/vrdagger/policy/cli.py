@@ -133,23 +133,22 @@ def evaluate(
     out: Annotated[Path | None, typer.Option(help="write the full result as JSON")] = None,
 ) -> None:
     """Roll a policy out on N episodes per difficulty (batched) and report success / subtask / time."""
+    from vrdagger.policy.evaluation import EvaluationOptions
     from vrdagger.policy.jobs.evaluate import evaluate_job
     from vrdagger.policy.jobs.place import DataPlace
 
+    options = EvaluationOptions(
+        task=task,
+        n_episodes=episodes,
+        difficulties=difficulty or ["default"],
+        seed=seed,
+        num_envs=num_envs,
+        nthread=nthread,
+        num_inference_steps=ddim_steps,
+    )
     bar = _Bar("evaluate", "episode")
     try:
-        evaluated = evaluate_job(
-            checkpoint,
-            place=DataPlace.resolve(),
-            task=task,
-            n_episodes=episodes,
-            difficulties=difficulty or ["default"],
-            seed=seed,
-            num_envs=num_envs,
-            nthread=nthread,
-            ddim_steps=ddim_steps,
-            progress=bar,
-        )
+        evaluated = evaluate_job(checkpoint, options, place=DataPlace.resolve(), progress=bar)
     except BAD_INPUT as error:
         _fail(_message(error))
     finally:

@@ -102,35 +102,53 @@ class _BatchRenderer:
         self.renderer.close()
 
 
+@dataclass(frozen=True)
+class EvaluationOptions:
+    """What an evaluation rolls out: `n_episodes` seeds (from `seed`) per difficulty of `task`, on `num_envs`
+    simulations stepped by `nthread` threads (0: all cores); `num_inference_steps` overrides the DDIM steps."""
+
+    task: str = "valve"
+    n_episodes: int = 100
+    difficulties: Sequence[str] = ("default",)
+    seed: int = EVAL_SEED
+    num_envs: int = 256
+    nthread: int = 0
+    num_inference_steps: int | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "difficulties", tuple(self.difficulties))
+
+    @property
+    def total_episodes(self) -> int:
+        return self.n_episodes * len(self.difficulties)
+
+
 def evaluate(
     policy: DiffusionPolicy,
-    task: str = "valve",
-    n_episodes: int = 100,
-    difficulties: Sequence[str] = ("default",),
-    seed: int = EVAL_SEED,
-    num_envs: int = 256,
-    nthread: int = 0,
+    options: EvaluationOptions = EvaluationOptions(),
+    *,
     embodiment: str = "xhand_right",
     time_limit: float | None = None,
     image_size: tuple[int, int] | None = None,
-    num_inference_steps: int | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> EvaluationResult:
-    """Roll the policy out on `n_episodes` seeds per difficulty; see the module docstring."""
+    """Roll the policy out on `options.n_episodes` seeds per difficulty; see the module docstring."""
     from vrdagger.sim.batched import BatchedEnv
 
+    task, n_episodes, difficulties, seed = options.task, options.n_episodes, options.difficulties, options.seed
+    num_inference_steps = options.num_inference_steps
     cfg = policy.config
     cameras = policy.shapes.cameras if cfg.uses_images else ()
     size = image_size or policy.shapes.image_size
-    num_envs = max(1, min(num_envs, n_episodes))
+    num_envs = max(1, min(options.num_envs, n_episodes))
     kwargs = {"time_limit": time_limit} if time_limit is not None else {}
-    env = BatchedEnv(task, embodiment, num_envs=num_envs, nthread=nthread, **kwargs)
+    env = BatchedEnv(task, embodiment, num_envs=num_envs, nthread=options.nthread, **kwargs)
     renderer = _BatchRenderer(env, cameras, size) if cameras else None
     policy.eval()
     generator = torch.Generator(device=policy.device).manual_seed(seed)
     t_all = time.perf_counter()
     results = {}
-    total = n_episodes * len(difficulties)
+    total = options.total_episodes
     done_count = 0
     try:
         for difficulty in difficulties:

@@ -72,16 +72,13 @@ def evaluate(
     num_envs: int = 256,
     database_url: str | None = None,
 ) -> dict:
+    from vrdagger.policy.evaluation import EvaluationOptions
     from vrdagger.policy.jobs.evaluate import evaluate_job
 
     evaluated = evaluate_job(
         checkpoint,
+        EvaluationOptions(task, n_episodes, difficulties or ("default",), seed, num_envs),
         place=_place(database_url=database_url),
-        task=task,
-        n_episodes=n_episodes,
-        difficulties=difficulties or ("default",),
-        seed=seed,
-        num_envs=num_envs,
         checkpoint_id=checkpoint_id,
         progress=lambda d, n: _progress(self, done=d, total=n),
     )

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from vrdagger.policy.evaluation import EVAL_SEED, EvaluationResult
+from vrdagger.policy.evaluation import EvaluationOptions, EvaluationResult
 from vrdagger.policy.jobs.place import DataPlace
 
 
@@ -18,15 +18,9 @@ class EvaluatedCheckpoint:
 
 def evaluate_job(
     checkpoint: str | Path,
+    options: EvaluationOptions = EvaluationOptions(),
     *,
     place: DataPlace,
-    task: str = "valve",
-    n_episodes: int = 100,
-    difficulties: Sequence[str] = ("default",),
-    seed: int = EVAL_SEED,
-    num_envs: int = 256,
-    nthread: int = 0,
-    ddim_steps: int | None = None,
     checkpoint_id: str | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> EvaluatedCheckpoint:
@@ -37,21 +31,10 @@ def evaluate_job(
     from vrdagger.policy.tracking import record_evaluation
 
     policy = load_policy(checkpoint)
-    difficulties = tuple(difficulties)
     if progress is not None:
-        progress(0, n_episodes * len(difficulties))
-    result = evaluate(
-        policy,
-        task,
-        n_episodes,
-        difficulties,
-        seed=seed,
-        num_envs=num_envs,
-        nthread=nthread,
-        num_inference_steps=ddim_steps,
-        progress=progress,
-    )
+        progress(0, options.total_episodes)
+    result = evaluate(policy, options, progress=progress)
     if not checkpoint_id:
         return EvaluatedCheckpoint(result, None)
     with place.open_database() as database:
-        return EvaluatedCheckpoint(result, record_evaluation(database, checkpoint_id, task, result))
+        return EvaluatedCheckpoint(result, record_evaluation(database, checkpoint_id, options.task, result))
