@@ -5,9 +5,10 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Annotated
 
-from fastapi import Depends, Request
+from fastapi import Depends, HTTPException, Path, Request
 from sqlalchemy.orm import Session
 
+from vrdagger.data.paths import EPISODE_ID
 from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import Settings
 
@@ -33,3 +34,11 @@ def get_db(request: Request) -> Iterator[Session]:
 DbSession = Annotated[Session, Depends(get_db, scope="function")]
 Store = Annotated[EpisodeStore, Depends(get_store)]
 AppSettings = Annotated[Settings, Depends(get_settings_dep)]
+
+# a path parameter naming a row by its id (episodes, rounds, snippets)
+Hex32Path = Annotated[str, Path(pattern=EPISODE_ID.pattern, description="32 lowercase hex digits")]
+
+
+def http_refusal(status_code: int, error: Exception) -> HTTPException:
+    """An HTTP error whose detail is the refusal's message (without the quotes a KeyError's str puts round it)."""
+    return HTTPException(status_code=status_code, detail=str(error).strip("'\""))

@@ -8,7 +8,7 @@ from fastapi import APIRouter, HTTPException, Path, Query
 from fastapi.responses import FileResponse
 from sqlalchemy.orm import Session
 
-from vrdagger.api.deps import DbSession, Store
+from vrdagger.api.deps import DbSession, Hex32Path, Store, http_refusal
 from vrdagger.api.schemas.episodes import (
     Discard,
     EpisodeDetail,
@@ -24,18 +24,17 @@ from vrdagger.api.schemas.episodes import (
 from vrdagger.data import episodes as service
 from vrdagger.data.media import episode_media
 from vrdagger.data.models import Episode, Snippet
-from vrdagger.data.paths import EPISODE_ID, NAME
+from vrdagger.data.paths import NAME
 from vrdagger.data.store_errors import EpisodeNotFound
 
 router = APIRouter(tags=["episodes"])
 
-EpisodeId = Annotated[str, Path(pattern=EPISODE_ID.pattern, description="32 lowercase hex digits")]
 CameraName = Annotated[str, Path(pattern=NAME.pattern)]
 SegmentIndex = Annotated[int, Path(ge=0)]
 
 
 def _not_found(error: Exception) -> HTTPException:
-    return HTTPException(status_code=404, detail=str(error).strip("'\""))
+    return http_refusal(404, error)
 
 
 def _finished_episode(db: Session, episode_id: str) -> Episode:
@@ -65,7 +64,7 @@ def episode_statistics(query: Annotated[StatisticsQuery, Query()], db: DbSession
 
 
 @router.get("/api/episodes/{episode_id}", response_model=EpisodeDetail)
-def get_episode(episode_id: EpisodeId, db: DbSession, store: Store) -> EpisodeDetail:
+def get_episode(episode_id: Hex32Path, db: DbSession, store: Store) -> EpisodeDetail:
     try:
         row = service.get_episode(db, episode_id)
     except service.NotFound as error:
@@ -83,7 +82,7 @@ def get_episode(episode_id: EpisodeId, db: DbSession, store: Store) -> EpisodeDe
 
 @router.get("/api/episodes/{episode_id}/poses", response_model=PoseTrack)
 def episode_poses(
-    episode_id: EpisodeId, db: DbSession, store: Store, stride: Annotated[int, Query(ge=1, le=100)] = 1
+    episode_id: Hex32Path, db: DbSession, store: Store, stride: Annotated[int, Query(ge=1, le=100)] = 1
 ) -> PoseTrack:
     """The episode's pose track: every `stride`-th recorded state restored into the task's model."""
     from vrdagger.sim.replay import replay_body_poses
@@ -114,7 +113,7 @@ def episode_poses(
 
 
 @router.patch("/api/episodes/{episode_id}", response_model=EpisodeSummary)
-def label_episode(episode_id: EpisodeId, body: EpisodeLabel, db: DbSession) -> EpisodeSummary:
+def label_episode(episode_id: Hex32Path, body: EpisodeLabel, db: DbSession) -> EpisodeSummary:
     try:
         row = service.label_episode(db, episode_id, **body.model_dump(exclude_unset=True))
     except service.NotFound as error:
@@ -124,7 +123,7 @@ def label_episode(episode_id: EpisodeId, body: EpisodeLabel, db: DbSession) -> E
 
 
 @router.post("/api/episodes/{episode_id}/discard", response_model=EpisodeSummary)
-def discard_episode(episode_id: EpisodeId, db: DbSession, body: Discard | None = None) -> EpisodeSummary:
+def discard_episode(episode_id: Hex32Path, db: DbSession, body: Discard | None = None) -> EpisodeSummary:
     try:
         return EpisodeSummary.from_row(service.discard_episode(db, episode_id, (body or Discard()).reason))
     except service.NotFound as error:
@@ -132,7 +131,7 @@ def discard_episode(episode_id: EpisodeId, db: DbSession, body: Discard | None =
 
 
 @router.post("/api/episodes/{episode_id}/restore", response_model=EpisodeSummary)
-def restore_episode(episode_id: EpisodeId, db: DbSession) -> EpisodeSummary:
+def restore_episode(episode_id: Hex32Path, db: DbSession) -> EpisodeSummary:
     try:
         return EpisodeSummary.from_row(service.restore_episode(db, episode_id))
     except service.NotFound as error:
@@ -140,7 +139,7 @@ def restore_episode(episode_id: EpisodeId, db: DbSession) -> EpisodeSummary:
 
 
 @router.patch("/api/episodes/{episode_id}/segments/{index}", response_model=SegmentOut)
-def label_segment(episode_id: EpisodeId, index: SegmentIndex, body: SegmentLabel, db: DbSession) -> SegmentOut:
+def label_segment(episode_id: Hex32Path, index: SegmentIndex, body: SegmentLabel, db: DbSession) -> SegmentOut:
     try:
         return SegmentOut.from_row(service.label_segment(db, episode_id, index, **body.model_dump(exclude_unset=True)))
     except service.NotFound as error:
@@ -149,7 +148,7 @@ def label_segment(episode_id: EpisodeId, index: SegmentIndex, body: SegmentLabel
 
 @router.post("/api/episodes/{episode_id}/segments/{index}/discard", response_model=SegmentOut)
 def discard_segment(
-    episode_id: EpisodeId, index: SegmentIndex, body: Discard | None = None, *, db: DbSession
+    episode_id: Hex32Path, index: SegmentIndex, body: Discard | None = None, *, db: DbSession
 ) -> SegmentOut:
     try:
         return SegmentOut.from_row(service.discard_segment(db, episode_id, index, (body or Discard()).reason))
@@ -158,7 +157,7 @@ def discard_segment(
 
 
 @router.post("/api/episodes/{episode_id}/segments/{index}/restore", response_model=SegmentOut)
-def restore_segment(episode_id: EpisodeId, index: SegmentIndex, db: DbSession) -> SegmentOut:
+def restore_segment(episode_id: Hex32Path, index: SegmentIndex, db: DbSession) -> SegmentOut:
     try:
         return SegmentOut.from_row(service.restore_segment(db, episode_id, index))
     except service.NotFound as error:
@@ -171,7 +170,7 @@ def restore_segment(episode_id: EpisodeId, index: SegmentIndex, db: DbSession) -
     responses={200: {"content": {"video/mp4": {}}}, 404: {"description": "no such episode or camera"}},
 )
 def episode_video(
-    episode_id: EpisodeId,
+    episode_id: Hex32Path,
     camera: CameraName,
     start: Annotated[int | None, Query(ge=0)] = None,
     stop: Annotated[int | None, Query(ge=1)] = None,
@@ -194,7 +193,7 @@ def episode_video(
     response_class=FileResponse,
     responses={200: {"content": {"video/mp4": {}}}, 404: {"description": "no such snippet or media"}},
 )
-def snippet_video(snippet_id: EpisodeId, db: DbSession, store: Store) -> FileResponse:
+def snippet_video(snippet_id: Hex32Path, db: DbSession, store: Store) -> FileResponse:
     row = db.get(Snippet, snippet_id)
     if row is None or not row.media_path:
         raise HTTPException(status_code=404, detail=f"snippet {snippet_id} has no media")

@@ -22,11 +22,10 @@ from vrdagger.active.exceptions import ActiveError
 from vrdagger.active.review_store import ensure_takeover_allowed
 from vrdagger.active.rounds import CORRECTION_KINDS
 from vrdagger.active.takeover import takeover_config
-from vrdagger.api.deps import AppSettings, DbSession, Store
+from vrdagger.api.deps import AppSettings, DbSession, Hex32Path, Store
 from vrdagger.api.round_events import ROLLOUT_POSES, ROLLOUT_VIDEO, queue_items
 from vrdagger.api.routes.rounds import (
     NOT_FOUND,
-    Hex32Path,
     data_place,
     http_error,
     invalid,

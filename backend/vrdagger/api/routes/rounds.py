@@ -10,7 +10,7 @@ import dataclasses
 import logging
 from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException, Path, Query, Request
+from fastapi import APIRouter, HTTPException, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import StreamingResponse
 from sqlalchemy import func, select
@@ -26,7 +26,7 @@ from vrdagger.active.exceptions import (
     RoundAlreadyOpen,
 )
 from vrdagger.active.round_store import budgets_of, close_collection, get_round, refresh_round
-from vrdagger.api.deps import AppSettings, DbSession, Store
+from vrdagger.api.deps import AppSettings, DbSession, Hex32Path, Store, http_refusal
 from vrdagger.api.round_events import round_events, round_out
 from vrdagger.api.schemas.rounds import (
     BudgetsPatch,
@@ -39,14 +39,13 @@ from vrdagger.api.schemas.rounds import (
     RoundStatus,
 )
 from vrdagger.data.models import Budget, Round, Task
-from vrdagger.data.paths import EPISODE_ID, BadIdentifier, inside
+from vrdagger.data.paths import BadIdentifier, inside
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.settings import Settings
 
 log = logging.getLogger(__name__)
 router = APIRouter(tags=["rounds"])
 
-Hex32Path = Annotated[str, Path(pattern=EPISODE_ID.pattern, description="32 lowercase hex digits")]
 START_QUEUE = "default"  # the workers' queue for the rest (vrdagger_worker.app.QUEUES): the start task routes there
 SEND_RETRY = {"max_retries": 3, "interval_start": 0, "interval_step": 0.5, "interval_max": 1.0}
 NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": ErrorOut, "description": "no such round"}}
@@ -56,7 +55,7 @@ def http_error(error: ActiveError) -> HTTPException:
     """The status of each refusal of the active loop (docs/active.md): 404, 409 or 422, with its reason."""
     status = {NotInQueue: 404, AlreadyDecided: 409, DiscardedEpisode: 409, RoundAlreadyOpen: 409, InvalidBudget: 422}
     code = next((code for kind, code in status.items() if isinstance(error, kind)), 409)
-    return HTTPException(status_code=code, detail=str(error).strip("'\""))
+    return http_refusal(code, error)
 
 
 def invalid(loc: tuple[str | int, ...], message: str) -> RequestValidationError:

@@ -7,6 +7,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from vrdagger.api.schemas.rows import RowOut
 from vrdagger.data import episodes as service
 from vrdagger.data.models import CollectionTime, Episode, Segment, Snippet
 
@@ -28,7 +29,7 @@ class StatisticsQuery(_FilteredQuery):
     group_by: list[service.GroupBy] = Field(default_factory=lambda: ["task", "kind"])
 
 
-class SegmentOut(BaseModel):
+class SegmentOut(RowOut):
     index: int
     actor: str
     label: str
@@ -42,10 +43,10 @@ class SegmentOut(BaseModel):
 
     @classmethod
     def from_row(cls, row: Segment) -> SegmentOut:
-        return cls(**{name: getattr(row, name) for name in cls.model_fields})
+        return cls.of_row(row)
 
 
-class EpisodeSummary(BaseModel):
+class EpisodeSummary(RowOut):
     id: str
     kind: str
     status: str
@@ -74,14 +75,9 @@ class EpisodeSummary(BaseModel):
     created_at: datetime
     finished_at: datetime | None
 
-    @staticmethod
-    def columns(row: Episode) -> dict:
-        """The row's values of the summary's fields (a detail adds its own to them)."""
-        return {name: getattr(row, name) for name in EpisodeSummary.model_fields}
-
     @classmethod
     def from_row(cls, row: Episode) -> EpisodeSummary:
-        return cls(**cls.columns(row))
+        return cls.of_row(row)
 
 
 class MediaOut(BaseModel):
@@ -89,7 +85,7 @@ class MediaOut(BaseModel):
     url: str
 
 
-class SnippetOut(BaseModel):
+class SnippetOut(RowOut):
     id: str
     centre_step: int
     window_steps: int
@@ -99,14 +95,7 @@ class SnippetOut(BaseModel):
 
     @classmethod
     def from_row(cls, row: Snippet) -> SnippetOut:
-        return cls(
-            id=row.id,
-            centre_step=row.centre_step,
-            window_steps=row.window_steps,
-            uncertainty_peak=row.uncertainty_peak,
-            rank=row.rank,
-            media_url=f"/api/snippets/{row.id}.mp4" if row.media_path else None,
-        )
+        return cls.of_row(row, media_url=f"/api/snippets/{row.id}.mp4" if row.media_path else None)
 
 
 class EpisodeDetail(EpisodeSummary):
@@ -122,8 +111,8 @@ class EpisodeDetail(EpisodeSummary):
     ) -> EpisodeDetail:
         """`fields`: the store's schema of the episode ({} while recording or when its data is missing: then
         there is no media to offer either)."""
-        return cls(
-            **cls.columns(row),
+        return cls.of_row(
+            row,
             segments=[SegmentOut.from_row(segment) for segment in row.segments],
             media=[MediaOut(camera=camera, url=f"/api/episodes/{row.id}/media/{camera}.mp4") for camera in row.cameras]
             if fields

@@ -15,6 +15,7 @@ from pydantic import AwareDatetime, BaseModel, BeforeValidator, ConfigDict, Fiel
 from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.loop_settings import LoopSettings
 from vrdagger.active.snippets import SNIPPET_SECONDS
+from vrdagger.api.schemas.rows import RowOut
 from vrdagger.api.schemas.sessions import SessionOut
 from vrdagger.data.models import Episode, ReviewDecision
 from vrdagger.data.paths import EPISODE_ID
@@ -240,7 +241,7 @@ class QueueOut(BaseModel):
     items: list[QueueItem]
 
 
-class DecisionOut(BaseModel):
+class DecisionOut(RowOut):
     id: str
     round_id: str
     episode_id: str
@@ -254,21 +255,11 @@ class DecisionOut(BaseModel):
 
     @classmethod
     def from_row(cls, row: ReviewDecision, session: SessionOut | None = None) -> DecisionOut:
-        return cls(
-            id=row.id,
-            round_id=row.round_id or "",
-            episode_id=row.episode_id,
-            decision=cast(Decision, row.decision),  # the database checks the vocabulary
-            snippet_id=row.snippet_id,
-            takeover_step=row.takeover_step,
-            review_s=row.review_s,
-            correction_episode_id=row.correction_episode_id,
-            created_at=row.created_at,
-            session=session,
-        )
+        decision = cast(Decision, row.decision)  # the database checks the vocabulary
+        return cls.of_row(row, round_id=row.round_id or "", decision=decision, session=session)
 
 
-class CorrectionOut(BaseModel):
+class CorrectionOut(RowOut):
     """A correction episode of the round (event `correction`)."""
 
     episode_id: str
@@ -281,15 +272,7 @@ class CorrectionOut(BaseModel):
 
     @classmethod
     def from_row(cls, row: Episode) -> CorrectionOut:
-        return cls(
-            episode_id=row.id,
-            parent_episode_id=row.parent_episode_id,
-            kind=row.kind,
-            status=row.status,
-            discarded=row.discarded,
-            takeover_step=row.takeover_step,
-            n_steps=row.n_steps,
-        )
+        return cls.of_row(row, episode_id=row.id)
 
 
 class QueueEntry(BaseModel):

@@ -7,6 +7,7 @@ from typing import Literal
 
 from pydantic import BaseModel, Field, model_validator
 
+from vrdagger.api.schemas.rows import RowOut
 from vrdagger.data.models import OperatorSession
 from vrdagger.data.paths import EPISODE_ID
 
@@ -51,7 +52,7 @@ class SessionCreate(BaseModel):
         }
 
 
-class SessionOut(BaseModel):
+class SessionOut(RowOut):
     id: str
     scene_id: str
     status: str
@@ -60,10 +61,4 @@ class SessionOut(BaseModel):
 
     @classmethod
     def from_row(cls, row: OperatorSession) -> SessionOut:
-        return cls(
-            id=row.id,
-            scene_id=row.scene_id,
-            status=row.status,
-            created_at=row.created_at,
-            websocket=f"/ws/sessions/{row.id}",
-        )
+        return cls.of_row(row, websocket=f"/ws/sessions/{row.id}")
