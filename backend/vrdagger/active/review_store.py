@@ -13,6 +13,7 @@ The queue of a round: its failed, finalised, not discarded rollouts without a de
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TypedDict
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session
@@ -83,6 +84,16 @@ def _failed_rollout(session: Session, round_id: str, episode_id: str) -> Episode
     if episode.discarded:
         raise DiscardedEpisode(f"rollout {episode_id!r} was discarded ({episode.discard_reason or 'no reason'})")
     return episode
+
+
+class DecisionDetails(TypedDict, total=False):
+    """What a decision may say beyond its rollout and verdict (the keyword arguments of `decide`)."""
+
+    snippet_id: str | None
+    reviewer_id: str | None
+    notes: str
+    takeover_step: int | None
+    review_s: float
 
 
 def decide(

@@ -17,13 +17,14 @@ from __future__ import annotations
 import hashlib
 from functools import lru_cache
 from pathlib import Path
+from typing import Unpack
 
 import numpy as np
 
 from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.loop_settings import LoopSettings
 from vrdagger.active.methods import FailedRollout, method_named
-from vrdagger.active.review_store import decide, review_queue, snippets_of
+from vrdagger.active.review_store import DecisionDetails, decide, review_queue, snippets_of
 from vrdagger.active.rollouts import store_rollout
 from vrdagger.active.round_store import budgets_of, get_round, open_round, refresh_round, usage_of
 from vrdagger.active.rounds import reviews_to_offer
@@ -183,27 +184,11 @@ def supervisor_seed(round_seed: int, episode_id: str) -> list[int]:
 
 
 def record_decision(
-    place: DataPlace,
-    round_id: str,
-    episode_id: str,
-    decision: str,
-    *,
-    snippet_id: str | None = None,
-    takeover_step: int | None = None,
-    review_s: float = 0.0,
-    reviewer_id: str | None = None,
+    place: DataPlace, round_id: str, episode_id: str, decision: str, **details: Unpack[DecisionDetails]
 ) -> str:
+    """`review_store.decide` in its own transaction; the decision's id."""
     with place.open_database() as database, database.session() as db:
-        return decide(
-            db,
-            round_id=round_id,
-            episode_id=episode_id,
-            decision=decision,
-            snippet_id=snippet_id,
-            takeover_step=takeover_step,
-            review_s=review_s,
-            reviewer_id=reviewer_id,
-        ).id
+        return decide(db, round_id=round_id, episode_id=episode_id, decision=decision, **details).id
 
 
 def refresh(place: DataPlace, round_id: str) -> tuple[str, ...]:
