@@ -3,34 +3,22 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import ssl
 import subprocess
-import sys
 import time
 import urllib.request
 from pathlib import Path
 
 import pytest
+from up_process import start_up
 
 from vrdagger.api.tls import CERT_NAME, KEY_NAME, ensure_certificate
-from vrdagger.testing.services import free_port
 
 
 @pytest.mark.slow  # the whole app in a subprocess
 def test_up_tls_serves_https_that_verifies_against_the_generated_certificate(tmp_path: Path):
-    port = free_port()
-    env = {**os.environ, "DATA_DIR": str(tmp_path / "var" / "data")}
-    env.pop("REDIS_URL", None)
-    env.pop("DATABASE_URL", None)
-    process = subprocess.Popen(
-        [sys.executable, "-m", "vrdagger.cli", "up", "--tls", "--no-worker", "--port", str(port)],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    process, port = start_up(tmp_path, "--tls", "--no-worker")
     cert = tmp_path / "var" / "tls" / CERT_NAME
     try:
         deadline, health = time.monotonic() + 60, None

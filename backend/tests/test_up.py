@@ -6,14 +6,12 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 import urllib.request
 from pathlib import Path
 
 import pytest
-
-from vrdagger.testing.services import free_port
+from up_process import start_up
 
 
 def _children(pid: int) -> list[int]:
@@ -39,17 +37,7 @@ def _alive(pid: int) -> bool:
 
 @pytest.mark.slow  # the whole app in a subprocess
 def test_up_serves_health_and_ctrl_c_stops_everything(tmp_path: Path):
-    port = free_port()
-    env = {**os.environ, "DATA_DIR": str(tmp_path / "var" / "data")}
-    env.pop("REDIS_URL", None)
-    env.pop("DATABASE_URL", None)
-    process = subprocess.Popen(
-        [sys.executable, "-m", "vrdagger.cli", "up", "--port", str(port)],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    process, port = start_up(tmp_path)
     try:
         deadline, health = time.monotonic() + 60, None
         while time.monotonic() < deadline and health is None:
