@@ -99,12 +99,7 @@ class WristLimits:
 
 
 def wrist_targets(
-    action: np.ndarray,
-    layout: ActionLayout,
-    ee_pos: np.ndarray,
-    ee_quat: np.ndarray,
-    mode: str,
-    limits: WristLimits,
+    action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, ee_quat: np.ndarray, mode: str, limits: WristLimits
 ) -> tuple[np.ndarray, np.ndarray]:
     """(target positions (..., 3), target quaternions (..., 4)) for validated actions, see the module doc."""
     p = action[..., layout.wrist_pos]
@@ -135,12 +130,7 @@ def _gram_schmidt_quat(r6: np.ndarray) -> np.ndarray:
 
 
 def wrist_target_single(
-    action: np.ndarray,
-    layout: ActionLayout,
-    ee_pos: np.ndarray,
-    ee_quat: np.ndarray,
-    mode: str,
-    limits: WristLimits,
+    action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, ee_quat: np.ndarray, mode: str, limits: WristLimits
 ) -> tuple[np.ndarray, np.ndarray]:
     """`wrist_targets` for one unbatched action (same maths, scalar MuJoCo routines)."""
     p = action[layout.wrist_pos].copy()

@@ -54,7 +54,7 @@ def list_episodes(query: Annotated[EpisodeQuery, Query()], db: DbSession) -> Epi
     rows = service.select_episodes(
         db, spec, limit=query.limit, offset=query.offset, newest_first=query.order == "newest"
     )
-    return EpisodeList(total=service.count_episodes(db, spec), items=[EpisodeSummary.from_row(row) for row in rows])
+    return EpisodeList(total=service.count_episodes(db, spec), items=[EpisodeSummary.of_row(row) for row in rows])
 
 
 @router.get("/api/episodes/statistics")
@@ -119,13 +119,13 @@ def label_episode(episode_id: Hex32Path, body: EpisodeLabel, db: DbSession) -> E
     except service.NotFound as error:
         raise _not_found(error) from None
     db.flush()
-    return EpisodeSummary.from_row(row)
+    return EpisodeSummary.of_row(row)
 
 
 @router.post("/api/episodes/{episode_id}/discard", response_model=EpisodeSummary)
 def discard_episode(episode_id: Hex32Path, db: DbSession, body: Discard | None = None) -> EpisodeSummary:
     try:
-        return EpisodeSummary.from_row(service.discard_episode(db, episode_id, (body or Discard()).reason))
+        return EpisodeSummary.of_row(service.discard_episode(db, episode_id, (body or Discard()).reason))
     except service.NotFound as error:
         raise _not_found(error) from None
 
@@ -133,7 +133,7 @@ def discard_episode(episode_id: Hex32Path, db: DbSession, body: Discard | None =
 @router.post("/api/episodes/{episode_id}/restore", response_model=EpisodeSummary)
 def restore_episode(episode_id: Hex32Path, db: DbSession) -> EpisodeSummary:
     try:
-        return EpisodeSummary.from_row(service.restore_episode(db, episode_id))
+        return EpisodeSummary.of_row(service.restore_episode(db, episode_id))
     except service.NotFound as error:
         raise _not_found(error) from None
 
@@ -141,7 +141,7 @@ def restore_episode(episode_id: Hex32Path, db: DbSession) -> EpisodeSummary:
 @router.patch("/api/episodes/{episode_id}/segments/{index}", response_model=SegmentOut)
 def label_segment(episode_id: Hex32Path, index: SegmentIndex, body: SegmentLabel, db: DbSession) -> SegmentOut:
     try:
-        return SegmentOut.from_row(service.label_segment(db, episode_id, index, **body.model_dump(exclude_unset=True)))
+        return SegmentOut.of_row(service.label_segment(db, episode_id, index, **body.model_dump(exclude_unset=True)))
     except service.NotFound as error:
         raise _not_found(error) from None
 
@@ -151,7 +151,7 @@ def discard_segment(
     episode_id: Hex32Path, index: SegmentIndex, body: Discard | None = None, *, db: DbSession
 ) -> SegmentOut:
     try:
-        return SegmentOut.from_row(service.discard_segment(db, episode_id, index, (body or Discard()).reason))
+        return SegmentOut.of_row(service.discard_segment(db, episode_id, index, (body or Discard()).reason))
     except service.NotFound as error:
         raise _not_found(error) from None
 
@@ -159,7 +159,7 @@ def discard_segment(
 @router.post("/api/episodes/{episode_id}/segments/{index}/restore", response_model=SegmentOut)
 def restore_segment(episode_id: Hex32Path, index: SegmentIndex, db: DbSession) -> SegmentOut:
     try:
-        return SegmentOut.from_row(service.restore_segment(db, episode_id, index))
+        return SegmentOut.of_row(service.restore_segment(db, episode_id, index))
     except service.NotFound as error:
         raise _not_found(error) from None
 

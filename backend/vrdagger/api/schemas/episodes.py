@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from vrdagger.api.schemas.rows import RowOut
 from vrdagger.data import episodes as service
-from vrdagger.data.models import CollectionTime, Episode, Segment, Snippet
+from vrdagger.data.models import CollectionTime, Episode, Snippet
 
 
 class _FilteredQuery(service.EpisodeFilter):
@@ -41,10 +41,6 @@ class SegmentOut(RowOut):
     discarded: bool
     discard_reason: str | None
 
-    @classmethod
-    def from_row(cls, row: Segment) -> SegmentOut:
-        return cls.of_row(row)
-
 
 class EpisodeSummary(RowOut):
     id: str
@@ -74,10 +70,6 @@ class EpisodeSummary(RowOut):
     discard_reason: str | None
     created_at: datetime
     finished_at: datetime | None
-
-    @classmethod
-    def from_row(cls, row: Episode) -> EpisodeSummary:
-        return cls.of_row(row)
 
 
 class MediaOut(BaseModel):
@@ -113,7 +105,7 @@ class EpisodeDetail(EpisodeSummary):
         there is no media to offer either)."""
         return cls.of_row(
             row,
-            segments=[SegmentOut.from_row(segment) for segment in row.segments],
+            segments=[SegmentOut.of_row(segment) for segment in row.segments],
             media=[MediaOut(camera=camera, url=f"/api/episodes/{row.id}/media/{camera}.mp4") for camera in row.cameras]
             if fields
             else [],
