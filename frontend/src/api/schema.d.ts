@@ -318,7 +318,7 @@ export interface paths {
         put?: never;
         /**
          * Close Round
-         * @description The manager stops the round's collection: open -> training (retraining follows). A round already past
+         * @description The manager stops the round's collection: open -> training, and retraining is sent. A round already past
          *     collecting stays as it is.
          */
         post: operations["close_round_api_rounds__round_id__close_post"];
