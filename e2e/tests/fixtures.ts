@@ -2,6 +2,8 @@ import { mkdirSync, writeFileSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { expect, test as base, type Page, type TestInfo } from '@playwright/test';
+// the page's `window.__vrdagger` handle, declared once by the frontend (a type only: nothing of it runs here)
+import type { DebugHandle } from '../../frontend/src/debug/debugHandleTypes';
 
 const LOCAL_HOSTS = new Set(['127.0.0.1', 'localhost', '[::1]']);
 const ARTIFACTS = join(dirname(fileURLToPath(import.meta.url)), '..', 'artifacts');
@@ -77,27 +79,4 @@ export const test = base.extend<Fixtures>({
 });
 
 export { expect };
-
-declare global {
-  interface Window {
-    __vrdagger?: {
-      bodies: () => string[];
-      pose: (name: string) => number[] | null;
-      nodePose: (name: string) => number[] | null;
-      simTime: () => number;
-      status: () => string;
-      sceneLoaded: () => boolean;
-      lastError: () => string | null;
-      xr: () => { supported: boolean | null; mode: string | null; hands: number };
-      teleop: () => {
-        states: number; flags: number; mode: number; phase: number; alignmentError: number | null; recorded: number;
-        ack: number; haptics: number[]; input: string; leftTracked: boolean; rightTracked: boolean;
-        emptyHandData: boolean; stalled: boolean; notices: string[]; handFramesSent: number; reconnects: number;
-        errorCount: number;
-      };
-      playback: () => { episodeId: string | null; step: number; nSteps: number; playing: boolean; finishedLoops: number };
-      sceneVisibleAt: () => number | null;
-      xrFromMujoco: (pose: number[]) => number[];
-    };
-  }
-}
+export type { DebugHandle };

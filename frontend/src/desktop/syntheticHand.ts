@@ -1,5 +1,5 @@
 import { Matrix4, Quaternion, Vector3 } from 'three';
-import { HAND_FLOATS, HAND_JOINTS, POSE_FLOATS } from '../protocol/frames';
+import { HAND_FLOATS, HAND_JOINTS, POSE_FLOATS, writePose } from '../protocol/frames';
 
 /**
  * A synthetic right hand for desktop mode, in the WebXR joint layout: an open hand template in the hand
@@ -56,14 +56,7 @@ export function syntheticHandJoints(wrist: WristPose, grip = 0, out = new Float3
       local.z -= grip * 0.02;
     }
     local.applyQuaternion(wrist.rotation).add(wrist.position);
-    const o = i * POSE_FLOATS;
-    out[o] = local.x;
-    out[o + 1] = local.y;
-    out[o + 2] = local.z;
-    out[o + 3] = q.w;
-    out[o + 4] = q.x;
-    out[o + 5] = q.y;
-    out[o + 6] = q.z;
+    writePose(out, i * POSE_FLOATS, local, q);
   });
   return out;
 }

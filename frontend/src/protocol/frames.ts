@@ -12,6 +12,22 @@ export const VERSION = 1;
 export const HEADER_BYTES = 16;
 export const MAX_FRAME_BYTES = 64 * 1024;
 export const POSE_FLOATS = 7;
+
+/** Write a position and a unit quaternion into `out` at `offset` in the wire's pose layout (px..pz, qw..qz). */
+export function writePose(
+  out: Float32Array | number[],
+  offset: number,
+  p: { x: number; y: number; z: number },
+  q: { x: number; y: number; z: number; w: number },
+): void {
+  out[offset] = p.x;
+  out[offset + 1] = p.y;
+  out[offset + 2] = p.z;
+  out[offset + 3] = q.w;
+  out[offset + 4] = q.x;
+  out[offset + 5] = q.y;
+  out[offset + 6] = q.z;
+}
 /** Maximum ERROR message length in bytes (the Python encoder truncates to this). */
 export const MAX_ERROR_MESSAGE_BYTES = 1024;
 
@@ -141,9 +157,11 @@ export interface PosesFrame extends Header { type: 'POSES'; count: number; flags
 export interface PongFrame extends Header { type: 'PONG'; echoed: number; serverWallTime: number }
 export interface ErrorFrame extends Header { type: 'ERROR'; code: number; message: string }
 export interface PingFrame extends Header { type: 'PING' }
-/** Session state after a control step. NaN `alignmentError` / `latencyMs` mean "none" (no tracked hand yet). */
-export interface StateFrame extends Header {
-  type: 'STATE';
+/**
+ * Session state after a control step (a STATE frame's body; `H` holds the haptics: a Float32Array decoded, any
+ * array-like of numbers to encode). NaN `alignmentError` / `latencyMs` mean "none" (no tracked hand yet).
+ */
+export interface StateBody<H> {
   /** seq of the last HAND_FRAME applied, NO_ACK before the first. */
   ack: number;
   /** Mean keypoint distance (m) between the tracked hand and the robot hand; NaN while tracking is lost. */
@@ -161,8 +179,9 @@ export interface StateFrame extends Header {
   /** Steps recorded in the current episode. */
   recorded: number;
   /** Per-finger haptic amplitude in [0, 1], in HELLO's `fingers` order. */
-  haptics: Float32Array;
+  haptics: H;
 }
+export interface StateFrame extends Header, StateBody<Float32Array> { type: 'STATE' }
 export interface ControlFrame extends Header { type: 'CONTROL'; command: CommandValue; argument: number }
 export interface HandFrame extends Header {
   type: 'HAND_FRAME';
@@ -197,18 +216,7 @@ export interface HandFrameInput {
 }
 
 /** What an encoder needs for a STATE frame. */
-export interface StateInput {
-  ack: number;
-  alignmentError: number;
-  tau: number;
-  latencyMs: number;
-  flags: number;
-  mode: ModeValue;
-  phase: PhaseValue;
-  errors: number;
-  recorded: number;
-  haptics: ArrayLike<number>;
-}
+export type StateInput = StateBody<ArrayLike<number>>;
 
 const utf8Encoder = new TextEncoder();
 const utf8Decoder = new TextDecoder('utf-8', { fatal: true });

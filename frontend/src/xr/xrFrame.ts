@@ -1,5 +1,6 @@
 import { Euler, Quaternion, Vector3 } from 'three';
 import { XR_ORIGIN_POSITION, XR_ORIGIN_ROTATION } from '../scene/operatorStation';
+import { writePose } from '../protocol/frames';
 
 /**
  * WebXR reference space (the XR origin at the operator station, Y up) <-> MuJoCo world (Z up).
@@ -28,13 +29,7 @@ export function mujocoFromXr(
 ): void {
   v.set(p.x, p.y, p.z).applyQuaternion(rotation).add(translation);
   q.set(o.x, o.y, o.z, o.w).premultiply(rotation);
-  out[offset] = v.x;
-  out[offset + 1] = v.y;
-  out[offset + 2] = v.z;
-  out[offset + 3] = q.w;
-  out[offset + 4] = q.x;
-  out[offset + 5] = q.y;
-  out[offset + 6] = q.z;
+  writePose(out, offset, v, q);
 }
 
 /** The XR-space pose of a MuJoCo pose, as [px, py, pz, qx, qy, qz, qw] (WebXR order), for tests and tools. */
