@@ -42,13 +42,14 @@ def make_celery(settings: Settings | None = None) -> Celery:
         worker_prefetch_multiplier=1,
         task_default_queue="default",
         task_routes=TASK_ROUTES,
-        # Redis redelivers a dead worker's unacknowledged tasks after this; the embedded SQLite transport cannot
-        # (its in-flight tasks are resumed by `vrdagger loop resume`)
-        broker_transport_options={"visibility_timeout": settings.broker_visibility_timeout_s},
         task_queues=[Queue(name, Exchange(name), routing_key=name) for name in QUEUES],
         broker_connection_retry_on_startup=True,
         result_extended=True,
     )
+    if settings.broker_kind == "redis":
+        # Redis redelivers a dead worker's unacknowledged tasks after this; the embedded SQLite transport cannot
+        # (it takes no such option: its options go to SQLAlchemy's engine; `vrdagger loop resume` continues there)
+        app.conf.broker_transport_options = {"visibility_timeout": settings.broker_visibility_timeout_s}
     # the settings this app was made with, for tasks that need more than the broker (the live queue's store)
     app.conf.vrdagger_settings = settings
     app.loader.import_default_modules()
