@@ -34,6 +34,7 @@ def _two_rounds(tmp_path: Path, policy: Path, redis_url: str | None) -> None:
     with start_worker(  # pyright: ignore[reportGeneralTypeIssues]
         app, pool="threads", concurrency=2, perform_ping_check=False, shutdown_timeout=30, queues=list(QUEUES)
     ):
+        app.set_current()  # the workflow's signatures (by task name) send through this app, not the default one
         run_round(round_id, where, synthetic=True, rounds=2).apply_async()
         first, second = wait_for_closed_rounds(place, 2, timeout_s=600)
     assert (first.id, first.index, second.index) == (round_id, 1, 2)
