@@ -37,6 +37,7 @@ from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.exceptions import ActiveError
 from vrdagger.active.loop_settings import LoopSettings
 from vrdagger.data.models import METHODS
+from vrdagger.data.paths import trace_path
 
 if TYPE_CHECKING:  # the engine imports torch and MuJoCo: the commands import it when they run
     from vrdagger.active.synthetic_round import OperateReport
@@ -279,7 +280,7 @@ def _prepared(place: DataPlace, view: _Round, episode_id: str) -> bool:
     media = place.store.media_root / episode_id
     if view.method == "hil":
         return (media / "rollout.mp4").is_file() and (media / "rollout.poses.json").is_file()
-    if not (place.data_dir / "uncertainty" / f"{episode_id}.json").is_file():
+    if not trace_path(place.data_dir, episode_id).is_file():
         return False
     with place.open_database() as database, database.session() as db:
         snippets = snippets_of(db, episode_id)

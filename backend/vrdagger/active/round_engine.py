@@ -31,6 +31,7 @@ from vrdagger.active.rounds import reviews_to_offer
 from vrdagger.active.scoring import score_rollout
 from vrdagger.active.snippet_media import write_rollout_media, write_snippet_media
 from vrdagger.data.models import Episode, Round
+from vrdagger.data.paths import trace_path
 from vrdagger.policy.jobs.place import DataPlace
 
 
@@ -151,8 +152,8 @@ def failed_rollout(place: DataPlace, database, episode_id: str) -> FailedRollout
     with database.session() as db:
         row = db.get_one(Episode, episode_id)
         n_steps, control_hz = row.n_steps, row.control_hz
-    trace_path = place.data_dir / "uncertainty" / f"{episode_id}.json"
-    trace = np.asarray(json.loads(trace_path.read_text())["trace"]) if trace_path.exists() else None
+    path = trace_path(place.data_dir, episode_id)
+    trace = np.asarray(json.loads(path.read_text())["trace"]) if path.exists() else None
     return FailedRollout(episode_id, n_steps, control_hz, trace)
 
 

@@ -53,6 +53,7 @@ from vrdagger.api.schemas.rounds import (
 )
 from vrdagger.data.database import Database
 from vrdagger.data.models import CollectionTime, Episode, ReviewDecision, Round, Snippet
+from vrdagger.data.paths import trace_path
 
 # the names `vrdagger.active.snippet_media` writes a HIL rollout's media under (DATA_DIR/media/<episode>/)
 ROLLOUT_VIDEO, ROLLOUT_POSES = "rollout.mp4", "rollout.poses.json"
@@ -165,7 +166,7 @@ def queue_item(db: Session, media_root: Path, row: Round, episode: Episode) -> Q
         ready = rollout.video_url is not None and rollout.poses_url is not None
     else:
         ready = bool(snippets) and all(s.video_url is not None for s in snippets)
-    trace = media_root.parent / "uncertainty" / f"{episode.id}.json"
+    trace = trace_path(media_root.parent, episode.id)
     return QueueItem(
         episode_id=episode.id,
         seed=episode.seed,

@@ -33,3 +33,8 @@ def inside(root: Path, relative: str | Path) -> Path:
     if path != root and root not in path.parents:
         raise BadIdentifier(f"path {str(relative)[:120]!r} leaves {root}")
     return path
+
+
+def trace_path(data_dir: str | Path, episode_id: str) -> Path:
+    """Where an episode's uncertainty trace lies: beside the store, not in the (immutable) episode directory."""
+    return Path(data_dir) / "uncertainty" / f"{episode_id}.json"

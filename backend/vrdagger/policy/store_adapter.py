@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from vrdagger.data.database import Database
+from vrdagger.data.paths import trace_path
 from vrdagger.data.store import EpisodeStore
 from vrdagger.data.store_errors import EpisodeNotFound
 from vrdagger.policy.dataset import DatasetError
@@ -79,7 +80,7 @@ def episode_from_store(
 
 
 def write_trace(data_dir: str | Path, episode_id: str, trace: np.ndarray, info: dict) -> Path:
-    path = Path(data_dir) / "uncertainty" / f"{episode_id}.json"
+    path = trace_path(data_dir, episode_id)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps({"episode_id": episode_id, **info, "trace": [float(x) for x in trace]}))

@@ -44,6 +44,7 @@ from vrdagger.api.schemas.rounds import (
 )
 from vrdagger.api.schemas.sessions import SessionOut
 from vrdagger.data.models import Episode, OperatorSession, ReviewDecision, Round, Snippet
+from vrdagger.data.paths import trace_path
 from vrdagger.data.store import EpisodeStore
 from vrdagger.operators.time_model import OperatorTime
 
@@ -149,7 +150,7 @@ def uncertainty_trace(episode_id: Hex32Path, db: DbSession, settings: AppSetting
     """The rollout's MC-dropout trace u_t (written when its round prepares the review; Corrective only)."""
     if db.get(Episode, episode_id) is None:
         raise HTTPException(status_code=404, detail=f"no episode {episode_id}")
-    path = settings.data_dir / "uncertainty" / f"{episode_id}.json"
+    path = trace_path(settings.data_dir, episode_id)
     return _file(path, f"the uncertainty trace of episode {episode_id} (it is scored for review)", "application/json")
 
 
