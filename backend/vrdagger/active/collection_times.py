@@ -44,3 +44,16 @@ def save_collection_time(
         setattr(row, name, float(parts[name]))
     session.flush()
     return row
+
+
+def save_review_time(
+    session: Session, episode_id: str, review_s: float, *, round_id: str | None = None
+) -> CollectionTime:
+    """A review that ended without a takeover (a rejection, a discard): its time, all of it reviewing, on the
+    rollout's own row."""
+    return save_collection_time(
+        session,
+        episode_id,
+        {"review_s": review_s, "alignment_s": 0.0, "correction_s": 0.0, "wall_clock_s": review_s},
+        round_id=round_id,
+    )

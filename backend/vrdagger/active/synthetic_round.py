@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from sqlalchemy import select
 
-from vrdagger.active.collection_times import save_collection_time
+from vrdagger.active.collection_times import save_review_time
 from vrdagger.active.methods import method_named
 from vrdagger.active.round_engine import failed_rollout, record_decision, refresh, settings_of, supervisor_seed
 from vrdagger.active.round_store import get_round
@@ -93,7 +93,7 @@ def operate(
                 report.reviewed.append(episode_id)
                 if outcome.decision != "picked":
                     with database.session() as db:
-                        save_collection_time(db, episode_id, outcome.time.collection_time_columns(), round_id=round_id)
+                        save_review_time(db, episode_id, outcome.time.review_s, round_id=round_id)
                     report.rejected.append(episode_id)
                     continue
             with database.session() as db:

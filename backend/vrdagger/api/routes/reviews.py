@@ -17,7 +17,7 @@ from fastapi.responses import FileResponse
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from vrdagger.active.collection_times import save_collection_time
+from vrdagger.active.collection_times import save_review_time
 from vrdagger.active.exceptions import ActiveError
 from vrdagger.active.review_store import ensure_takeover_allowed
 from vrdagger.active.rounds import CORRECTION_KINDS
@@ -46,7 +46,6 @@ from vrdagger.api.schemas.sessions import SessionOut
 from vrdagger.data.models import Episode, OperatorSession, ReviewDecision, Round, Snippet
 from vrdagger.data.paths import trace_path
 from vrdagger.data.store import EpisodeStore
-from vrdagger.operators.time_model import OperatorTime
 
 router = APIRouter(tags=["reviews"])
 
@@ -239,8 +238,7 @@ def decide(
         raise invalid(("body",), str(error)) from None
     decision = db.get_one(ReviewDecision, decision_id)
     if not picked:
-        time = OperatorTime(watching_s=decision.review_s)  # the review is all its time: watching + deciding
-        save_collection_time(db, episode_id, time.collection_time_columns(), round_id=round_id)
+        save_review_time(db, episode_id, decision.review_s, round_id=round_id)
         refresh_and_retrain(request, db, round_id)
         return DecisionOut.from_row(decision)
     if _correction_of(db, decision) is not None:
