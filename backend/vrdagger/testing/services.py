@@ -40,12 +40,14 @@ def _wait_for(predicate, timeout: float, what: str) -> None:
     raise RuntimeError(f"{what} did not come up within {timeout:.0f} s")
 
 
-TEST_REDIS_DB = 15  # on a server that is already running, tests keep to a database of their own
+# On a server that is already running, tests keep to a database of their own; VRDAGGER_TEST_REDIS_DB picks
+# another so that two test runs on one machine do not flush each other.
+TEST_REDIS_DB = int(os.environ.get("VRDAGGER_TEST_REDIS_DB", "15"))
 
 
 @contextlib.contextmanager
 def redis_server() -> Iterator[str]:
-    """Yield a Redis URL: database 15 of the running server on 6379, or a private redis-server on a free port."""
+    """Yield a Redis URL: database TEST_REDIS_DB (15) of the running server on 6379, or a private redis-server on a free port."""
     if port_open(6379):
         yield f"redis://127.0.0.1:6379/{TEST_REDIS_DB}"
         return
