@@ -6,11 +6,25 @@ from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
 from fastapi.responses import HTMLResponse
-from fastapi.staticfiles import StaticFiles
 
 import vrdagger
+from vrdagger.accounts.first_admin import create_first_admin
+from vrdagger.accounts.rate_limit import AuthLimits
+from vrdagger.api.access import guard, include_account_routes
+from vrdagger.api.contract import keep_contract
 from vrdagger.api.live_hub import LiveHub
-from vrdagger.api.routes import episodes, exports, health, reviews, rounds, scenes, session_socket, sessions
+from vrdagger.api.page_files import PageFiles
+from vrdagger.api.routes import (
+    dashboard,
+    episodes,
+    exports,
+    health,
+    reviews,
+    rounds,
+    scenes,
+    session_socket,
+    sessions,
+)
 from vrdagger.data.database import Database
 from vrdagger.data.migrate import upgrade
 from vrdagger.data.recovery import recover_interrupted
@@ -31,6 +45,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         upgrade(settings.resolved_database_url)  # idempotent: at head it does nothing
         app.state.database = Database(settings.resolved_database_url)
         sync_catalog(app.state.database)  # tasks, scenes, embodiments: episodes reference them
+        if (created := create_first_admin(app.state.database, settings)) is not None:
+            print(created, flush=True)  # the operator's terminal; never logged anywhere else
         app.state.episode_store = EpisodeStore(settings.data_dir)
         app.state.recovery = recover_interrupted(app.state.episode_store, app.state.database)  # after a crash
         from vrdagger.live.recording import store_recorder_factory
@@ -44,11 +60,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     app = FastAPI(title="vrdagger", version=vrdagger.__version__, lifespan=lifespan)
     app.state.settings = settings
-    for module in (health, scenes, sessions, session_socket, episodes, exports, rounds, reviews):
-        app.include_router(module.router)
+    app.state.auth_limits = AuthLimits()
+    keep_contract(app)
+    include_account_routes(app)
+    for module in (health, scenes, sessions, session_socket, episodes, exports, rounds, reviews, dashboard):
+        app.include_router(module.router, **guard(module))  # the operator role unless open (api/access.py)
 
     if (settings.frontend_dist / "index.html").exists():
-        app.mount("/", StaticFiles(directory=settings.frontend_dist, html=True), name="page")
+        app.mount("/", PageFiles(directory=settings.frontend_dist, html=True), name="page")
     else:
 
         @app.get("/", include_in_schema=False)
