@@ -4,7 +4,6 @@ import shutil
 from pathlib import Path
 
 import pytest
-from fastapi.testclient import TestClient
 from sqlalchemy import text
 
 from vrdagger.api.app import create_app
@@ -12,6 +11,7 @@ from vrdagger.data.database import Database
 from vrdagger.data.migrate import upgrade
 from vrdagger.data.models import Base
 from vrdagger.settings import Settings
+from vrdagger.testing.accounts import TEST_PASSWORD, signed_in
 from vrdagger.testing.services import postgres_server, redis_server
 
 # ---- test tiers: `make test-fast` runs `-m "not services and not slow"` -----------------------------------
@@ -37,12 +37,14 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 
 @pytest.fixture
 def settings(tmp_path: Path) -> Settings:
-    return Settings(data_dir=tmp_path / "var" / "data", frontend_dist=tmp_path / "no-frontend")
+    return Settings(
+        data_dir=tmp_path / "var" / "data", frontend_dist=tmp_path / "no-frontend", admin_password=TEST_PASSWORD
+    )
 
 
 @pytest.fixture
 def client(settings: Settings):
-    with TestClient(create_app(settings)) as test_client:
+    with signed_in(create_app(settings)) as test_client:
         yield test_client
 
 

@@ -14,6 +14,7 @@ from websockets.sync.client import connect
 
 from vrdagger.api.app import create_app
 from vrdagger.protocol import frames
+from vrdagger.testing.accounts import api_token, bearer
 from vrdagger.testing.services import free_port
 
 
@@ -32,16 +33,17 @@ def server_url(settings):
 
 
 def test_socket_opened_right_after_create_sees_the_session(server_url):
+    auth = bearer(api_token(f"http://{server_url}"))
     for _ in range(30):
         request = urllib.request.Request(
             f"http://{server_url}/api/sessions",
             method="POST",
             data=json.dumps({"scene_id": "tabletop"}).encode(),
-            headers={"content-type": "application/json"},
+            headers={"content-type": "application/json", **auth},
         )
         with urllib.request.urlopen(request, timeout=10) as response:
             session = json.load(response)
-        with connect(f"ws://{server_url}{session['websocket']}", open_timeout=10) as ws:
+        with connect(f"ws://{server_url}{session['websocket']}", open_timeout=10, additional_headers=auth) as ws:
             message = ws.recv(timeout=10)
             assert isinstance(message, bytes), "the server sends binary frames only"
             header, hello = frames.decode_server_frame(message)

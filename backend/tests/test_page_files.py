@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from fastapi.testclient import TestClient
 
 from vrdagger.api.app import create_app
 from vrdagger.settings import Settings
+from vrdagger.testing.accounts import signed_in
 
 INDEX = "<!doctype html><title>page</title>"
 
@@ -17,7 +17,7 @@ def page(tmp_path):
     (dist / "assets").mkdir(parents=True)
     (dist / "index.html").write_text(INDEX)
     (dist / "assets" / "main.js").write_text("console.log(1)")
-    with TestClient(create_app(Settings(data_dir=tmp_path / "data", frontend_dist=dist))) as client:
+    with signed_in(create_app(Settings(data_dir=tmp_path / "data", frontend_dist=dist))) as client:
         yield client
 
 

@@ -21,7 +21,13 @@ class Settings(BaseSettings):
     database_url: str = Field(default="", description="SQLAlchemy URL; empty means SQLite under DATA_DIR/..")
     redis_url: str | None = Field(default=None, description="Redis URL; unset means the embedded broker")
     data_dir: Path = Field(default=REPO_ROOT / "var" / "data", description="episode store and media")
-    secret_key: str = Field(default="dev-insecure-change-me", description="signs session tokens")
+    secret_key: str = Field(
+        default="dev-insecure-change-me", description="keys the digests of session tokens and pairing codes"
+    )
+    admin_name: str = Field(default="admin", description="the first admin, created on first start when none exists")
+    admin_password: str | None = Field(
+        default=None, description="the first admin's password; unset: a generated one is printed once"
+    )
     broker_visibility_timeout_s: int = Field(
         default=7200,
         gt=0,

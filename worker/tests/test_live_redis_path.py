@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 import redis
 from celery.contrib.testing.worker import start_worker
-from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
 from vrdagger.api.app import create_app
@@ -21,6 +20,7 @@ from vrdagger.live.client import expert_stream
 from vrdagger.protocol import frames
 from vrdagger.protocol.frames import FrameType, StateFlag
 from vrdagger.settings import Settings
+from vrdagger.testing.accounts import signed_in
 from vrdagger_worker.app import make_celery
 
 
@@ -46,7 +46,7 @@ def deployed(deployment: Settings):
     """A backend app on REDIS_URL; on exit its hub stops the sessions and the worker's actors end."""
     redis_url = deployment.redis_url
     assert redis_url is not None  # the deployment runs on Redis
-    with TestClient(create_app(deployment)) as client:
+    with signed_in(create_app(deployment)) as client:
         yield client
     deadline = time.monotonic() + 15
     while _alive_keys(redis_url) and time.monotonic() < deadline:
@@ -111,7 +111,7 @@ def test_hand_frames_through_redis_to_a_celery_worker_and_state_back(deployed):
 
 
 def test_the_worker_records_into_the_shared_store(deployment):
-    with TestClient(create_app(deployment)) as client:
+    with signed_in(create_app(deployment)) as client:
         session = client.post("/api/sessions", json={"task": "valve", "seed": 7}).json()
         with client.websocket_connect(session["websocket"]) as ws:
             _, hello = frames.decode_server_frame(ws.receive_bytes())
@@ -140,7 +140,7 @@ def test_the_worker_records_into_the_shared_store(deployment):
     while _alive_keys(deployment.redis_url) and time.monotonic() < deadline:
         time.sleep(0.05)
     items: list = []
-    with TestClient(create_app(deployment)) as client:
+    with signed_in(create_app(deployment)) as client:
         while time.monotonic() < deadline:
             items = [e for e in client.get("/api/episodes").json()["items"] if e["seed"] == 7]
             if items and items[0]["status"] != "recording":

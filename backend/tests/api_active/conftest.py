@@ -21,6 +21,7 @@ from vrdagger.data.migrate import upgrade
 from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import Settings
 from vrdagger.sim.catalog import sync_catalog
+from vrdagger.testing.accounts import signed_in
 
 CHECKPOINT = "runs/base.pt"  # where the prepared rounds' policy lies under DATA_DIR
 SEEDS = [100, 101, 102]  # three failed rollouts: two prepared for review, the third left unprepared
@@ -105,7 +106,7 @@ def _serve(tmp_path: Path, template: Template):
     shutil.copytree(template.var, var)
     settings = app_settings(var)
     database = Database(settings.resolved_database_url)
-    with TestClient(create_app(settings)) as client:
+    with signed_in(create_app(settings)) as client:
         yield Prepared(client, settings, EpisodeStore(settings.data_dir), database, template.round_id, template.queue)
     database.dispose()
 

@@ -12,6 +12,7 @@ from vrdagger.active.loop_settings import LoopSettings
 from vrdagger.api.schemas.rounds import LoopSettingsIn
 from vrdagger.data.database import Database
 from vrdagger.data.models import METHODS, Budget, Round
+from vrdagger.testing.accounts import signed_in
 
 
 def test_open_a_round_then_the_same_again(blank, round_body):
@@ -155,8 +156,6 @@ def test_start_sends_the_workflow_to_a_real_worker(blank, round_body, settings):
 
 
 def test_an_unreachable_broker_is_a_503_and_the_round_stays_open(tmp_path, valve_checkpoint, round_body):
-    from fastapi.testclient import TestClient
-
     from vrdagger.api.app import create_app
     from vrdagger.settings import Settings
 
@@ -165,7 +164,7 @@ def test_an_unreachable_broker_is_a_503_and_the_round_stays_open(tmp_path, valve
     )
     (settings.data_dir / "runs").mkdir(parents=True)
     shutil.copy(valve_checkpoint, settings.data_dir / "runs" / "base.pt")
-    with TestClient(create_app(settings)) as client:
+    with signed_in(create_app(settings)) as client:
         response = client.post("/api/rounds", json=round_body(start=True))
         assert response.status_code == 503 and "could not be sent" in response.json()["detail"]
         (row,) = client.get("/api/rounds").json()["items"]

@@ -7,12 +7,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from fastapi.testclient import TestClient
 
 from vrdagger.api.app import create_app
 from vrdagger.data.database import Database
 from vrdagger.data.store import EpisodeStore
 from vrdagger.settings import Settings
+from vrdagger.testing.accounts import signed_in
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "data"))  # simdata: real MuJoCo episodes
 
@@ -24,6 +24,6 @@ def api(tmp_path: Path, database_url: str):
         data_dir=tmp_path / "var" / "data", database_url=database_url, frontend_dist=tmp_path / "no-frontend"
     )
     database = Database(database_url)
-    with TestClient(create_app(settings)) as client:
+    with signed_in(create_app(settings)) as client:
         yield client, EpisodeStore(settings.data_dir), database
     database.dispose()

@@ -11,12 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import simdata
-from fastapi.testclient import TestClient
 
 from vrdagger.api.app import create_app
 from vrdagger.data.models import Episode, Segment
 from vrdagger.data.recovery import recover_interrupted, verify
 from vrdagger.settings import Settings
+from vrdagger.testing.accounts import signed_in
 
 HERE = Path(__file__).parent
 CHUNK = 16
@@ -66,7 +66,7 @@ def test_kill_9_mid_episode_then_restart(tmp_path: Path, database_url: str, data
 
     # restart: the app's startup recovers it
     settings = Settings(data_dir=store.data_dir, database_url=database_url, frontend_dist=tmp_path / "none")
-    with TestClient(create_app(settings)) as client:
+    with signed_in(create_app(settings)) as client:
         body = client.get(f"/api/episodes/{episode_id}").json()
     assert body["status"] == "interrupted"
     n = body["n_steps"]

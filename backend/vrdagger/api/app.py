@@ -8,6 +8,10 @@ from fastapi import FastAPI
 from fastapi.responses import HTMLResponse
 
 import vrdagger
+from vrdagger.accounts.first_admin import create_first_admin
+from vrdagger.accounts.rate_limit import AuthLimits
+from vrdagger.api.access import guard, include_account_routes
+from vrdagger.api.contract import MAX_BODY_BYTES, keep_contract
 from vrdagger.api.live_hub import LiveHub
 from vrdagger.api.page_files import PageFiles
 from vrdagger.api.routes import (
@@ -41,6 +45,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         upgrade(settings.resolved_database_url)  # idempotent: at head it does nothing
         app.state.database = Database(settings.resolved_database_url)
         sync_catalog(app.state.database)  # tasks, scenes, embodiments: episodes reference them
+        if (created := create_first_admin(app.state.database, settings)) is not None:
+            print(created, flush=True)  # the operator's terminal; never logged anywhere else
         app.state.episode_store = EpisodeStore(settings.data_dir)
         app.state.recovery = recover_interrupted(app.state.episode_store, app.state.database)  # after a crash
         from vrdagger.live.recording import store_recorder_factory
@@ -52,10 +58,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await app.state.live_hub.close()
         app.state.database.dispose()
 
-    app = FastAPI(title="vrdagger", version=vrdagger.__version__, lifespan=lifespan)
+    app = FastAPI(title="vrdagger", version=vrdagger.__version__, lifespan=lifespan, max_body_size=MAX_BODY_BYTES)
     app.state.settings = settings
+    app.state.auth_limits = AuthLimits()
+    keep_contract(app)
+    include_account_routes(app)
     for module in (health, scenes, sessions, session_socket, episodes, exports, rounds, reviews, dashboard):
-        app.include_router(module.router)
+        app.include_router(module.router, **guard(module))  # the operator role unless open (api/access.py)
 
     if (settings.frontend_dist / "index.html").exists():
         app.mount("/", PageFiles(directory=settings.frontend_dist, html=True), name="page")

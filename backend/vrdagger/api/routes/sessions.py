@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, HTTPException, Request
 
+from vrdagger.api.auth_deps import OperatorCaller
 from vrdagger.api.deps import DbSession, get_store
 from vrdagger.api.schemas.sessions import SessionCreate, SessionOut
 from vrdagger.data.models import OperatorSession
@@ -15,7 +16,7 @@ router = APIRouter(tags=["sessions"])
 
 
 @router.post("/api/sessions", response_model=SessionOut, status_code=201)
-def create_session(body: SessionCreate, request: Request, db: DbSession) -> SessionOut:
+def create_session(body: SessionCreate, request: Request, db: DbSession, caller: OperatorCaller) -> SessionOut:
     overrides: dict = {}
     if body.task is not None:
         from vrdagger.sim.embodiment import EmbodimentError, load_embodiment
@@ -43,7 +44,7 @@ def create_session(body: SessionCreate, request: Request, db: DbSession) -> Sess
         except UnknownScene as error:
             raise HTTPException(status_code=404, detail=str(error)) from None
         scene_id = body.scene_id
-    row = OperatorSession(scene_id=scene_id)
+    row = OperatorSession(scene_id=scene_id, user_id=caller.user_id)  # its websocket admits only this user
     db.add(row)
     db.flush()
     if overrides:

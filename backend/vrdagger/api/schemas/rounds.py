@@ -7,40 +7,22 @@ a bad value is a 422 naming its field before anything is written.
 
 from __future__ import annotations
 
-from datetime import UTC, datetime
-from typing import Annotated, Any, Literal, cast
+from typing import Any, Literal, cast
 
-from pydantic import AwareDatetime, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.loop_settings import LoopSettings
 from vrdagger.active.snippets import SNIPPET_SECONDS
+from vrdagger.api.schemas.common import ErrorOut, Hex32, UtcDatetime  # noqa: F401 - ErrorOut: routes import it from here
 from vrdagger.api.schemas.rows import RowOut
 from vrdagger.api.schemas.sessions import SessionOut
 from vrdagger.data.models import Episode, ReviewDecision
-from vrdagger.data.paths import EPISODE_ID
 
 Method = Literal["corrective", "hil", "bc"]  # vrdagger.data.models.METHODS
 RoundStatus = Literal["open", "training", "closed"]
 Decision = Literal["picked", "rejected", "discarded"]  # vrdagger.data.models.DECISIONS
 COUNT_LIMIT = 1_000_000  # no budget of a round comes near; keeps the numbers in the database's integers
-
-
-def _as_utc(value: Any) -> Any:
-    """SQLite hands timestamps back without their zone; every one was written in UTC (`models.utc_now`)."""
-    if isinstance(value, datetime) and value.tzinfo is None:
-        return value.replace(tzinfo=UTC)
-    return value
-
-
-UtcDatetime = Annotated[AwareDatetime, BeforeValidator(_as_utc)]
-Hex32 = Annotated[str, Field(pattern=EPISODE_ID.pattern, description="32 lowercase hex digits")]
-
-
-class ErrorOut(BaseModel):
-    """What a refused request gets (404, 409, 503): the reason."""
-
-    detail: str
 
 
 # ---- requests ------------------------------------------------------------------------------------------------

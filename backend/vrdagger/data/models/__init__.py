@@ -11,6 +11,7 @@ This package's index: it imports every model, so `Base.metadata` holds every tab
 
 from vrdagger.data.models.base import NAMING, Base, new_id, utc_now
 from vrdagger.data.models.catalog import Embodiment, Scene, Task
+from vrdagger.data.models.credentials import Credential, PairingCode
 from vrdagger.data.models.datasets import Dataset
 from vrdagger.data.models.episodes import Episode, Segment
 from vrdagger.data.models.reviews import CollectionTime, ReviewDecision, Snippet
@@ -18,6 +19,7 @@ from vrdagger.data.models.rounds import Budget, Round
 from vrdagger.data.models.training import Checkpoint, Evaluation, TrainingRun
 from vrdagger.data.models.users import OperatorSession, User
 from vrdagger.data.models.vocabularies import (
+    CREDENTIAL_KINDS,
     DECISIONS,
     DIFFICULTIES,
     EPISODE_KINDS,
@@ -29,6 +31,7 @@ from vrdagger.data.models.vocabularies import (
 )
 
 __all__ = [
+    "CREDENTIAL_KINDS",
     "DECISIONS",
     "DIFFICULTIES",
     "EPISODE_KINDS",
@@ -42,11 +45,13 @@ __all__ = [
     "Budget",
     "Checkpoint",
     "CollectionTime",
+    "Credential",
     "Dataset",
     "Embodiment",
     "Episode",
     "Evaluation",
     "OperatorSession",
+    "PairingCode",
     "ReviewDecision",
     "Round",
     "Scene",

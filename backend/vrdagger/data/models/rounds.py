@@ -35,6 +35,8 @@ class Round(Base):
     # training_runs -> rounds
     checkpoint_id: Mapped[str | None] = mapped_column(String(32))
     started_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utc_now)
+    # who started it (added in 0005; none for rounds started by the command line)
+    started_by_id: Mapped[str | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"))
     finished_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True))
 
 
@@ -53,3 +55,6 @@ class Budget(Base):
     limit: Mapped[float] = mapped_column(Float)
     used: Mapped[float] = mapped_column(Float, default=0.0)
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utc_now)
+    # who set the limit last, and when (added in 0005)
+    updated_by_id: Mapped[str | None] = mapped_column(ForeignKey("users.id", ondelete="SET NULL"))
+    updated_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True))

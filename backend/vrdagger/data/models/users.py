@@ -19,6 +19,9 @@ class User(Base):
     name: Mapped[str] = mapped_column(String(128), unique=True)
     role: Mapped[str] = mapped_column(String(16), default="operator")
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utc_now)
+    # added in 0005: an argon2 hash (vrdagger.accounts.passwords); none means the account cannot log in
+    password_hash: Mapped[str | None] = mapped_column(String(256))
+    disabled_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True))
 
 
 class OperatorSession(Base):
