@@ -17,7 +17,7 @@ test('the tabletop scene loads, renders and moves', async ({ page }, testInfo) =
   });
   page.on('pageerror', (err) => consoleErrors.push(String(err)));
 
-  await test.step('open the page', () => page.goto('/'));
+  await test.step('open the page', () => page.goto('/operator'));
   // On failure the received object (status, lastError...) says what the page is waiting for.
   await test.step('wait for the scene', () =>
     expect

@@ -18,7 +18,7 @@ test('a server ERROR frame shows in the status panel and the session goes on', a
   await page.routeWebSocket(/\/ws\/sessions\//, (ws) => {
     server = ws.connectToServer();
   });
-  await page.goto('/');
+  await page.goto('/operator');
   await waitConnected(page);
 
   server!.send('this is not a binary frame'); // the server answers with ERROR 400
@@ -38,7 +38,7 @@ test('a dropped socket reconnects to the same session without creating another',
     ws.connectToServer();
     sockets.push(ws);
   });
-  await page.goto('/');
+  await page.goto('/operator');
   await waitConnected(page);
   expect(sockets).toHaveLength(1);
 

@@ -16,7 +16,7 @@ const installQuest3 = `${iwer}
 test('with an immersive-vr device the page offers Enter VR and enters a session with hands', async ({ page }, testInfo) => {
   await page.addInitScript({ content: installQuest3 });
   const xrChunk = page.waitForRequest((request) => /\/assets\/vrSession-[\w-]+\.js$/.test(request.url()));
-  await page.goto('/');
+  await page.goto('/operator');
   await xrChunk; // the XR code is fetched only now that immersive-vr is supported
 
   const enter = page.getByTestId('enter-vr');

@@ -6,14 +6,19 @@ import { connectionStore } from '../state/connectionStore';
 import { poseStore } from '../state/poseStore';
 import { sceneStore } from '../state/sceneStore';
 
-/** Playback of a recorded episode from its pose track (`GET /api/episodes/{id}/poses`), in desktop mode. */
+/** What playback needs of a pose track: an episode's (`GET /api/episodes/{id}/poses`) or a review clip's. */
+export type PlayableTrack = Pick<PoseTrack, 'bodies' | 'control_hz' | 'stride' | 'times' | 'poses'>;
+
+/** Playback of a recorded episode (desktop mode) or of a review clip, from its pose track. */
 export interface PlaybackState {
   episodeId: string | null;
   step: number;
   nSteps: number;
   playing: boolean;
   finishedLoops: number;
-  track: PoseTrack | null;
+  /** Start again at the end (review clips loop until the reviewer decides). */
+  loop: boolean;
+  track: PlayableTrack | null;
 }
 
 export const playbackStore = createStore<PlaybackState>()(() => ({
@@ -22,6 +27,7 @@ export const playbackStore = createStore<PlaybackState>()(() => ({
   nSteps: 0,
   playing: false,
   finishedLoops: 0,
+  loop: false,
   track: null,
 }));
 
@@ -54,6 +60,7 @@ export function play(): void {
       show(track.poses.length - 1);
       pause();
       playbackStore.setState((s) => ({ finishedLoops: s.finishedLoops + 1 }));
+      if (playbackStore.getState().loop) play();
       return;
     }
     show(step);
@@ -71,6 +78,15 @@ export function seek(step: number): void {
   show(step);
 }
 
+/** Show a loaded track from its first step and play it (`loop`: again and again). */
+export function playTrack(id: string, track: PlayableTrack, loop = false): void {
+  pause();
+  poseStore.getState().setBodies(track.bodies, track.control_hz);
+  playbackStore.setState({ episodeId: id, track, nSteps: track.poses.length, step: 0, finishedLoops: 0, loop });
+  show(0);
+  play();
+}
+
 /** Load an episode's pose track and its scene, then play it. */
 export async function startPlayback(episodeId: string): Promise<void> {
   const connection = connectionStore.getState();
@@ -79,11 +95,8 @@ export async function startPlayback(episodeId: string): Promise<void> {
     const track = unwrap(await api.GET('/api/episodes/{episode_id}/poses', { params: { path: { episode_id: episodeId } } }));
     const [task, embodiment] = track.scene_id.split('/');
     sceneStore.getState().setGlbUrl(sceneGlbUrl(taskSceneId(task, embodiment)));
-    poseStore.getState().setBodies(track.bodies, track.control_hz);
-    playbackStore.setState({ episodeId, track, nSteps: track.poses.length, step: 0 });
     connection.patch({ status: 'connected', sessionId: `playback:${episodeId}`, sceneId: track.scene_id });
-    show(0);
-    play();
+    playTrack(episodeId, track);
   } catch (err) {
     const message = err instanceof ApiError ? `${err.message} (HTTP ${err.status})` : err instanceof Error ? err.message : String(err);
     connection.patch({ status: 'failed' });

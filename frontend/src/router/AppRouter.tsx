@@ -1,0 +1,35 @@
+import { lazy, Suspense } from 'react';
+import { Route, Switch, useSearch } from 'wouter';
+import { HomeView } from '../home/HomeView';
+import { isOperatorQuery, PATHS } from './paths';
+import './views.css';
+
+// Each view is a chunk of its own: the home view needs no three.js, the operator page no charts.
+const OperatorView = lazy(() => import('./OperatorView'));
+const ReviewRounds = lazy(() => import('../review/ReviewRounds'));
+const ReviewView = lazy(() => import('../review/ReviewView'));
+const DashboardView = lazy(() => import('../dashboard/DashboardView'));
+
+/** The page's views: home, operator, review (a round's queue) and the manager's dashboard. */
+export function AppRouter() {
+  const search = useSearch();
+  return (
+    <Suspense fallback={<p className="view-loading">loading…</p>}>
+      <Switch>
+        <Route path={PATHS.home}>{isOperatorQuery(search) ? <OperatorView /> : <HomeView />}</Route>
+        <Route path={PATHS.operator} component={OperatorView} />
+        <Route path={PATHS.review} component={ReviewRounds} />
+        <Route path={PATHS.reviewRound}>{(params) => <ReviewView roundId={params.roundId} />}</Route>
+        <Route path={PATHS.dashboard} component={DashboardView} />
+        <Route>
+          <main className="view-page" data-testid="not-found">
+            <h1>Nothing here</h1>
+            <p>
+              This address is not a view of vrdagger. <a href={PATHS.home}>Home</a>
+            </p>
+          </main>
+        </Route>
+      </Switch>
+    </Suspense>
+  );
+}
