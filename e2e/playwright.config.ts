@@ -1,4 +1,5 @@
 import { execSync } from 'node:child_process';
+import { randomBytes } from 'node:crypto';
 import { mkdtempSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
@@ -11,6 +12,8 @@ if (!process.env.E2E_PORT) {
   process.env.E2E_PORT = execSync(`node -e "${script}"`, { encoding: 'utf8' }).trim();
 }
 if (!process.env.E2E_TMP) process.env.E2E_TMP = mkdtempSync(join(tmpdir(), 'vrdagger-e2e-'));
+// the server's first admin (tests/login.ts signs in with it): a fresh password each run, never a fixed one
+if (!process.env.E2E_ADMIN_PASSWORD) process.env.E2E_ADMIN_PASSWORD = randomBytes(18).toString('base64url');
 
 const port = Number(process.env.E2E_PORT);
 const tmp = process.env.E2E_TMP;
@@ -67,6 +70,8 @@ export default defineConfig({
     env: {
       DATA_DIR: join(tmp, 'data'),
       DATABASE_URL: `sqlite:///${join(tmp, 'e2e.db')}`,
+      ADMIN_NAME: 'e2e-admin',
+      ADMIN_PASSWORD: process.env.E2E_ADMIN_PASSWORD,
     },
   },
 });

@@ -4,6 +4,7 @@ import { fileURLToPath } from 'node:url';
 import { expect, test as base, type Page, type TestInfo } from '@playwright/test';
 // the page's `window.__vrdagger` handle, declared once by the frontend (a type only: nothing of it runs here)
 import type { DebugHandle } from '../../frontend/src/debug/debugHandleTypes';
+import { signIn, type Account, type Role } from './login';
 
 const LOCAL_HOSTS = new Set(['127.0.0.1', 'localhost', '[::1]']);
 const ARTIFACTS = join(dirname(fileURLToPath(import.meta.url)), '..', 'artifacts');
@@ -52,9 +53,20 @@ export async function saveScreenshot(testInfo: TestInfo, name: string, png: Buff
 interface Fixtures {
   /** Fails the test on any request to a host other than 127.0.0.1 / localhost (and blocks it). */
   externalRequests: string[];
+  /** The context is signed in before the test (a cookie session): as the admin unless a spec sets
+   * `test.use({ signInAs: 'operator' })`, or `null` to start signed out (tests/auth.spec.ts). */
+  signInAs: Role | null;
+  signedIn: Account | null;
 }
 
 export const test = base.extend<Fixtures>({
+  signInAs: ['admin', { option: true }],
+  signedIn: [
+    async ({ context, signInAs }, use) => {
+      await use(signInAs === null ? null : await signIn(context, signInAs));
+    },
+    { auto: true },
+  ],
   externalRequests: [
     async ({ context, page }, use) => {
       const external: string[] = [];
