@@ -12,6 +12,8 @@ from typing import NoReturn
 import typer
 
 import vrdagger
+from vrdagger.data.error_lines import one_line
+from vrdagger.lifetime import die_with_parent
 from vrdagger.settings import get_settings
 
 app = typer.Typer(
@@ -52,18 +54,8 @@ def db_upgrade(revision: str = typer.Argument("head", help="target revision")) -
     try:
         upgrade(url, revision)
     except Exception as error:  # noqa: BLE001 - one line for the operator, not a traceback
-        _fail(f"migration to {revision} failed on {settings.database_kind}: {error}")
+        _fail(f"migration to {revision} failed on {settings.database_kind}: {one_line(error)}")
     typer.echo(f"database {settings.database_kind} at revision {current_revision(url)}")
-
-
-def _die_with_parent() -> None:
-    """Linux: the child gets SIGTERM when `vrdagger up` dies, even by SIGKILL, so no worker is orphaned."""
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
 
 
 def worker_command(concurrency: int, queues: str, pool: str) -> list[str]:
@@ -116,7 +108,7 @@ def up(
     try:
         upgrade(settings.resolved_database_url)
     except Exception as error:  # noqa: BLE001
-        _fail(f"cannot migrate the {settings.database_kind} database: {error}")
+        _fail(f"cannot migrate the {settings.database_kind} database: {one_line(error)}")
 
     worker_process = None
     if with_worker:
@@ -124,7 +116,7 @@ def up(
         worker_process = subprocess.Popen(
             worker_command(concurrency, "default,sim,training,live", "prefork"),
             start_new_session=True,
-            preexec_fn=_die_with_parent,
+            preexec_fn=die_with_parent,  # SIGKILL when `up` dies, even by SIGKILL; its pool children follow it
         )
     # uvicorn re-raises SIGTERM after its graceful shutdown; turn it into SystemExit so `finally` runs
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
@@ -135,7 +127,7 @@ def up(
         try:
             cert, key = ensure_certificate(settings.data_dir.parent / "tls", host)
         except Exception as error:  # noqa: BLE001
-            _fail(f"cannot create the TLS certificate: {error}")
+            _fail(f"cannot create the TLS certificate: {one_line(error)}")
         ssl = {"ssl_certfile": str(cert), "ssl_keyfile": str(key)}
         typer.echo(f"TLS certificate {cert} (self-signed: accept it once in the headset's browser)")
     scheme = "https" if tls else "http"

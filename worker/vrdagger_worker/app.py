@@ -4,8 +4,10 @@ an embedded SQLite broker by default, Redis when REDIS_URL is set."""
 from __future__ import annotations
 
 from celery import Celery
+from celery.signals import worker_process_init
 from kombu.entity import Exchange, Queue
 
+from vrdagger.lifetime import die_with_parent
 from vrdagger.settings import Settings, get_settings
 
 TASK_MODULES = (
@@ -54,6 +56,12 @@ def make_celery(settings: Settings | None = None) -> Celery:
     app.conf.vrdagger_settings = settings
     app.loader.import_default_modules()
     return app
+
+
+@worker_process_init.connect
+def _pool_child_dies_with_its_worker(**_) -> None:
+    """A prefork pool child is killed when its worker dies (even by SIGKILL) instead of running on orphaned."""
+    die_with_parent()
 
 
 app = make_celery()

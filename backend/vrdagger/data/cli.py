@@ -16,6 +16,7 @@ from pydantic import ValidationError
 
 from vrdagger.data.database import Database
 from vrdagger.data.episodes import EpisodeFilter, ExportFilter, statistics
+from vrdagger.data.error_lines import one_line
 from vrdagger.data.exports import FORMATS, ExportError, export
 from vrdagger.data.paths import EXPORT_NAME
 from vrdagger.data.recovery import recover_interrupted, verify
@@ -37,7 +38,10 @@ def _opened() -> Iterator[tuple[EpisodeStore, Database]]:
     from vrdagger.data.migrate import upgrade
 
     settings.ensure_dirs()
-    upgrade(settings.resolved_database_url)
+    try:
+        upgrade(settings.resolved_database_url)
+    except Exception as error:  # noqa: BLE001 - one line for the operator, not a traceback
+        _fail(f"cannot open the {settings.database_kind} database: {one_line(error)}")
     database = Database(settings.resolved_database_url)
     try:
         yield EpisodeStore(settings.data_dir), database
