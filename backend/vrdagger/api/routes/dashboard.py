@@ -12,6 +12,7 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from vrdagger.active.rounds import SAMPLE_KINDS
+from vrdagger.api.auth_deps import require_role  # the dashboard is the managers' view
 from vrdagger.api.deps import AppSettings, DbSession, Hex32Path
 from vrdagger.api.routes.rounds import NOT_FOUND, round_row
 from vrdagger.api.schemas.dashboard import (
@@ -68,7 +69,12 @@ def _curve(data_dir: Path, path: Path) -> LossCurve | None:
     return LossCurve(checkpoint=shown, epochs=int(checkpoint.get("epoch", len(loss))), loss=loss)
 
 
-@router.get("/api/rounds/{round_id}/training", response_model=RoundTraining, responses=NOT_FOUND)
+@router.get(
+    "/api/rounds/{round_id}/training",
+    response_model=RoundTraining,
+    responses=NOT_FOUND,
+    dependencies=[require_role("manager")],
+)
 def round_training(round_id: Hex32Path, db: DbSession, settings: AppSettings) -> RoundTraining:
     """The loss per epoch of the policy collecting the round, and of its retraining (the run's latest
     checkpoint while it trains, its final policy once done; `runs/round-<id>/`)."""
@@ -100,7 +106,12 @@ def _task(db: Session, task: str | None) -> None:
         raise HTTPException(status_code=404, detail=f"unknown task {task!r}")
 
 
-@router.get("/api/evaluations/table", response_model=EvaluationTable, responses={404: {"description": "unknown task"}})
+@router.get(
+    "/api/evaluations/table",
+    response_model=EvaluationTable,
+    responses={404: {"description": "unknown task"}},
+    dependencies=[require_role("manager")],
+)
 def evaluation_table(db: DbSession, task: Annotated[str, Query(min_length=1, max_length=64)]) -> EvaluationTable:
     """Success rate per method, round and difficulty: the evaluations of each round's collecting policy
     (the newest per difficulty; a policy's Checkpoint row is the round's `checkpoint_id` or has its path)."""
@@ -128,7 +139,12 @@ def evaluation_table(db: DbSession, task: Annotated[str, Query(min_length=1, max
     return EvaluationTable(task=task, difficulties=list(DIFFICULTIES), rows=rows)
 
 
-@router.get("/api/collection-times", response_model=CollectionTimes, responses={404: {"description": "unknown task"}})
+@router.get(
+    "/api/collection-times",
+    response_model=CollectionTimes,
+    responses={404: {"description": "unknown task"}},
+    dependencies=[require_role("manager")],
+)
 def collection_times(db: DbSession, task: TaskQuery = None) -> CollectionTimes:
     """Per method: the operator's seconds over its rounds (review, alignment, correction) and per kept sample."""
     _task(db, task)

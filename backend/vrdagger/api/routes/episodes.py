@@ -8,6 +8,7 @@ from fastapi import APIRouter, HTTPException, Path, Query
 from fastapi.responses import FileResponse
 from sqlalchemy.orm import Session
 
+from vrdagger.api.auth_deps import require_role
 from vrdagger.api.deps import DbSession, Hex32Path, Store, http_refusal
 from vrdagger.api.schemas.episodes import (
     Discard,
@@ -122,7 +123,9 @@ def label_episode(episode_id: Hex32Path, body: EpisodeLabel, db: DbSession) -> E
     return EpisodeSummary.of_row(row)
 
 
-@router.post("/api/episodes/{episode_id}/discard", response_model=EpisodeSummary)
+@router.post(
+    "/api/episodes/{episode_id}/discard", response_model=EpisodeSummary, dependencies=[require_role("manager")]
+)
 def discard_episode(episode_id: Hex32Path, db: DbSession, body: Discard | None = None) -> EpisodeSummary:
     try:
         return EpisodeSummary.of_row(service.discard_episode(db, episode_id, (body or Discard()).reason))
@@ -130,7 +133,9 @@ def discard_episode(episode_id: Hex32Path, db: DbSession, body: Discard | None =
         raise _not_found(error) from None
 
 
-@router.post("/api/episodes/{episode_id}/restore", response_model=EpisodeSummary)
+@router.post(
+    "/api/episodes/{episode_id}/restore", response_model=EpisodeSummary, dependencies=[require_role("manager")]
+)
 def restore_episode(episode_id: Hex32Path, db: DbSession) -> EpisodeSummary:
     try:
         return EpisodeSummary.of_row(service.restore_episode(db, episode_id))
@@ -146,7 +151,11 @@ def label_segment(episode_id: Hex32Path, index: SegmentIndex, body: SegmentLabel
         raise _not_found(error) from None
 
 
-@router.post("/api/episodes/{episode_id}/segments/{index}/discard", response_model=SegmentOut)
+@router.post(
+    "/api/episodes/{episode_id}/segments/{index}/discard",
+    response_model=SegmentOut,
+    dependencies=[require_role("manager")],
+)
 def discard_segment(
     episode_id: Hex32Path, index: SegmentIndex, body: Discard | None = None, *, db: DbSession
 ) -> SegmentOut:
@@ -156,7 +165,11 @@ def discard_segment(
         raise _not_found(error) from None
 
 
-@router.post("/api/episodes/{episode_id}/segments/{index}/restore", response_model=SegmentOut)
+@router.post(
+    "/api/episodes/{episode_id}/segments/{index}/restore",
+    response_model=SegmentOut,
+    dependencies=[require_role("manager")],
+)
 def restore_segment(episode_id: Hex32Path, index: SegmentIndex, db: DbSession) -> SegmentOut:
     try:
         return SegmentOut.of_row(service.restore_segment(db, episode_id, index))

@@ -9,6 +9,7 @@ from fastapi import APIRouter, HTTPException, Request
 from fastapi.responses import StreamingResponse
 from starlette.background import BackgroundTask
 
+from vrdagger.api.auth_deps import require_role
 from vrdagger.api.deps import Store
 from vrdagger.api.schemas.exports import ExportRequest
 from vrdagger.data.exports import FORMATS, EmptySelection, ExportError, export
@@ -25,6 +26,7 @@ def export_formats() -> dict[str, str]:
 @router.post(
     "/api/exports",
     response_class=StreamingResponse,
+    dependencies=[require_role("manager")],
     responses={
         200: {"content": {"application/x-tar": {}}},
         404: {"description": "the selection matches no episodes"},

@@ -22,6 +22,7 @@ from vrdagger.active.exceptions import ActiveError
 from vrdagger.active.review_store import ensure_takeover_allowed
 from vrdagger.active.rounds import CORRECTION_KINDS
 from vrdagger.active.takeover import takeover_config
+from vrdagger.api.auth_deps import Caller, OperatorCaller
 from vrdagger.api.deps import AppSettings, DbSession, Hex32Path, Store
 from vrdagger.api.round_events import ROLLOUT_POSES, ROLLOUT_VIDEO, queue_items
 from vrdagger.api.routes.rounds import (
@@ -153,13 +154,16 @@ def uncertainty_trace(episode_id: Hex32Path, db: DbSession, settings: AppSetting
     return _file(path, f"the uncertainty trace of episode {episode_id} (it is scored for review)", "application/json")
 
 
-def _open_takeover(request: Request, db: Session, store: EpisodeStore, round_id: str, episode_id: str) -> SessionOut:
-    """A live session restored to the pick's recorded state, registered with the live hub for its websocket."""
+def _open_takeover(
+    request: Request, db: Session, store: EpisodeStore, round_id: str, episode_id: str, caller: Caller
+) -> SessionOut:
+    """A live session restored to the pick's recorded state, registered with the live hub for its websocket
+    (which admits only the caller)."""
     try:
         config = takeover_config(store, request.app.state.database, round_id=round_id, episode_id=episode_id)
     except ActiveError as error:
         raise http_error(error) from None
-    row = OperatorSession(scene_id=config.task or "")
+    row = OperatorSession(scene_id=config.task or "", user_id=caller.user_id)
     db.add(row)
     db.flush()
     request.app.state.live_hub.register(row.id, config.to_dict())
@@ -207,6 +211,7 @@ def decide(
     db: DbSession,
     store: Store,
     settings: AppSettings,
+    caller: OperatorCaller,
 ) -> DecisionOut:
     """Decide on a failed rollout of the queue. A pick returns its takeover session; the same decision again
     returns the decision recorded (and, while its correction is not recorded, a new session)."""
@@ -237,13 +242,15 @@ def decide(
     except ValueError as error:  # a step outside the rollout, a rollout not scored yet
         raise invalid(("body",), str(error)) from None
     decision = db.get_one(ReviewDecision, decision_id)
+    if decision.reviewer_id is None:  # the record names who decided (the same decision again keeps the first)
+        decision.reviewer_id = caller.user_id
     if not picked:
         save_review_time(db, episode_id, decision.review_s, round_id=round_id)
         refresh_and_retrain(request, db, round_id)
         return DecisionOut.from_row(decision)
     if _correction_of(db, decision) is not None:
         return DecisionOut.from_row(decision)
-    return DecisionOut.from_row(decision, _open_takeover(request, db, store, round_id, episode_id))
+    return DecisionOut.from_row(decision, _open_takeover(request, db, store, round_id, episode_id, caller))
 
 
 @router.post(
@@ -252,7 +259,9 @@ def decide(
     status_code=201,
     responses=REFUSED,
 )
-def takeover_again(round_id: Hex32Path, episode_id: Hex32Path, request: Request, db: DbSession, store: Store):
+def takeover_again(
+    round_id: Hex32Path, episode_id: Hex32Path, request: Request, db: DbSession, store: Store, caller: OperatorCaller
+):
     """A new takeover session for a pick whose correction is not recorded yet (the headset dropped)."""
     row, _ = _round_rollout(db, round_id, episode_id)
     try:
@@ -263,4 +272,4 @@ def takeover_again(round_id: Hex32Path, episode_id: Hex32Path, request: Request,
     if correction is not None:
         raise HTTPException(status_code=409, detail=f"the pick on rollout {episode_id} led to correction {correction}")
     _collecting(row)
-    return _open_takeover(request, db, store, round_id, episode_id)
+    return _open_takeover(request, db, store, round_id, episode_id, caller)

@@ -26,6 +26,7 @@ from vrdagger.active.exceptions import (
     RoundAlreadyOpen,
 )
 from vrdagger.active.round_store import budgets_of, close_collection, get_round, refresh_round
+from vrdagger.api.auth_deps import ManagerCaller, require_role
 from vrdagger.api.deps import AppSettings, DbSession, Hex32Path, Store, http_refusal
 from vrdagger.api.round_events import round_events, round_out
 from vrdagger.api.schemas.rounds import (
@@ -38,7 +39,7 @@ from vrdagger.api.schemas.rounds import (
     RoundOut,
     RoundStatus,
 )
-from vrdagger.data.models import Budget, Round, Task
+from vrdagger.data.models import Budget, Round, Task, utc_now
 from vrdagger.data.paths import BadIdentifier, inside
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.settings import Settings
@@ -109,7 +110,9 @@ def _checkpoint(settings: Settings, checkpoint: str) -> str:
         503: {"model": ErrorOut, "description": "the round is open but its workflow could not be sent"},
     },
 )
-def create_round(body: RoundCreate, request: Request, db: DbSession, settings: AppSettings) -> RoundCreated:
+def create_round(
+    body: RoundCreate, request: Request, db: DbSession, settings: AppSettings, caller: ManagerCaller
+) -> RoundCreated:
     """Open the task's round (asked again with the same budgets and settings: the same round); with `start`, send
     its workflow (`vrdagger.rounds.start`) to the workers."""
     from vrdagger.active.round_engine import start_round
@@ -131,6 +134,8 @@ def create_round(body: RoundCreate, request: Request, db: DbSession, settings: A
     except ValueError as error:  # the open round runs with other settings
         raise HTTPException(status_code=409, detail=str(error)) from None
     row = round_row(db, round_id)
+    if row.started_by_id is None:  # the manager who opened it (asking again for the same round changes nothing)
+        row.started_by_id = caller.user_id
     if row.seed != body.seed:
         raise HTTPException(
             status_code=409, detail=f"round {row.index} ({row.id}) is open with seeds from {row.seed}; close it first"
@@ -212,7 +217,9 @@ def get_round_out(round_id: Hex32Path, request: Request, db: DbSession) -> Round
     return round_out(db, refresh_and_retrain(request, db, round_id))
 
 
-@router.post("/api/rounds/{round_id}/close", response_model=RoundOut, responses=NOT_FOUND)
+@router.post(
+    "/api/rounds/{round_id}/close", response_model=RoundOut, responses=NOT_FOUND, dependencies=[require_role("manager")]
+)
 def close_round(round_id: Hex32Path, request: Request, db: DbSession) -> RoundOut:
     """The manager stops the round's collection: open -> training, and retraining is sent. A round already past
     collecting stays as it is."""
@@ -227,7 +234,7 @@ def close_round(round_id: Hex32Path, request: Request, db: DbSession) -> RoundOu
     response_model=RoundOut,
     responses={**NOT_FOUND, 409: {"model": ErrorOut, "description": "the round no longer collects"}},
 )
-def edit_budgets(round_id: Hex32Path, body: BudgetsPatch, db: DbSession) -> RoundOut:
+def edit_budgets(round_id: Hex32Path, body: BudgetsPatch, db: DbSession, caller: ManagerCaller) -> RoundOut:
     """New limits for an open round's budgets; a limit its usage already reaches sends the round to training."""
     row = round_row(db, round_id)
     if row.status != "open":
@@ -240,11 +247,24 @@ def edit_budgets(round_id: Hex32Path, body: BudgetsPatch, db: DbSession) -> Roun
     row.max_reviews, row.target_samples = budgets.reviews_per_batch, budgets.retrain_after_samples
     limits = budgets.limits()
     rows = {b.resource: b for b in db.scalars(select(Budget).where(Budget.round_id == row.id))}
+    changed_by = {"updated_by_id": caller.user_id, "updated_at": utc_now()}  # the record names who set the limit
     for resource in BUDGET_RESOURCES.values():
         if resource in limits and resource in rows:
-            rows[resource].limit = limits[resource]
+            if rows[resource].limit != limits[resource]:
+                rows[resource].limit = limits[resource]
+                for name, value in changed_by.items():
+                    setattr(rows[resource], name, value)
         elif resource in limits:
-            db.add(Budget(task_id=row.task_id, round_id=row.id, resource=resource, limit=limits[resource], used=0.0))
+            db.add(
+                Budget(
+                    task_id=row.task_id,
+                    round_id=row.id,
+                    resource=resource,
+                    limit=limits[resource],
+                    used=0.0,
+                    **changed_by,
+                )
+            )
         elif resource in rows:
             db.delete(rows[resource])
     db.flush()
