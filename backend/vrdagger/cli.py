@@ -151,6 +151,7 @@ def _mount_subcommands() -> None:
     `train`, `evaluate`, `score` (policy)."""
     from vrdagger.active.cli import loop_app
     from vrdagger.data.cli import dataset_app
+    from vrdagger.experiment.cli import experiment_app
     from vrdagger.live.cli import client
     from vrdagger.policy.cli import evaluate, score, train
     from vrdagger.retarget.standard_motion import standard_motion_summary
@@ -160,6 +161,7 @@ def _mount_subcommands() -> None:
     app.add_typer(hand_app, name="hand")
     app.add_typer(dataset_app, name="dataset")
     app.add_typer(loop_app, name="loop")
+    app.add_typer(experiment_app, name="experiment")
     app.command("client")(client)
     for command in (train, evaluate, score):
         app.command()(command)

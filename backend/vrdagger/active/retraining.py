@@ -6,6 +6,10 @@ the first policy saw) and the kept corrections of rounds 1..k of the task (final
 its rollout's observation history before the takeover and only its own actions learnt. Each round trains into
 its own run directory (`DATA_DIR/runs/round-<id>`), from scratch, so a retraining killed mid-way resumes from
 that directory's last checkpoint (`train_job`, `resume=True`) and a finished one is found there again.
+
+A fixed training compute: when the round's training settings name `gradient_steps` (the experiment's presets
+do), the epochs are chosen for that many optimiser steps on this round's data (`epochs_for_steps`), so a policy
+retrained on more data is not also trained longer than the ones it is compared with.
 """
 
 from __future__ import annotations
@@ -42,6 +46,35 @@ def training_set(db, task: str, up_to_index: int) -> list[str]:
     return list(db.scalars(query))
 
 
+def epochs_for_steps(gradient_steps: int, windows: int, batch_size: int) -> int:
+    """The epochs whose optimiser steps come closest to `gradient_steps` (at least one) over `windows` samples."""
+    per_epoch = max(1, -(-windows // batch_size))
+    return max(1, round(gradient_steps / per_epoch))
+
+
+def budgeted_training(spec: dict, data: list[dict]) -> dict:
+    """`spec` (a training preset dict) with its `gradient_steps` turned into the epochs for `data`."""
+    from vrdagger.policy.dataset import EpisodeDataset
+    from vrdagger.policy.jobs.inputs import config_from
+
+    out = dict(spec)
+    steps = out.pop("gradient_steps", None)
+    if steps is None:
+        return out
+    config = config_from(out)
+    return {**out, "epochs": epochs_for_steps(int(steps), len(EpisodeDataset(data, config)), config.batch_size)}
+
+
+def _training_spec(place: DataPlace, database, task: str, settings, corrections: list[str]) -> dict:
+    if "gradient_steps" not in settings.train:
+        return dict(settings.train)
+    from vrdagger.policy.jobs.inputs import config_from, training_episodes
+
+    base = {k: v for k, v in settings.train.items() if k != "gradient_steps"}
+    data = training_episodes(corrections, place, database, task, settings.demos, config_from(base), None, True)
+    return budgeted_training(dict(settings.train), data)
+
+
 def retrain(
     place: DataPlace,
     round_id: str,
@@ -60,9 +93,11 @@ def retrain(
             raise ValueError(f"round {row.index} ({round_id}) is still collecting; a budget must be spent first")
         task, index, settings = row.task_id, row.index, settings_of(row)
         corrections = training_set(db, task, index)
+    with place.open_database() as database:
+        spec = _training_spec(place, database, task, settings, corrections)
     run_dir = place.runs_dir / f"round-{round_id}"
     trained = train_job(
-        settings.train,
+        spec,
         run_dir,
         place=place,
         task=task,

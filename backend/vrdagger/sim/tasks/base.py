@@ -79,6 +79,7 @@ class Task(ABC):
 
     def __init__(self) -> None:
         self._bound = False
+        self.range_scale: dict[str, float] = {}  # difficulty -> scale of its ranges (`ranges.apply_overlay`)
 
     # ---- scene ---------------------------------------------------------------------------------------------
     @classmethod

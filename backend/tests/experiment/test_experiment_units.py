@@ -1,0 +1,160 @@
+"""The experiment's pieces that decide numbers: range overlays on real tasks, the calibration's bisection, the
+expert-boundary bisection, window hits, AUROC, the gradient-step budget, the plans, and the CLI's refusals."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from vrdagger.active.retraining import epochs_for_steps
+from vrdagger.experiment.calibration import calibrate_difficulty
+from vrdagger.experiment.plan import build_plan
+from vrdagger.experiment.presets import PRESETS, Calibration
+from vrdagger.experiment.signal_check import auroc, expert_boundary, hits
+from vrdagger.sim.tasks import make_task
+from vrdagger.sim.tasks.drawer import DrawerTask
+from vrdagger.sim.tasks.ranges import RANGES_ENV, check_overlay, write_overlay
+
+
+def test_an_overlay_scales_one_tasks_ranges_and_leaves_the_shipped_ones(tmp_path, monkeypatch):
+    path = tmp_path / "ranges.json"
+    write_overlay(path, {"drawer": {"default": 2.0}})
+    monkeypatch.setenv(RANGES_ENV, str(path))
+    drawer, valve = make_task("drawer"), make_task("valve")
+    assert isinstance(drawer, DrawerTask)
+    assert drawer.placement["default"] == pytest.approx(tuple(2 * v for v in DrawerTask.placement["default"]))
+    assert drawer.placement["hard"] == DrawerTask.placement["hard"]
+    assert drawer.start_pos_noise["default"] == pytest.approx(2 * DrawerTask.start_pos_noise["default"])
+    assert drawer.range_scale == {"default": 2.0} and valve.range_scale == {}
+    assert DrawerTask.placement["default"] == (0.03, 0.05, 0.10)  # the class keeps the shipped ranges
+    write_overlay(path, {"drawer": {"default": 0.5}})  # a rewritten file is read again
+    halved = make_task("drawer")
+    assert isinstance(halved, DrawerTask)
+    assert halved.placement["default"] == pytest.approx(tuple(0.5 * v for v in DrawerTask.placement["default"]))
+    monkeypatch.delenv(RANGES_ENV)
+    shipped = make_task("drawer")
+    assert isinstance(shipped, DrawerTask) and shipped.placement["default"] == DrawerTask.placement["default"]
+
+
+def test_an_overlay_widens_the_sampled_starts(tmp_path, monkeypatch):
+    from vrdagger.sim.env import VRDaggerEnv
+
+    def cabinet_offsets() -> float:
+        env = VRDaggerEnv("drawer")
+        task = env.task
+        assert isinstance(task, DrawerTask)
+        spread = []
+        for seed in range(12):
+            env.reset(seed=seed, difficulty="default")
+            spread.append(abs(env.data.mocap_pos[task.cabinet_mocap][1]))
+        env.close()
+        return max(spread)
+
+    shipped = cabinet_offsets()
+    path = tmp_path / "ranges.json"
+    write_overlay(path, {"drawer": {"default": 3.0}})
+    monkeypatch.setenv(RANGES_ENV, str(path))
+    assert cabinet_offsets() > 1.5 * shipped
+
+
+@pytest.mark.parametrize(
+    "raw",
+    [[1], {"valve": {"medium": 1.0}}, {"valve": {"default": 0}}, {"valve": {"default": "2"}}, {"valve": 2}],
+)
+def test_a_bad_overlay_is_refused(raw):
+    with pytest.raises(ValueError):
+        check_overlay(raw)
+
+
+def test_calibration_bisects_towards_the_target():
+    # success falls with the scale: 100 % at 0, 50 % at scale 2 (a real monotone response, not the policy)
+    def measure(scale: float) -> float:
+        return 100.0 * math.exp(-scale * math.log(2) / 2)
+
+    found = calibrate_difficulty(measure, 50.0, Calibration(max_trials=8), tolerance=2.0)
+    assert found["met"] and abs(found["success"] - 50.0) <= 2.0 and found["scale"] == pytest.approx(2.0, rel=0.1)
+    assert found["trials"][0]["scale"] == 1.0 and len(found["trials"]) <= 8
+    spent = calibrate_difficulty(lambda s: 0.0, 80.0, Calibration(max_trials=3))
+    assert not spent["met"] and len(spent["trials"]) == 3 and spent["trials"][1]["scale"] < 1.0
+
+
+def test_the_expert_boundary_is_the_last_saving_step():
+    for boundary in (0, 1, 37, 158):
+        asked: list[int] = []
+
+        def succeeds(step: int, b=boundary, asked=asked) -> bool:
+            asked.append(step)
+            return step <= b
+
+        assert expert_boundary(succeeds, 160) == boundary
+        assert len(asked) <= 2 + math.ceil(math.log2(160))
+    assert expert_boundary(lambda s: False, 160) is None
+    assert expert_boundary(lambda s: True, 160) == 159
+
+
+def test_a_window_hits_when_it_holds_or_precedes_the_boundary_within_the_slack():
+    assert hits((10, 50), 10, 20) and hits((10, 50), 49, 20) and hits((10, 50), 69, 20)
+    assert not hits((10, 50), 70, 20) and not hits((10, 50), 9, 20)
+
+
+def test_auroc_is_the_chance_that_a_failure_peaks_higher():
+    assert auroc([3.0, 4.0], [1.0, 2.0]) == 1.0
+    assert auroc([1.0, 2.0], [3.0, 4.0]) == 0.0
+    assert auroc([1.0, 3.0], [2.0, 2.0]) == 0.5
+    assert auroc([1.0], []) is None
+    rng = np.random.default_rng(0)
+    a, b = rng.normal(1, 1, 50), rng.normal(0, 1, 60)
+    assert auroc(list(a), list(b)) == pytest.approx(np.mean(a[:, None] > b[None, :]))
+
+
+def test_every_model_gets_the_same_gradient_steps():
+    assert epochs_for_steps(30_000, 5_000, 64) == 380  # 79 steps an epoch
+    assert epochs_for_steps(30_000, 15_000, 64) == 128  # three times the data, a third of the epochs
+    assert epochs_for_steps(10, 10_000, 64) == 1
+
+
+def test_the_plans_list_every_job():
+    paper, quick, tiny = (build_plan(PRESETS[n]) for n in ("paper", "quick", "tiny"))
+    per_seed = 3 * 2 + 2 * (1 + 2) + 1  # BC train+eval x3, per method its rounds and 2 evaluations, signal
+    assert len(paper) == 3 * 3 * per_seed and not any(j.kind == "calibrate" for j in paper)
+    assert len(quick) == 2 * (1 + 3 * per_seed) and quick[0].kind == "calibrate"
+    assert len(tiny) == 1 + 2 * per_seed
+    assert len({j.key for j in paper}) == len(paper)
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "vrdagger.cli", "experiment", *args], capture_output=True, text=True)
+
+
+def test_the_paper_dry_run_lists_its_jobs():
+    done = _cli("run", "--preset", "paper", "--dry-run")
+    assert done.returncode == 0
+    lines = done.stdout.splitlines()
+    assert lines[0] == "experiment preset paper: 117 jobs" and len(lines) == 3 + 117
+    assert "train/pan/bc50/s0" in done.stdout and "preset=paper" in done.stdout
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("run", "--preset", "huge", "--dry-run"),
+        ("run", "--preset", "tiny", "--tasks", "pan", "--dry-run"),
+        ("run", "--preset", "tiny", "--seeds", "x", "--dry-run"),
+        ("status", "--preset", "tiny", "--run-dir", "/nonexistent/run"),
+        ("report", "--preset", "tiny", "--run-dir", "/nonexistent/run"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_code_1(args):
+    done = _cli(*args)
+    assert done.returncode == 1 and done.stderr.startswith("error: ") and len(done.stderr.strip().splitlines()) == 1
+
+
+def test_a_run_directory_of_another_preset_is_refused(tmp_path):
+    (tmp_path / "run.json").write_text(json.dumps({"preset": PRESETS["quick"].to_dict(), "started": "x", "code": {}}))
+    done = _cli("run", "--preset", "tiny", "--run-dir", str(tmp_path), "--max-jobs", "1")
+    assert done.returncode == 1 and "another configuration" in done.stderr

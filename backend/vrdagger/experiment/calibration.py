@@ -1,0 +1,86 @@
+"""Calibration of a task's Default and Hard initial-state ranges (never the policy) to the paper's operating point.
+
+The comparison means something only where BC on the base demonstrations leaves failures to correct. So, per task:
+BC on the base demonstrations (seed 0, trained on the shipped Default ranges) is evaluated under range scales
+(`sim.tasks.ranges`) searched by bisection in log scale, per difficulty, until its success lands within the
+tolerance of the paper's BC 50 (`PAPER_BC50`) or the trials are spent; the closest scale is kept. Success falls as
+the ranges widen, so a success above the target widens them, one below narrows them. Candidates are evaluated on
+starts of their own (seeds from `CALIBRATION_SEED`), never the held-out starts every model is evaluated on.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from contextlib import contextmanager
+from pathlib import Path
+
+from vrdagger.experiment.presets import CALIBRATION_TOLERANCE, PAPER_BC50, Calibration
+from vrdagger.sim.tasks.ranges import RANGES_ENV, Overlay, write_overlay
+
+CALIBRATION_SEED = 1_500_000
+
+
+@contextmanager
+def _ranges(path: Path, overlay: Overlay):
+    """This process samples from `overlay` (written to `path`) for the length of the block."""
+    write_overlay(path, overlay)
+    before = os.environ.get(RANGES_ENV)
+    os.environ[RANGES_ENV] = str(path)
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(RANGES_ENV, None)
+        else:
+            os.environ[RANGES_ENV] = before
+
+
+def success_at(
+    task: str, checkpoint: Path, difficulty: str, scale: float, episodes: int, envs: int, scratch: Path
+) -> float:
+    """BC's success (%) on `episodes` calibration starts of `difficulty` with its ranges scaled by `scale`."""
+    from vrdagger.policy.checkpoint import load_policy
+    from vrdagger.policy.evaluation import EvaluationOptions, evaluate
+
+    with _ranges(scratch, {task: {difficulty: scale}}):
+        options = EvaluationOptions(task, episodes, (difficulty,), CALIBRATION_SEED, min(envs, episodes), nthread=1)
+        result = evaluate(load_policy(checkpoint), options)
+    return 100.0 * result.results[difficulty].success_rate
+
+
+def calibrate_difficulty(
+    measure: Callable[[float], float], target: float, settings: Calibration, tolerance: float = CALIBRATION_TOLERANCE
+) -> dict:
+    """Bisection on log(scale) from 1 (the shipped range); every trial is kept, the closest one is chosen."""
+    lo, hi, scale = math.log(settings.scale_lo), math.log(settings.scale_hi), 1.0
+    trials = []
+    for _ in range(settings.max_trials):
+        success = measure(scale)
+        trials.append({"scale": scale, "success": success})
+        if abs(success - target) <= tolerance:
+            break
+        if success > target:
+            lo = math.log(scale)  # too easy: widen
+        else:
+            hi = math.log(scale)  # too hard: narrow
+        scale = math.exp((lo + hi) / 2)
+    best = min(trials, key=lambda t: abs(t["success"] - target))
+    return {**best, "target": target, "met": abs(best["success"] - target) <= tolerance, "trials": trials}
+
+
+def calibrate_task(
+    task: str, checkpoint: Path, settings: Calibration, envs: int, scratch: Path, note: Callable[[str], None]
+) -> dict[str, dict]:
+    """Both difficulties of `task`: {difficulty: {scale, success, target, met, trials}}."""
+    out = {}
+    for difficulty, target in zip(("default", "hard"), PAPER_BC50[task], strict=True):
+
+        def measure(scale: float, difficulty=difficulty, target=target) -> float:
+            success = success_at(task, checkpoint, difficulty, scale, settings.episodes, envs, scratch)
+            note(f"calibrating {task}/{difficulty}: scale {scale:.3f} -> {success:.1f} % (target {target:g})")
+            return success
+
+        out[difficulty] = calibrate_difficulty(measure, target, settings)
+    return out

@@ -1,0 +1,176 @@
+"""`vrdagger experiment run | status | report`: Table I, the collection times and the signal check, by preset.
+
+    vrdagger experiment run --preset tiny                     # the whole pipeline in minutes
+    vrdagger experiment run --preset quick --report-to docs/results/quick   # hours on 2 cores; resumable
+    vrdagger experiment run --preset paper --dry-run          # every job it would run
+    vrdagger experiment status --preset quick                 # where a run stands
+    vrdagger experiment report --preset quick --out docs/results/quick
+
+A run lives in its directory (default var/experiment/<preset>): run it again and it continues where it
+stopped. Bad input exits with code 1 and one line on stderr; Ctrl-C exits with 130 and says how to continue.
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated, Any, NoReturn
+
+import typer
+
+experiment_app = typer.Typer(
+    help="The experiment: Table I, collection time per method, the uncertainty-signal check.",
+    no_args_is_help=True,
+    add_completion=False,
+)
+
+Preset = Annotated[str, typer.Option(help="paper | quick | tiny")]
+RunDirOption = Annotated[
+    Path | None, typer.Option("--run-dir", help="the run's directory (default var/experiment/<preset>)")
+]
+
+
+def _fail(message: str) -> NoReturn:
+    typer.echo(f"error: {' '.join(str(message).split())}", err=True)
+    raise typer.Exit(code=1)
+
+
+def _preset(name: str):
+    from vrdagger.experiment.presets import preset_named
+
+    try:
+        return preset_named(name)
+    except ValueError as error:
+        _fail(str(error))
+
+
+def _run_dir(preset: str, given: Path | None):
+    from vrdagger.experiment.run_state import RunDir
+    from vrdagger.settings import REPO_ROOT
+
+    return RunDir((given or REPO_ROOT / "var" / "experiment" / preset).resolve())
+
+
+def _subset(raw: str | None, allowed: tuple, kind: str, cast: Callable[[str], Any] = str) -> tuple | None:
+    if raw is None:
+        return None
+    try:
+        values = tuple(cast(v.strip()) for v in raw.split(",") if v.strip())
+    except ValueError:
+        _fail(f"--{kind} must be a comma-separated list, got {raw!r}")
+    unknown = [v for v in values if v not in allowed]
+    if unknown or not values:
+        _fail(f"--{kind} {raw!r}: not in this preset ({', '.join(map(str, allowed))})")
+    return values
+
+
+@experiment_app.command("run")
+def run(
+    preset: Preset = "tiny",
+    run_dir: RunDirOption = None,
+    tasks: Annotated[str | None, typer.Option(help="only these tasks of the preset (comma-separated)")] = None,
+    seeds: Annotated[str | None, typer.Option(help="only these seeds of the preset (comma-separated)")] = None,
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="list every job and exit")] = False,
+    max_jobs: Annotated[int | None, typer.Option(help="stop after running this many jobs")] = None,
+    report_to: Annotated[Path | None, typer.Option(help="rewrite the report there after every job")] = None,
+) -> None:
+    """Run (or continue) the preset's experiment."""
+    from vrdagger.experiment.plan import build_plan, format_plan
+
+    chosen = _preset(preset)
+    jobs = build_plan(chosen, _subset(tasks, chosen.tasks, "tasks"), _subset(seeds, chosen.seeds, "seeds", int))
+    if dry_run:
+        typer.echo(format_plan(chosen, jobs), nl=False)
+        return
+    if max_jobs is not None and max_jobs < 1:
+        _fail(f"--max-jobs must be positive, got {max_jobs}")
+    from tqdm import tqdm
+
+    from vrdagger.experiment.run_state import RunMismatch
+    from vrdagger.experiment.runner import Runner
+
+    run_state = _run_dir(preset, run_dir)
+    try:
+        run_state.begin(chosen)
+    except RunMismatch as error:
+        _fail(f"{error}; use another --run-dir")
+    command = shlex.join(
+        ["vrdagger", "experiment", "report", "--run-dir", str(run_state.root), "--out", str(report_to)]
+    )
+    bar = tqdm(total=len(jobs), desc=f"experiment {preset}", unit="job", dynamic_ncols=True)
+
+    def progress(job, ran: bool) -> None:
+        bar.update(1)
+        bar.set_postfix_str(job.key, refresh=True)
+        if ran and report_to is not None:
+            from vrdagger.experiment.report import write_report
+
+            write_report(run_state, report_to, command)
+
+    runner = Runner(chosen, run_state, lambda line: tqdm.write(line, file=sys.stderr))
+    try:
+        ran = runner.execute(jobs, max_jobs, progress)
+    except KeyboardInterrupt:
+        typer.echo(
+            f"interrupted: `vrdagger experiment run --preset {preset} --run-dir {run_state.root}` continues", err=True
+        )
+        raise typer.Exit(code=130) from None
+    except Exception as error:  # noqa: BLE001 - one line: the job and why; rerunning continues there
+        where = runner.job.key if runner.job else "start"
+        _fail(f"{where} failed: {type(error).__name__}: {error} (run the same command again to continue)")
+    finally:
+        bar.close()
+    left = sum(run_state.result(j.key) is None for j in jobs)
+    typer.echo(
+        f"experiment {preset}: ran {ran} jobs; {len(jobs) - left} of {len(jobs)} done; run directory {run_state.root}"
+    )
+
+
+@experiment_app.command("status")
+def status(preset: Preset = "tiny", run_dir: RunDirOption = None) -> None:
+    """Where the run stands: jobs done and left, the job it is in now and its last note."""
+    import os
+
+    from vrdagger.experiment.plan import build_plan
+    from vrdagger.experiment.report import preset_of
+
+    run_state = _run_dir(preset, run_dir)
+    try:
+        config = run_state.config()
+    except FileNotFoundError as error:
+        _fail(str(error))
+    chosen = preset_of(run_state)
+    jobs = build_plan(chosen)
+    done = [j for j in jobs if run_state.result(j.key) is not None]
+    typer.echo(
+        f"run {run_state.root}: preset {chosen.name}, started {config['started']}, code {config['code'].get('commit')}"
+    )
+    typer.echo(f"jobs: {len(done)} of {len(jobs)} done")
+    current = run_state.current()
+    if current:
+        alive = Path(f"/proc/{current.get('pid')}").exists() and current.get("pid") != os.getpid()
+        state = "running" if alive and current.get("job") else "not running"
+        typer.echo(f"now: {state}; last note at {current['at']}: {current.get('job') or '-'}: {current['note']}")
+    for job in jobs:
+        typer.echo(f"  {'done' if job in done else '    '}  {job.key}")
+
+
+@experiment_app.command("report")
+def report(
+    preset: Preset = "tiny",
+    run_dir: RunDirOption = None,
+    out: Annotated[Path | None, typer.Option(help="where the report goes (default docs/results/<preset>)")] = None,
+) -> None:
+    """Write the run's tables, plots and results.json (from the run's own files)."""
+    from vrdagger.experiment.report import write_report
+    from vrdagger.settings import REPO_ROOT
+
+    run_state = _run_dir(preset, run_dir)
+    target = out or REPO_ROOT / "docs" / "results" / preset
+    if not run_state.config_path.is_file():
+        _fail(f"no experiment run in {run_state.root} (no run.json)")
+    command = shlex.join(["vrdagger", "experiment", "report", "--run-dir", str(run_state.root), "--out", str(target)])
+    results = write_report(run_state, target, command)
+    typer.echo(f"report of {results['jobs']['done']} of {results['jobs']['planned']} jobs in {target}")

@@ -1,0 +1,135 @@
+"""One method's chain of rounds from the base BC policy, its heavy stages on the run's worker.
+
+    start_round (base policy, Default) -> per batch: roll_out units (worker, queue sim) -> to_review ->
+    prepare_review per failed rollout (worker, sim: MC-dropout trace, snippets, media) -> the synthetic operator
+    reviews and corrects (`synthetic_round.operate`, here: live takeover sessions through the teleop path) ->
+    a budget spent: retrain + next round (worker, queue training) -> ... `rounds` times
+
+Each chain has its own data place (`RunDir.place`): retraining takes every correction of the task's rounds so
+far, so two chains in one database would train on each other's corrections. Every stage is the round engine's
+idempotent one, so a killed chain is picked up where it stopped: the rounds, rollouts, decisions and
+corrections already in its database stay, a half-written one is written anew.
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from sqlalchemy import func, select
+
+from vrdagger.active import round_engine
+from vrdagger.active.budgets import RoundBudgets
+from vrdagger.active.loop_settings import LoopSettings
+from vrdagger.active.round_store import get_round
+from vrdagger.active.synthetic_round import operate
+from vrdagger.data.models import Episode, Round
+from vrdagger.experiment.workers import RunWorker
+from vrdagger.policy.jobs.place import DataPlace
+
+
+class NoBudgetSpent(RuntimeError):
+    """The policy failed too rarely: `max_batches` batches of rollouts did not spend a budget."""
+
+
+@dataclass(frozen=True)
+class Chain:
+    place: DataPlace
+    task: str
+    budgets: RoundBudgets
+    settings: LoopSettings
+    seed: int  # the first round's first rollout seed
+    rounds: int
+    max_batches: int
+
+
+def _where(place: DataPlace) -> dict[str, str]:
+    return {"data_dir": str(place.data_dir), "database_url": place.database_url}
+
+
+def _rounds(place: DataPlace) -> list[Round]:
+    with place.open_database() as database, database.session() as db:
+        rows = list(db.scalars(select(Round).order_by(Round.index)))
+        db.expunge_all()
+        return rows
+
+
+def _next_batch(place: DataPlace, round_id: str, round_seed: int, per_batch: int) -> int:
+    """The batch after the last one rolled out (0 when none was)."""
+    with place.open_database() as database, database.session() as db:
+        last = db.scalar(select(func.max(Episode.seed)).where(Episode.round_id == round_id, Episode.kind == "rollout"))
+    return 0 if last is None else (last - round_seed) // per_batch + 1
+
+
+def _collect(chain: Chain, worker: RunWorker, round_id: str, note: Callable[[str], None]) -> None:
+    """Roll out, prepare and review batch after batch until a budget of the round is spent."""
+    place = chain.place
+    row_seed = _round_row(place, round_id).seed
+    while not round_engine.refresh(place, round_id):
+        queue = round_engine.to_review(place, round_id)
+        if not queue:
+            batch = _next_batch(place, round_id, row_seed, chain.settings.rollouts_per_batch)
+            if batch >= chain.max_batches:
+                raise NoBudgetSpent(
+                    f"{chain.max_batches} batches of {chain.settings.rollouts_per_batch} rollouts spent no budget"
+                )
+            units = round_engine.rollout_batches(place, round_id, batch)
+            note(f"batch {batch}: {sum(len(u) for u in units)} rollouts")
+            worker.map(
+                "vrdagger.rounds.roll_out",
+                [{"round_id": round_id, "place": _where(place), "seeds": u} for u in units],
+                "sim",
+            )
+            queue = round_engine.to_review(place, round_id)
+            if not queue:
+                continue
+        note(f"{len(queue)} failed rollouts: scoring and media")
+        worker.map(
+            "vrdagger.rounds.prepare_review",
+            [{"round_id": round_id, "place": _where(place), "episode_id": e} for e in queue],
+            "sim",
+        )
+        note(f"{len(queue)} failed rollouts: the synthetic operator reviews and corrects")
+        operate(place, round_id, queue)
+
+
+def _round_row(place: DataPlace, round_id: str) -> Round:
+    with place.open_database() as database, database.session() as db:
+        row = get_round(db, round_id)
+        db.expunge(row)
+        return row
+
+
+def run_chain(chain: Chain, base_checkpoint: Path, worker: RunWorker, note: Callable[[str], None]) -> list[dict]:
+    """Run (or continue) the chain to its last round; per round: id, index, the checkpoint trained after it."""
+    place = chain.place
+    base = place.data_dir / "runs" / "base.pt"
+    if not base.is_file():
+        base.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(base_checkpoint, base.with_suffix(".tmp"))
+        base.with_suffix(".tmp").replace(base)
+    if not _rounds(place):
+        round_engine.start_round(place, chain.task, "runs/base.pt", chain.budgets, chain.settings, seed=chain.seed)
+    while True:
+        rows = _rounds(place)
+        current = rows[-1]
+        if current.index > chain.rounds:
+            break
+        if current.status == "open":
+            note(f"round {current.index}: collecting")
+            _collect(chain, worker, current.id, note)
+        note(f"round {current.index}: retraining")
+        worker.call(
+            "vrdagger.rounds.retrain", {"round_id": current.id, "place": _where(place), "rounds": 1}, "training"
+        )
+    return [
+        {
+            "round_id": row.id,
+            "index": row.index,
+            "checkpoint": str(place.runs_dir / f"round-{row.id}" / "policy.pt"),
+        }
+        for row in _rounds(place)
+        if row.index <= chain.rounds
+    ]
