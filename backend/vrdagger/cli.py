@@ -149,6 +149,7 @@ def up(
 def _mount_subcommands() -> None:
     """The commands each package owns: `hand` (sim), `dataset` (data), `client` (teleop),
     `train`, `evaluate`, `score` (policy)."""
+    from vrdagger.accounts.cli import users_app
     from vrdagger.active.cli import loop_app
     from vrdagger.data.cli import dataset_app
     from vrdagger.experiment.cli import experiment_app
@@ -161,6 +162,7 @@ def _mount_subcommands() -> None:
     app.add_typer(hand_app, name="hand")
     app.add_typer(dataset_app, name="dataset")
     app.add_typer(loop_app, name="loop")
+    app.add_typer(users_app, name="users")
     app.add_typer(experiment_app, name="experiment")
     app.command("client")(client)
     for command in (train, evaluate, score):
