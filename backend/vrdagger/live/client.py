@@ -8,7 +8,8 @@ POSES frame, so the session starts green) or a file: ``.npz`` with ``joints`` (N
 ``rate_hz``, else 90 Hz like a Quest. A PING
 every `ping_every` frames measures the round trip through the live session. The summary has PONG round-trip
 percentiles, the STATE frames' alignment / recording counts, the latency the server reports, and the session's
-sim time / wall time seen from here (STATE sim times against their arrival times, after `warmup_s`).
+sim time / wall time seen from here (STATE sim times against their arrival times); both after `warmup_s`. With
+`window_s`, the summary also has them per window of that many seconds (`windows`), for runs that watch drift.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import asyncio
 import contextlib
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -70,30 +72,40 @@ def _binary(message: str | bytes) -> bytes:
     return message
 
 
-def expert_stream(hello: dict, poses: np.ndarray, n_frames: int, rate_hz: float, seed: int = 0):
-    """Scripted motion around the robot hand's current pose (from HELLO + the first POSES frame)."""
-    from vrdagger.geometry import lie
-    from vrdagger.geometry.rotations import quat_to_mat
-    from vrdagger.retarget.retargeter import Retargeter
-    from vrdagger.retarget.synthetic_hand import human_keypoints
+class ExpertMotion:
+    """Scripted motion around the robot hand's current pose (from HELLO + the first POSES frame): reach, close
+    and open the hand, turn the wrist. Frames are made one at a time as they are sent (~0.2 ms each), so a long
+    stream holds no minutes of frames in memory and a client with many sessions never stalls its event loop."""
 
-    embodiment = hello.get("embodiment") or "xhand_right"
-    rt = Retargeter(embodiment)
-    names = hello["bodies"]
-    wrist = next(i for i, n in enumerate(names) if n.endswith(rt.spec.root_body))
-    p0, r0 = poses[wrist, :3].astype(float), quat_to_mat(poses[wrist, 3:].astype(float))
-    q0 = rt.default_q
-    closed = rt.lower + 0.5 * (rt.upper - rt.lower)
-    out = []
-    for k in range(n_frames):
-        t = k / rate_hz
+    def __init__(self, hello: dict, poses: np.ndarray, rate_hz: float) -> None:
+        from vrdagger.geometry.rotations import quat_to_mat
+        from vrdagger.retarget.retargeter import Retargeter
+
+        self.rt = Retargeter(hello.get("embodiment") or "xhand_right")
+        names = hello["bodies"]
+        wrist = next(i for i, n in enumerate(names) if n.endswith(self.rt.spec.root_body))
+        self.p0, self.r0 = poses[wrist, :3].astype(float), quat_to_mat(poses[wrist, 3:].astype(float))
+        self.q0 = self.rt.default_q
+        self.closed = self.rt.lower + 0.5 * (self.rt.upper - self.rt.lower)
+        self.rate_hz = rate_hz
+
+    def frame(self, k: int) -> np.ndarray:
+        from vrdagger.geometry import lie
+        from vrdagger.retarget.synthetic_hand import human_keypoints
+
+        t = k / self.rate_hz
         ramp = min(1.0, t / 1.0)
         close = ramp * (0.5 - 0.5 * np.cos(2 * np.pi * t / 2.4))
-        q = q0 + close * (closed - q0)
-        trans = p0 + ramp * 0.04 * np.sin(2 * np.pi * t / np.array([3.1, 4.3, 5.7]))
-        rot = r0 @ lie.so3_exp(ramp * np.array([0.3 * np.sin(2 * np.pi * t / 3.7), 0.0, 0.2 * np.sin(t)]))
-        out.append(human_keypoints(rt, q, rot, trans).astype(np.float32))
-    return np.stack(out), np.ones(n_frames, bool)
+        q = self.q0 + close * (self.closed - self.q0)
+        trans = self.p0 + ramp * 0.04 * np.sin(2 * np.pi * t / np.array([3.1, 4.3, 5.7]))
+        rot = self.r0 @ lie.so3_exp(ramp * np.array([0.3 * np.sin(2 * np.pi * t / 3.7), 0.0, 0.2 * np.sin(t)]))
+        return human_keypoints(self.rt, q, rot, trans).astype(np.float32)
+
+
+def expert_stream(hello: dict, poses: np.ndarray, n_frames: int, rate_hz: float, seed: int = 0):
+    """The first `n_frames` of the expert motion at once: ((n, 25, 7) joints, (n,) tracked)."""
+    motion = ExpertMotion(hello, poses, rate_hz)
+    return np.stack([motion.frame(k) for k in range(n_frames)]), np.ones(n_frames, bool)
 
 
 async def stream(
@@ -106,6 +118,7 @@ async def stream(
     buttons: int = 0,
     warmup_s: float = 1.0,
     token: str | None = None,
+    window_s: float | None = None,
 ) -> dict:
     """Stream for `seconds`, signed in with the bearer `token` (POST /api/auth/tokens); raises ServerLost when
     the server goes away before the end."""
@@ -116,23 +129,49 @@ async def stream(
         rate_hz = DEFAULT_RATE_HZ if recorded is None else recorded[2]
     try:
         headers = {"Authorization": f"Bearer {token}"} if token else None
-        return await _stream(url, headers, recorded, seconds, rate_hz, ping_every, seed, buttons, warmup_s)
+        summary, arrivals = await _stream(url, headers, recorded, seconds, rate_hz, ping_every, seed, buttons, warmup_s)
     except websockets.ConnectionClosed as closed:
         raise ServerLost(f"the server closed the connection mid-stream ({_closed_reason(closed)})") from None
+    if window_s:
+        summary["windows"] = _windows(arrivals, window_s)
+    return summary
+
+
+def _windows(arrivals: list[tuple[float, float, float]], window_s: float) -> list[dict]:
+    """(arrival s since start, sim time, latency ms) of steady STATE frames -> per window: latency p50 / p99 and
+    sim time / wall time."""
+    out = []
+    if not arrivals:
+        return out
+    data = np.array(arrivals)
+    for start in np.arange(data[0, 0], data[-1, 0], window_s):
+        rows = data[(data[:, 0] >= start) & (data[:, 0] < start + window_s)]
+        if len(rows) < 2:
+            continue
+        latency = rows[np.isfinite(rows[:, 2]), 2]
+        out.append(
+            {
+                "t_s": float(start),
+                "latency_ms_p50": float(np.percentile(latency, 50)) if len(latency) else None,
+                "latency_ms_p99": float(np.percentile(latency, 99)) if len(latency) else None,
+                "sim_over_wall": float((rows[-1, 1] - rows[0, 1]) / (rows[-1, 0] - rows[0, 0])),
+            }
+        )
+    return out
 
 
 async def _send_frames(
     ws,
     receiver: asyncio.Task,
-    joints,
-    tracked,
+    source: Callable[[int], tuple[np.ndarray, bool]],
     n: int,
     rate_hz: float,
     ping_every: int,
     buttons: int,
     pings: dict[int, float],
 ) -> int:
-    """Send `n` hand frames at `rate_hz` (a PING every `ping_every`): the number of pings sent."""
+    """Send `n` hand frames at `rate_hz`, frame k's joints and tracked flag from `source(k)` (a PING every
+    `ping_every`): the number of pings sent."""
     head = np.array([0, 0, 1.5, 1, 0, 0, 0], np.float32)
     empty = np.zeros((25, 7), np.float32)
     start, ping_seq = time.perf_counter(), 0
@@ -142,16 +181,16 @@ async def _send_frames(
             raise ServerLost(
                 f"the server closed the connection mid-stream (code {ws.close_code}: {ws.close_reason or 'no reason'})"
             )
-        i = k % len(joints)
+        joints, tracked = source(k)
         frame = frames.HandFrame(
             seq=k,
             time=time.perf_counter(),
             left_tracked=False,
-            right_tracked=bool(tracked[i]),
+            right_tracked=tracked,
             head_tracked=True,
             buttons=buttons,
             head=head,
-            right=joints[i] if tracked[i] else empty,
+            right=joints if tracked else empty,
         )
         await ws.send(frames.encode_hand_frame(frame))
         if ping_every and k % ping_every == 0:
@@ -179,7 +218,8 @@ async def _stream(
     seed: int,
     buttons: int,
     warmup_s: float,
-) -> dict:
+) -> tuple[dict, list[tuple[float, float, float]]]:
+    """The summary and the steady STATE frames' (arrival s since start, sim time, latency ms)."""
     import websockets
 
     async with websockets.connect(url, additional_headers=headers, max_size=2**20, compression=None) as ws:
@@ -195,15 +235,21 @@ async def _stream(
             if h.type == frames.FrameType.POSES and isinstance(payload, np.ndarray):
                 poses = payload
         n = max(1, int(seconds * rate_hz))
-        if recorded is None:
-            joints, tracked = expert_stream(hello, poses, n, rate_hz, seed)
+        if recorded is None:  # its retargeter is built off the event loop: other sessions keep streaming
+            motion = await asyncio.to_thread(ExpertMotion, hello, poses, rate_hz)
+
+            def source(k: int) -> tuple[np.ndarray, bool]:
+                return motion.frame(k), True
         else:
             joints, tracked, _ = recorded
+
+            def source(k: int) -> tuple[np.ndarray, bool]:
+                return joints[k % len(joints)], bool(tracked[k % len(joints)])
+
         rtts: list[float] = []
-        latencies: list[float] = []
         stats = {"states": 0, "aligned": 0, "recording": 0, "errors": 0, "poses": 0}
         pings: dict[int, float] = {}
-        clock: list[tuple[float, float]] = []  # (arrival wall time, sim time) of STATE frames
+        clock: list[tuple[float, float, float]] = []  # (arrival wall time, sim time, latency ms) of STATE frames
 
         async def receiver() -> None:
             async for message in ws:
@@ -211,12 +257,10 @@ async def _stream(
                 if h.type == frames.FrameType.PONG:
                     rtts.append(time.perf_counter() - pings.pop(h.seq, time.perf_counter()))
                 elif h.type == frames.FrameType.STATE and isinstance(payload, frames.StateFrame):
-                    clock.append((time.perf_counter(), h.time))
+                    clock.append((time.perf_counter(), h.time, payload.latency_ms))
                     stats["states"] += 1
                     stats["aligned"] += bool(payload.flags & frames.StateFlag.ALIGNED)
                     stats["recording"] += bool(payload.flags & frames.StateFlag.RECORDING)
-                    if np.isfinite(payload.latency_ms):
-                        latencies.append(payload.latency_ms)
                 elif h.type == frames.FrameType.POSES:
                     stats["poses"] += 1
                 elif h.type == frames.FrameType.ERROR:
@@ -225,7 +269,7 @@ async def _stream(
         task = asyncio.create_task(receiver())
         start = time.perf_counter()
         try:
-            ping_seq = await _send_frames(ws, task, joints, tracked, n, rate_hz, ping_every, buttons, pings)
+            ping_seq = await _send_frames(ws, task, source, n, rate_hz, ping_every, buttons, pings)
             await asyncio.sleep(0.2)
             wall = time.perf_counter() - start
             if task.done():
@@ -238,7 +282,9 @@ async def _stream(
     def pct(values, q):
         return float(np.percentile(np.array(values) * 1e3, q)) if values else None
 
-    steady = [(w, t) for w, t in clock if w >= start + warmup_s]
+    steady = [(w, t) for w, t, _ in clock if w >= start + warmup_s]
+    # the server's hand-frame age at state send, in steady state (not the first frames' start-up)
+    latencies = [ms for w, _, ms in clock if w >= start + warmup_s and np.isfinite(ms)]
     ratio = None
     if len(steady) >= 2 and steady[-1][0] > steady[0][0]:
         ratio = (steady[-1][1] - steady[0][1]) / (steady[-1][0] - steady[0][0])
@@ -255,4 +301,4 @@ async def _stream(
         "server_latency_ms_p99": float(np.percentile(latencies, 99)) if latencies else None,
         "sim_over_wall": ratio,
         **stats,
-    }
+    }, [(w - start, t, ms) for w, t, ms in clock if w >= start + warmup_s]

@@ -46,15 +46,17 @@ class DatabaseProgress(TrainingCallback):
             run.curve = list(self.curve)
 
     def on_epoch(self, report: EpochReport) -> None:
-        self.curve.append(
-            {
-                "epoch": report.epoch,
-                "step": report.step,
-                "loss": report.loss,
-                "lr": report.lr,
-                "epoch_time_s": report.epoch_time_s,
-            }
-        )
+        point = {
+            "epoch": report.epoch,
+            "step": report.step,
+            "loss": report.loss,
+            "lr": report.lr,
+            "epoch_time_s": report.epoch_time_s,
+        }
+        if self.curve and self.curve[-1]["epoch"] == report.epoch:  # written by on_checkpoint: complete it
+            self.curve[-1] = point
+        else:
+            self.curve.append(point)
         now = time.monotonic()
         if now - self._last_write < self.min_interval_s and report.epoch < report.epochs:
             return
@@ -71,7 +73,13 @@ class DatabaseProgress(TrainingCallback):
         shown = (
             str(path.relative_to(self.data_dir)) if self.data_dir and path.is_relative_to(self.data_dir) else str(path)
         )
+        if not final and not (self.curve and self.curve[-1]["epoch"] == epoch):
+            # the checkpoint's epoch comes before its on_epoch; the curve goes to the database with the row, so
+            # that a run killed before the next (throttled) curve write resumes with every epoch up to here
+            self.curve.append({"epoch": epoch, "step": step, "loss": None if loss != loss else float(loss)})
         with self.database.session() as s:
+            if not final:
+                self._run(s).curve = list(self.curve)
             row = Checkpoint(
                 training_run_id=self.run_id,
                 path=shown,

@@ -1,0 +1,43 @@
+"""Real Celery workers for the fault tests: `vrdagger worker`'s command in a subprocess of its own session, on
+the test's Redis, database and DATA_DIR, so that a test can SIGKILL the worker and its pool child together."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+from pathlib import Path
+
+from vrdagger.cli import worker_command
+from vrdagger.policy.jobs.place import DataPlace
+
+VISIBILITY_S = 4  # Redis redelivers a dead worker's unacknowledged task after this: short, so tests wait seconds
+
+
+def start_worker(place: DataPlace, redis_url: str, queues: str, log: Path) -> subprocess.Popen:
+    env = {
+        **os.environ,
+        "DATA_DIR": str(place.data_dir),
+        "DATABASE_URL": place.database_url,
+        "REDIS_URL": redis_url,
+        "BROKER_VISIBILITY_TIMEOUT_S": str(VISIBILITY_S),
+        "OMP_NUM_THREADS": "1",
+    }
+    command = worker_command(1, queues, "prefork")
+    return subprocess.Popen(command, env=env, stdout=log.open("ab"), stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def kill_worker(worker: subprocess.Popen) -> None:
+    """SIGKILL to the worker and its pool child at once: no shutdown, no acknowledgement, no cleanup."""
+    if worker.poll() is None:
+        os.killpg(worker.pid, signal.SIGKILL)
+    worker.wait(10)
+
+
+def stop_worker(worker: subprocess.Popen) -> None:
+    if worker.poll() is None:
+        os.killpg(worker.pid, signal.SIGTERM)
+        try:
+            worker.wait(30)
+        except subprocess.TimeoutExpired:
+            kill_worker(worker)
