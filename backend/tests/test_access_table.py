@@ -26,7 +26,7 @@ ACCESS: dict[tuple[str, str], str] = {
     ("GET", "/api/health"): PUBLIC,
     ("POST", "/api/auth/login"): PUBLIC,
     ("POST", "/api/auth/tokens"): PUBLIC,
-    ("POST", "/api/pairing/claim"): PUBLIC,
+    ("POST", "/api/auth/pair"): PUBLIC,
     ("GET", "/api/auth/me"): SIGNED_IN,
     ("POST", "/api/auth/logout"): SIGNED_IN,
     ("POST", "/api/pairing"): OPERATOR,

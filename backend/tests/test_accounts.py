@@ -115,11 +115,11 @@ def test_a_headset_pairs_with_a_code_once_and_the_laptop_can_revoke_it(app):
         assert pairing.status_code == 201
         code, pairing_id = pairing.json()["code"], pairing.json()["id"]
         assert laptop.get(f"/api/pairing/{pairing_id}", headers=operator).json()["state"] == "waiting"
-        claimed = headset.post("/api/pairing/claim", json={"code": code})
+        claimed = headset.post("/api/auth/pair", json={"code": code})
         assert claimed.status_code == 200 and claimed.json()["user"]["name"] == "olga"
         assert claimed.json()["kind"] == "headset"
         assert headset.get("/api/auth/me").json()["user"]["name"] == "olga"
-        assert late.post("/api/pairing/claim", json={"code": code}).status_code == 401  # once only
+        assert late.post("/api/auth/pair", json={"code": code}).status_code == 401  # once only
         assert laptop.get(f"/api/pairing/{pairing_id}", headers=operator).json()["state"] == "paired"
         # another user cannot see or revoke it
         stranger = bearer(token_for(app, "mallory", "manager"))
@@ -131,7 +131,7 @@ def test_a_headset_pairs_with_a_code_once_and_the_laptop_can_revoke_it(app):
 def test_pairing_claims_are_rate_limited(app):
     with TestClient(app) as headset:
         app.state.auth_limits = AuthLimits(pairing_per_address=Limit("5/minute"))
-        answers = [headset.post("/api/pairing/claim", json={"code": f"{n:06d}"}).status_code for n in range(6)]
+        answers = [headset.post("/api/auth/pair", json={"code": f"{n:06d}"}).status_code for n in range(6)]
     assert answers[:5] == [401] * 5 and answers[5] == 429
 
 

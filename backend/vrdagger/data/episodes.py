@@ -5,12 +5,13 @@ labels and notes, discarding and restoring segments or whole episodes, and the m
 from __future__ import annotations
 
 import enum
+import re
 from collections.abc import Sequence
 from datetime import datetime
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
 from sqlalchemy import Integer, Select, func, select
 from sqlalchemy.orm import Session, selectinload
 
@@ -25,7 +26,7 @@ from vrdagger.data.models import (
     Segment,
     Snippet,
 )
-from vrdagger.data.paths import EPISODE_ID, NAME, check_episode_id
+from vrdagger.data.paths import EPISODE_ID, NAME
 
 Kind = Literal["demo", "rollout", "correction", "hil_correction", "intervention"]
 Status = Literal["recording", "finalised", "interrupted"]
@@ -39,6 +40,23 @@ class NotFound(LookupError):
     pass
 
 
+# the rules are in the types, so the API's OpenAPI schema states them (a generated client sends nothing the
+# server then refuses)
+Slug = Annotated[str, Field(pattern=NAME.pattern, description="letters, digits, '_', '-', '.' (at most 64)")]
+HexId = Annotated[str, Field(pattern=EPISODE_ID.pattern, description="32 lowercase hex digits")]
+RoundIndex = Annotated[int, Field(ge=0, le=2**31 - 1)]  # the database's integers
+
+
+def _iso_only(value: object) -> object:
+    """pydantic would read "0.5" as a Unix time; the schema says date-time (ISO 8601), so that is all we take."""
+    if isinstance(value, int | float) or (isinstance(value, str) and not re.match(r"\d{4}-\d{2}-\d{2}", value)):
+        raise ValueError("an ISO 8601 date-time, e.g. 2026-01-31T12:00:00Z")
+    return value
+
+
+IsoDatetime = Annotated[datetime, BeforeValidator(_iso_only)]
+
+
 class EpisodeFilter(BaseModel):
     """Which episodes. Unknown fields and unknown values are errors (422 in the API), never ignored."""
 
@@ -46,42 +64,20 @@ class EpisodeFilter(BaseModel):
 
     kind: list[Kind] | None = None
     status: list[Status] | None = None
-    task_id: list[str] | None = None
-    scene_id: list[str] | None = None
-    embodiment_id: list[str] | None = None
-    operator_id: list[str] | None = None
-    round_id: list[str] | None = None
-    round_index: list[int] | None = None
+    task_id: list[Slug] | None = None
+    scene_id: list[Slug] | None = None
+    embodiment_id: list[Slug] | None = None
+    operator_id: list[Slug] | None = None
+    round_id: list[Slug] | None = None
+    round_index: list[RoundIndex] | None = None
     difficulty: list[Difficulty] | None = None
     success: bool | None = None
     discarded: bool | None = Field(default=False, description="false: leave discarded out; null: both")
-    parent_episode_id: str | None = None
-    dataset_id: str | None = None
-    episode_ids: list[str] | None = Field(default=None, max_length=10000)
-    created_after: datetime | None = None
-    created_before: datetime | None = None
-
-    @field_validator("task_id", "scene_id", "embodiment_id", "operator_id", "round_id")
-    @classmethod
-    def _slugs(cls, values: list[str] | None) -> list[str] | None:
-        for value in values or []:
-            if not NAME.fullmatch(value):
-                raise ValueError(f"bad id {value[:80]!r}: letters, digits, '_', '-', '.' (at most 64)")
-        return values
-
-    @field_validator("episode_ids")
-    @classmethod
-    def _episode_ids(cls, values: list[str] | None) -> list[str] | None:
-        for value in values or []:
-            check_episode_id(value)
-        return values
-
-    @field_validator("parent_episode_id", "dataset_id")
-    @classmethod
-    def _one_id(cls, value: str | None) -> str | None:
-        if value is not None and not EPISODE_ID.fullmatch(value):
-            raise ValueError(f"not an id (32 lowercase hex digits): {value[:80]!r}")
-        return value
+    parent_episode_id: HexId | None = None
+    dataset_id: HexId | None = None
+    episode_ids: list[HexId] | None = Field(default=None, max_length=10000)
+    created_after: IsoDatetime | None = None
+    created_before: IsoDatetime | None = None
 
 
 class ExportFilter(EpisodeFilter):

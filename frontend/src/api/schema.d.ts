@@ -57,6 +57,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/auth/pair": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Claim Code
+         * @description The headset's side: the code signs it in as the laptop's user (a session cookie of its own).
+         */
+        post: operations["claim_code_api_auth_pair_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/auth/tokens": {
         parameters: {
             query?: never;
@@ -399,26 +419,6 @@ export interface paths {
          * @description Ends the code, and signs out the headset that used it.
          */
         delete: operations["revoke_api_pairing__pairing_id__delete"];
-        options?: never;
-        head?: never;
-        patch?: never;
-        trace?: never;
-    };
-    "/api/pairing/claim": {
-        parameters: {
-            query?: never;
-            header?: never;
-            path?: never;
-            cookie?: never;
-        };
-        get?: never;
-        put?: never;
-        /**
-         * Claim Code
-         * @description The headset's side: the code signs it in as the laptop's user (a session cookie of its own).
-         */
-        post: operations["claim_code_api_pairing_claim_post"];
-        delete?: never;
         options?: never;
         head?: never;
         patch?: never;
@@ -861,13 +861,13 @@ export interface components {
          */
         BudgetsPatch: {
             /** Corrections Per Round */
-            corrections_per_round?: number | null;
+            corrections_per_round?: number;
             /** Operator Time S */
             operator_time_s?: number | null;
             /** Retrain After Samples */
-            retrain_after_samples?: number | null;
+            retrain_after_samples?: number;
             /** Reviews Per Batch */
-            reviews_per_batch?: number | null;
+            reviews_per_batch?: number;
         };
         /** BudgetUse */
         BudgetUse: {
@@ -1808,6 +1808,10 @@ export interface components {
              * @default 60
              */
             time_limit: number;
+        } | {
+            scene_id: string;
+        } | {
+            task: string;
         };
         /** SessionOut */
         SessionOut: {
@@ -2025,8 +2029,26 @@ export interface operations {
                     "application/json": components["schemas"]["Me"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description wrong user name or password, or the account is disabled */
             401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2128,6 +2150,75 @@ export interface operations {
             };
         };
     };
+    claim_code_api_auth_pair_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["PairingClaim"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Me"];
+                };
+            };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description no such code, or it expired, was used or revoked */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+            /** @description too many attempts: wait the Retry-After seconds */
+            429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     create_token_api_auth_tokens_post: {
         parameters: {
             query?: never;
@@ -2150,8 +2241,26 @@ export interface operations {
                     "application/json": components["schemas"]["TokenOut"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description wrong user name or password, or the account is disabled */
             401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2343,6 +2452,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation Error */
             422: {
                 headers: {
@@ -2379,6 +2497,15 @@ export interface operations {
                     "application/json": components["schemas"]["EpisodeSummary"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -2390,6 +2517,24 @@ export interface operations {
             };
             /** @description the caller's role may not do this, or a cookie session sent no X-CSRF-Token */
             403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2433,6 +2578,15 @@ export interface operations {
                     "application/json": components["schemas"]["EpisodeSummary"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -2444,6 +2598,24 @@ export interface operations {
             };
             /** @description the caller's role may not do this, or a cookie session sent no X-CSRF-Token */
             403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2564,6 +2736,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation Error */
             422: {
                 headers: {
@@ -2614,6 +2795,15 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation Error */
             422: {
                 headers: {
@@ -2651,6 +2841,15 @@ export interface operations {
                     "application/json": components["schemas"]["SegmentOut"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -2662,6 +2861,24 @@ export interface operations {
             };
             /** @description the caller's role may not do this, or a cookie session sent no X-CSRF-Token */
             403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2706,6 +2923,15 @@ export interface operations {
                     "application/json": components["schemas"]["SegmentOut"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -2717,6 +2943,24 @@ export interface operations {
             };
             /** @description the caller's role may not do this, or a cookie session sent no X-CSRF-Token */
             403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2768,6 +3012,15 @@ export interface operations {
             };
             /** @description the caller's role may not do this, or a cookie session sent no X-CSRF-Token */
             403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2991,6 +3244,15 @@ export interface operations {
                     "application/x-tar": unknown;
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -3015,6 +3277,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description bad filter, format or name */
             422: {
@@ -3239,57 +3510,6 @@ export interface operations {
             };
         };
     };
-    claim_code_api_pairing_claim_post: {
-        parameters: {
-            query?: never;
-            header?: never;
-            path?: never;
-            cookie?: never;
-        };
-        requestBody: {
-            content: {
-                "application/json": components["schemas"]["PairingClaim"];
-            };
-        };
-        responses: {
-            /** @description Successful Response */
-            200: {
-                headers: {
-                    [name: string]: unknown;
-                };
-                content: {
-                    "application/json": components["schemas"]["Me"];
-                };
-            };
-            /** @description no such code, or it expired, was used or revoked */
-            401: {
-                headers: {
-                    [name: string]: unknown;
-                };
-                content: {
-                    "application/json": components["schemas"]["ErrorOut"];
-                };
-            };
-            /** @description Validation Error */
-            422: {
-                headers: {
-                    [name: string]: unknown;
-                };
-                content: {
-                    "application/json": components["schemas"]["HTTPValidationError"];
-                };
-            };
-            /** @description too many attempts: wait the Retry-After seconds */
-            429: {
-                headers: {
-                    [name: string]: unknown;
-                };
-                content: {
-                    "application/json": components["schemas"]["ErrorOut"];
-                };
-            };
-        };
-    };
     list_rounds_api_rounds_get: {
         parameters: {
             query?: {
@@ -3365,6 +3585,15 @@ export interface operations {
                     "application/json": components["schemas"]["RoundCreated"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -3394,6 +3623,15 @@ export interface operations {
             };
             /** @description the task has an open round with other budgets or settings */
             409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3505,6 +3743,15 @@ export interface operations {
                     "application/json": components["schemas"]["RoundOut"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -3534,6 +3781,15 @@ export interface operations {
             };
             /** @description the round no longer collects */
             409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3761,6 +4017,15 @@ export interface operations {
                     "application/json": components["schemas"]["DecisionOut"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -3790,6 +4055,15 @@ export interface operations {
             };
             /** @description decided otherwise already, a discarded rollout, a round that no longer collects, or a pick whose correction is recorded */
             409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -4117,6 +4391,15 @@ export interface operations {
                     "application/json": components["schemas"]["SessionOut"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -4128,6 +4411,24 @@ export interface operations {
             };
             /** @description the caller's role may not do this, or a cookie session sent no X-CSRF-Token */
             403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description unknown scene, task, embodiment or episode, or no such checkpoint file */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -4177,6 +4478,15 @@ export interface operations {
             };
             /** @description the caller's role may not do this, or a cookie session sent no X-CSRF-Token */
             403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the path names nothing that exists (or nothing of yours) */
+            404: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -4468,6 +4778,15 @@ export interface operations {
                     "application/json": components["schemas"]["UserOut"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -4488,6 +4807,15 @@ export interface operations {
             };
             /** @description the name is taken */
             409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -4531,6 +4859,15 @@ export interface operations {
                     "application/json": components["schemas"]["UserOut"];
                 };
             };
+            /** @description the body is not valid JSON */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description not signed in, or the session expired or was revoked */
             401: {
                 headers: {
@@ -4560,6 +4897,15 @@ export interface operations {
             };
             /** @description an admin cannot demote or disable themself */
             409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description the body is over 1048576 bytes */
+            413: {
                 headers: {
                     [name: string]: unknown;
                 };

@@ -27,7 +27,7 @@ export async function signIn(name: string, password: string): Promise<string | n
 
 /** The headset's side of pairing: the 6 digits from the laptop sign it in. */
 export async function claimPairingCode(code: string): Promise<string | null> {
-  const result = await api.POST('/api/pairing/claim', { body: { code } });
+  const result = await api.POST('/api/auth/pair', { body: { code } });
   if (!result.data) return detailMessage(result.error, result.response);
   authStore.getState().signedIn(toUser(result.data));
   return null;

@@ -12,7 +12,7 @@ function cookies(): string {
 }
 
 /** Paths whose 401 means "wrong password / code", not "your session ended". */
-const SIGN_IN_PATHS = ['/api/auth/login', '/api/auth/tokens', '/api/pairing/claim'];
+const SIGN_IN_PATHS = ['/api/auth/login', '/api/auth/tokens', '/api/auth/pair'];
 
 function report(response: Response, url: string): void {
   if (response.status === 401 && !SIGN_IN_PATHS.some((path) => url.includes(path))) authStore.getState().expired();

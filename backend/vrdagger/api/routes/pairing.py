@@ -1,5 +1,6 @@
 """Headset pairing: a signed-in operator asks for a code (POST /api/pairing), the headset claims it
-(POST /api/pairing/claim, no sign-in: that is the point), the laptop can revoke it (DELETE /api/pairing/{id})."""
+(POST /api/auth/pair, no sign-in: that is the point; not under /api/pairing/, where it would
+also be the {pairing_id} of GET and DELETE), the laptop can revoke it (DELETE /api/pairing/{id})."""
 
 from __future__ import annotations
 
@@ -55,7 +56,7 @@ def revoke(pairing_id: Hex32Path, caller: OperatorCaller, db: DbSession) -> Resp
     return Response(status_code=204)
 
 
-@public.post("/api/pairing/claim", response_model=Me, responses=CLAIM_ERRORS)
+@public.post("/api/auth/pair", response_model=Me, responses=CLAIM_ERRORS)
 def claim_code(body: PairingClaim, request: Request, response: Response, db: DbSession) -> Me:
     """The headset's side: the code signs it in as the laptop's user (a session cookie of its own)."""
     auth_limits = limits(request)

@@ -6,6 +6,7 @@ from fastapi import APIRouter, HTTPException, Request
 
 from vrdagger.api.auth_deps import OperatorCaller
 from vrdagger.api.deps import DbSession, get_store
+from vrdagger.api.schemas.common import error
 from vrdagger.api.schemas.sessions import SessionCreate, SessionOut
 from vrdagger.data.models import OperatorSession
 from vrdagger.data.paths import BadIdentifier, inside
@@ -15,7 +16,12 @@ from vrdagger.sim.scenes import UnknownScene, get_scene
 router = APIRouter(tags=["sessions"])
 
 
-@router.post("/api/sessions", response_model=SessionOut, status_code=201)
+@router.post(
+    "/api/sessions",
+    response_model=SessionOut,
+    status_code=201,
+    responses=error(404, "unknown scene, task, embodiment or episode, or no such checkpoint file"),
+)
 def create_session(body: SessionCreate, request: Request, db: DbSession, caller: OperatorCaller) -> SessionOut:
     overrides: dict = {}
     if body.task is not None:

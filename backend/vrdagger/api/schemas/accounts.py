@@ -74,7 +74,7 @@ class UserCreate(BaseModel):
 class UserPatch(BaseModel):
     """What an admin changes on an account: its role, whether it may sign in, its password."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True)  # `"disabled": 0` is no boolean
     role: RoleName | None = None
     disabled: bool | None = None
     password: str | None = Field(default=None, min_length=MIN_LENGTH, max_length=256)

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from vrdagger.api.schemas.common import UtcDatetime
 from vrdagger.api.schemas.rows import RowOut
 from vrdagger.data import episodes as service
 from vrdagger.data.models import CollectionTime, Episode, Snippet
@@ -68,8 +68,8 @@ class EpisodeSummary(RowOut):
     notes: str
     discarded: bool
     discard_reason: str | None
-    created_at: datetime
-    finished_at: datetime | None
+    created_at: UtcDatetime
+    finished_at: UtcDatetime | None
 
 
 class MediaOut(BaseModel):

@@ -7,9 +7,10 @@ a bad value is a 422 naming its field before anything is written.
 
 from __future__ import annotations
 
-from typing import Any, Literal, cast
+from typing import Annotated, Any, Literal, cast
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic.json_schema import SkipJsonSchema
 
 from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.loop_settings import LoopSettings
@@ -23,6 +24,7 @@ Method = Literal["corrective", "hil", "bc"]  # vrdagger.data.models.METHODS
 RoundStatus = Literal["open", "training", "closed"]
 Decision = Literal["picked", "rejected", "discarded"]  # vrdagger.data.models.DECISIONS
 COUNT_LIMIT = 1_000_000  # no budget of a round comes near; keeps the numbers in the database's integers
+Count = Annotated[int, Field(gt=0, le=COUNT_LIMIT)]
 
 
 # ---- requests ------------------------------------------------------------------------------------------------
@@ -46,9 +48,10 @@ class BudgetsPatch(BaseModel):
     limit; the other budgets cannot be removed."""
 
     model_config = ConfigDict(extra="forbid")
-    corrections_per_round: int | None = Field(default=None, gt=0, le=COUNT_LIMIT)
-    reviews_per_batch: int | None = Field(default=None, gt=0, le=COUNT_LIMIT)
-    retrain_after_samples: int | None = Field(default=None, gt=0, le=COUNT_LIMIT)
+    # null is refused for these (the validator), so the schema does not offer it
+    corrections_per_round: Count | SkipJsonSchema[None] = None
+    reviews_per_batch: Count | SkipJsonSchema[None] = None
+    retrain_after_samples: Count | SkipJsonSchema[None] = None
     operator_time_s: float | None = Field(default=None, gt=0, allow_inf_nan=False)
 
     @model_validator(mode="after")
@@ -106,7 +109,20 @@ class DecisionIn(BaseModel):
     """A reviewer's decision on one failed rollout of the queue. A Corrective pick names the snippet, a HIL pick
     the step scrubbed to; `review_s` is what the client measured (watching + deciding)."""
 
-    model_config = ConfigDict(extra="forbid")
+    # the validator's rules in the schema: only a pick names a snippet or a step, and never both
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "if": {"properties": {"decision": {"const": "picked"}}},
+            "then": {
+                "not": {
+                    "required": ["snippet_id", "step"],
+                    "properties": {"snippet_id": {"type": "string"}, "step": {"type": "integer"}},
+                }
+            },
+            "else": {"properties": {"snippet_id": {"type": "null"}, "step": {"type": "null"}}},
+        },
+    )
     decision: Decision
     snippet_id: Hex32 | None = None
     step: int | None = Field(default=None, ge=0)

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from datetime import datetime
 from typing import Literal
 
-from pydantic import BaseModel, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from vrdagger.api.schemas.common import UtcDatetime
 from vrdagger.api.schemas.rows import RowOut
 from vrdagger.data.models import OperatorSession
 from vrdagger.data.paths import EPISODE_ID
@@ -14,6 +14,21 @@ from vrdagger.data.paths import EPISODE_ID
 
 class SessionCreate(BaseModel):
     """Either a plain scene (`scene_id`) or a teleoperation task (`task`, with embodiment/difficulty/mode)."""
+
+    # the validator's rules, stated in the schema too (JSON Schema 2020-12, which OpenAPI 3.1 uses)
+    model_config = ConfigDict(
+        json_schema_extra={
+            "anyOf": [
+                {"required": ["scene_id"], "properties": {"scene_id": {"type": "string"}}},
+                {"required": ["task"], "properties": {"task": {"type": "string"}}},
+            ],
+            "if": {"required": ["mode"], "properties": {"mode": {"const": "takeover"}}},
+            "then": {
+                "required": ["episode_id", "step"],
+                "properties": {"episode_id": {"type": "string"}, "step": {"type": "integer"}},
+            },
+        }
+    )
 
     scene_id: str | None = Field(default=None, min_length=1, max_length=64)
     task: str | None = Field(default=None, min_length=1, max_length=64)
@@ -56,7 +71,7 @@ class SessionOut(RowOut):
     id: str
     scene_id: str
     status: str
-    created_at: datetime
+    created_at: UtcDatetime
     websocket: str
 
     @classmethod

@@ -1,0 +1,71 @@
+"""The API keeps its own contract: schemathesis generates requests from the live OpenAPI schema (valid ones and,
+for the negative checks, invalid ones) for every operation, signed in as an admin, and runs all its checks on
+each answer: no 5xx, every status code and body as documented, every schema-valid request accepted and every
+schema-violating one refused, 405s with a true Allow header. The stateful phase follows the links schemathesis
+infers between operations (a created session to its GET, a pairing code to its state and its revocation).
+
+Each call gets a fresh bearer token, so a generated logout signs out only itself.
+"""
+
+from __future__ import annotations
+
+import hypothesis
+import pytest
+import schemathesis
+from fastapi.testclient import TestClient
+from hypothesis import HealthCheck
+
+from vrdagger.api.app import create_app
+from vrdagger.testing.accounts import bearer, token_for
+
+FUZZ = hypothesis.settings(
+    max_examples=25,
+    deadline=None,
+    derandomize=True,  # the same cases every run: a CI failure reproduces here
+    suppress_health_check=list(HealthCheck),
+    database=None,
+)
+
+
+def _app():
+    import tempfile
+    from pathlib import Path
+
+    from vrdagger.settings import Settings
+
+    tmp = Path(tempfile.mkdtemp(prefix="vrdagger-contract-"))
+    return create_app(Settings(data_dir=tmp / "var" / "data", frontend_dist=tmp / "no-frontend"))
+
+
+# built at import: schemathesis parametrizes the test by the schema's operations when pytest collects it
+APP = _app()
+schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
+
+
+@pytest.fixture(scope="module")
+def app():
+    with TestClient(APP):  # runs the lifespan: database, catalog, live hub
+        yield APP
+
+
+@schema.parametrize()
+@FUZZ
+def test_every_operation_keeps_the_contract(case, app):
+    case.call_and_validate(headers=bearer(token_for(app, "fuzz-admin", "admin")))
+
+
+def test_stateful_sequences_keep_the_contract(app):
+    class Machine(schema.as_state_machine()):  # type: ignore[misc]
+        def get_call_kwargs(self, case):
+            return {"headers": bearer(token_for(app, "fuzz-admin", "admin"))}
+
+    Machine.run(
+        settings=hypothesis.settings(
+            max_examples=30,
+            stateful_step_count=6,
+            deadline=None,
+            derandomize=True,
+            suppress_health_check=list(HealthCheck),
+            database=None,
+        )
+    )
