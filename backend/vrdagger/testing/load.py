@@ -53,6 +53,7 @@ class LoadPlan:
     deployment: str = "embedded"  # embedded | services
     memory_every_s: float = 1.0
     warmup_s: float = 10.0  # memory and latency before this are start-up, not load
+    window_s: float | None = None  # also per window of this many seconds (a soak watches drift)
 
 
 @dataclass
@@ -208,7 +209,8 @@ def run_load(plan: LoadPlan, workdir: Path) -> LoadResult:
 
 def _run_clients(port: int, token: str, ids: list[str], plan: LoadPlan) -> dict:
     command = [sys.executable, "-m", "vrdagger.testing.load", "--port", str(port), "--token", token]
-    command += ["--seconds", str(plan.seconds), "--dashboards", str(plan.dashboards), *ids]
+    command += ["--seconds", str(plan.seconds), "--dashboards", str(plan.dashboards), "--warmup", str(plan.warmup_s)]
+    command += ["--window", str(plan.window_s or 0), *ids]
     done = subprocess.run(command, capture_output=True, text=True, timeout=plan.seconds * 3 + 120, check=False)
     if done.returncode != 0:
         raise RuntimeError(f"the client process failed: {done.stderr.strip()[-2000:]}")
@@ -261,13 +263,16 @@ def summarise(result: LoadResult, plan: LoadPlan) -> LoadResult:
 
 
 # ---- the client process ------------------------------------------------------------------------------------
-async def _operator(port: int, token: str, session_id: str, seconds: float) -> dict:
+async def _operator(port: int, token: str, session_id: str, seconds: float, warmup_s: float, window_s: float) -> dict:
     from vrdagger.live.client import stream
     from vrdagger.protocol.frames import Button
 
     url = f"ws://127.0.0.1:{port}/ws/sessions/{session_id}"
     try:
-        summary = await stream(url, "expert", seconds, INPUT_HZ, buttons=int(Button.RECORD), token=token)
+        record = int(Button.RECORD)
+        summary = await stream(
+            url, "expert", seconds, INPUT_HZ, buttons=record, token=token, warmup_s=warmup_s, window_s=window_s or None
+        )
         # RESET ends (finalises) the recorded episode, so that its steps can be checked
         await stream(url, "expert", 0.2, INPUT_HZ, buttons=int(Button.RESET), token=token, warmup_s=0)
     except Exception as error:  # noqa: BLE001 - counted as an error of the run, with its reason
@@ -308,11 +313,13 @@ def client_main(argv: list[str] | None = None) -> None:
     parser.add_argument("--token", required=True)
     parser.add_argument("--seconds", type=float, required=True)
     parser.add_argument("--dashboards", type=int, default=2)
+    parser.add_argument("--warmup", type=float, default=10.0)
+    parser.add_argument("--window", type=float, default=0.0)
     parser.add_argument("sessions", nargs="+")
     args = parser.parse_args(argv)
 
     async def everyone() -> dict:
-        operators = [_operator(args.port, args.token, s, args.seconds) for s in args.sessions]
+        operators = [_operator(args.port, args.token, s, args.seconds, args.warmup, args.window) for s in args.sessions]
         dashboards = [_dashboard(args.port, args.token, args.seconds) for _ in range(args.dashboards)]
         results = await asyncio.gather(*operators, *dashboards)
         return {"sessions": results[: len(operators)], "dashboards": results[len(operators) :]}
