@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 import psutil
 
+from vrdagger.lifetime import die_with_parent
 from vrdagger.testing.services import free_port, postgres_server, redis_server
 
 ADMIN_PASSWORD = "load-run-admin"  # the first admin of the run's fresh deployment
@@ -111,14 +112,23 @@ def deployment(kind: str, workdir: Path) -> Iterator[tuple[int, list[subprocess.
             raise ValueError(f"unknown deployment {kind!r} (embedded | services)")
         vrdagger = [sys.executable, "-m", "vrdagger.cli"]
         up_options = ["--no-worker"] if kind == "services" else []
-        up = subprocess.Popen([*vrdagger, "up", *up_options, "--port", str(port)], env=env, stdout=log, stderr=log)
+        # tied to this process: a load run that is killed leaves no deployment behind
+        up = subprocess.Popen(
+            [*vrdagger, "up", *up_options, "--port", str(port)],
+            env=env,
+            stdout=log,
+            stderr=log,
+            preexec_fn=die_with_parent,
+        )
         processes = [up]
         try:
             _wait_for_health(port, processes)  # migrated before the workers connect
             if kind == "services":
                 for _ in range(WORKERS):
                     worker = [*vrdagger, "worker", "--concurrency", str(WORKER_POOL), "--queues", "live"]
-                    processes.append(subprocess.Popen(worker, env=env, stdout=log, stderr=log))
+                    processes.append(
+                        subprocess.Popen(worker, env=env, stdout=log, stderr=log, preexec_fn=die_with_parent)
+                    )
                 _wait_for_pools(processes[1:])
             yield port, processes
         finally:
