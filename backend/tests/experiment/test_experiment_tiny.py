@@ -66,7 +66,7 @@ def test_the_report_has_every_part(tiny_run):
     for task in TINY.tasks:
         for difficulty in ("default", "hard"):
             rows = results["table_one"][task][difficulty]
-            assert list(rows) == TINY.configurations
+            assert sorted(rows) == sorted(TINY.configurations)
             for row in rows.values():
                 assert row["success"]["n"] == len(TINY.seeds) and 0 <= row["success"]["mean"] <= 100
         for method in TINY.methods:

@@ -153,8 +153,27 @@ def status(preset: Preset = "tiny", run_dir: RunDirOption = None) -> None:
         alive = Path(f"/proc/{current.get('pid')}").exists() and current.get("pid") != os.getpid()
         state = "running" if alive and current.get("job") else "not running"
         typer.echo(f"now: {state}; last note at {current['at']}: {current.get('job') or '-'}: {current['note']}")
+        for line in _training_progress(run_state):
+            typer.echo(f"      {line}")
     for job in jobs:
         typer.echo(f"  {'done' if job in done else '    '}  {job.key}")
+
+
+def _training_progress(run_state) -> list[str]:
+    """The BC trainings under way (their TrainingRun rows): run directory and progress."""
+    from sqlalchemy import select
+
+    from vrdagger.data.models import TrainingRun
+
+    place = run_state.place("bc")
+    if not place.database_url.startswith("sqlite:///") or not Path(place.database_url[10:]).is_file():
+        return []
+    with place.open_database() as database, database.session() as db:
+        running = db.scalars(select(TrainingRun).where(TrainingRun.status == "running"))
+        return [
+            f"training {Path((r.config or {}).get('run_dir', '?')).name}: {100 * (r.progress or 0):.0f} %"
+            for r in running
+        ]
 
 
 @experiment_app.command("report")

@@ -270,6 +270,30 @@ def findings(results: dict, preset: ExperimentPreset) -> list[str]:
                     f"({ours['mean']:.1f} vs {bc['mean']:.1f} %, difference {delta:+.1f} points, "
                     f"seed std up to {spread:.1f})."
                 )
+    for task, by_difficulty in results["table_one"].items():
+        for difficulty, rows in by_difficulty.items():
+            for model in (best_bc, round_name("corrective", max(preset.rounds))):
+                if model not in rows:
+                    continue
+                success, subtask = rows[model]["success"]["mean"], rows[model]["subtask"]["mean"]
+                if success is None or subtask is None or success >= 100:
+                    continue
+                late = max(0.0, subtask - success)
+                lines.append(
+                    f"{task} {difficulty}: {rows[model]['label']} fails {100 - success:.1f} % of episodes; "
+                    f"{late:.1f} points of those after reaching the subtask (failed late), "
+                    f"{100 - max(subtask, success):.1f} points never reaching it."
+                )
+    for task, methods in results["collection_time"].items():
+        for method in preset.methods:
+            figures = methods.get(method, {})
+            succeeded, position = figures.get("corrections_succeeded_pct", {}), figures.get("takeover_position", {})
+            if succeeded.get("mean") is not None and position.get("mean") is not None:
+                lines.append(
+                    f"{task}: {method}'s corrections: {succeeded['mean']:.0f} % ended in success; the takeovers came "
+                    f"at {100 * position['mean']:.0f} % of the rollout on average "
+                    f"({sum(figures['rejected'])} of {sum(figures['reviews'])} reviews rejected)."
+                )
     for task, methods in results["collection_time"].items():
         c, h = methods.get("corrective", {}).get("per_sample_s", {}), methods.get("hil", {}).get("per_sample_s", {})
         if c.get("mean") and h.get("mean"):

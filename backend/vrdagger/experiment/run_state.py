@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import subprocess
 import sys
 import time
@@ -66,7 +67,7 @@ class RunDir:
     def begin(self, preset: ExperimentPreset) -> dict[str, Any]:
         """Start the run, or continue it: a run of another configuration in this directory is refused."""
         wanted = preset.to_dict()
-        command = " ".join(["vrdagger", *sys.argv[1:]]) if sys.argv and sys.argv[0].endswith("vrdagger") else None
+        command = shlex.join(["vrdagger", *sys.argv[1:]])  # as typed (`python -m vrdagger.cli` is the same command)
         if self.config_path.is_file():
             config = json.loads(self.config_path.read_text())
             if config["preset"] != json.loads(json.dumps(wanted)):
