@@ -75,7 +75,7 @@ def test_list_and_filter(api, recorded):
         ({"success": "perhaps"}, "success"),
         ({"limit": 0}, "limit"),
         ({"task_id": "../../etc"}, "task_id"),
-        ({"episode_ids": "../secret"}, "episode id"),
+        ({"episode_ids": "../secret"}, "episode_ids"),  # the pattern, stated in the schema
     ],
 )
 def test_bad_filters_get_422_with_the_reason(api, params, reason):

@@ -1808,11 +1808,7 @@ export interface components {
              * @default 60
              */
             time_limit: number;
-        } | {
-            scene_id: string;
-        } | {
-            task: string;
-        };
+        } & (unknown & unknown);
         /** SessionOut */
         SessionOut: {
             /**

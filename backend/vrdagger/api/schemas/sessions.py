@@ -16,17 +16,23 @@ class SessionCreate(BaseModel):
     """Either a plain scene (`scene_id`) or a teleoperation task (`task`, with embodiment/difficulty/mode)."""
 
     # the validator's rules, stated in the schema too (JSON Schema 2020-12, which OpenAPI 3.1 uses)
+    # the validator's rules, stated in the schema too (JSON Schema 2020-12, which OpenAPI 3.1 uses); as if/then,
+    # which generated TypeScript types leave alone (an anyOf would make the body a union of its branches)
     model_config = ConfigDict(
         json_schema_extra={
-            "anyOf": [
-                {"required": ["scene_id"], "properties": {"scene_id": {"type": "string"}}},
-                {"required": ["task"], "properties": {"task": {"type": "string"}}},
-            ],
-            "if": {"required": ["mode"], "properties": {"mode": {"const": "takeover"}}},
-            "then": {
-                "required": ["episode_id", "step"],
-                "properties": {"episode_id": {"type": "string"}, "step": {"type": "integer"}},
-            },
+            "allOf": [
+                {  # no task: then a scene
+                    "if": {"not": {"required": ["task"], "properties": {"task": {"type": "string"}}}},
+                    "then": {"required": ["scene_id"], "properties": {"scene_id": {"type": "string"}}},
+                },
+                {  # a takeover: then the recorded state to restore
+                    "if": {"required": ["mode"], "properties": {"mode": {"const": "takeover"}}},
+                    "then": {
+                        "required": ["episode_id", "step"],
+                        "properties": {"episode_id": {"type": "string"}, "step": {"type": "integer"}},
+                    },
+                },
+            ]
         }
     )
 
