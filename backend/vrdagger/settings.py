@@ -34,6 +34,12 @@ class Settings(BaseSettings):
         description="Redis broker: a task unacknowledged this long (its worker died) is delivered again; keep it "
         "above the longest task (a training run), or a running task is delivered twice",
     )
+    live_grace_s: float = Field(
+        default=30.0,
+        gt=0,
+        description="a live session runs on this long after its last socket closed: a client that reconnects "
+        "within it continues its episode; after it the episode is kept as interrupted",
+    )
     host: str = "127.0.0.1"
     port: int = 8000
     frontend_dist: Path = Field(default=REPO_ROOT / "frontend" / "dist", description="built page served at /")

@@ -52,7 +52,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         from vrdagger.live.recording import store_recorder_factory
 
         app.state.live_hub = LiveHub(
-            redis_url=settings.redis_url, recorder_factory=store_recorder_factory(settings.data_dir, app.state.database)
+            redis_url=settings.redis_url,
+            recorder_factory=store_recorder_factory(settings.data_dir, app.state.database),
+            grace_s=settings.live_grace_s,
         )
         yield
         await app.state.live_hub.close()
