@@ -27,8 +27,8 @@ export function expertStream(seed: number, task = 'valve'): ExpertStream {
 }
 
 /**
- * IWER (pinned 2.5.0) as a Quest 3 with tracked hands, and a per-joint driver for the right hand: IWER has no
- * public per-joint API, so its per-frame hook `updateHandPose` is replaced on the right hand input to write
+ * IWER (pinned 2.5.0) as a Quest 3 (or another of its headset profiles) with tracked hands, and a per-joint
+ * driver for the right hand: IWER has no public per-joint API, so its per-frame hook `updateHandPose` is replaced on the right hand input to write
  * every joint space's offset matrix (IWER.P_SPACE, a private symbol) from `window.__handDrive`:
  * one sample of a MuJoCo-frame stream per XR frame (at most one per `minIntervalMs`, and only while the page
  * is connected, like an operator who waits for the link), plus an `offset` in metres.
@@ -42,7 +42,7 @@ const DRIVER = `
     'ring-finger-metacarpal', 'ring-finger-phalanx-proximal', 'ring-finger-phalanx-intermediate', 'ring-finger-phalanx-distal', 'ring-finger-tip',
     'pinky-finger-metacarpal', 'pinky-finger-phalanx-proximal', 'pinky-finger-phalanx-intermediate', 'pinky-finger-phalanx-distal', 'pinky-finger-tip',
   ])};
-  const device = new IWER.XRDevice(IWER.metaQuest3);
+  const device = new IWER.XRDevice(IWER[window.__iwerProfile || 'metaQuest3']);
   device.primaryInputMode = 'hand';
   device.installRuntime({ forceInstall: true });
   window.__iwerDevice = device;
@@ -79,8 +79,9 @@ const DRIVER = `
   };
 })();`;
 
-export async function installEmulatedHeadset(page: Page): Promise<void> {
-  await page.addInitScript({ content: `${iwer}\n${DRIVER}` });
+/** `profile`: one of IWER's headset configs (IWER.metaQuest3, IWER.metaQuestPro, ...). */
+export async function installEmulatedHeadset(page: Page, profile = 'metaQuest3'): Promise<void> {
+  await page.addInitScript({ content: `${iwer}\nwindow.__iwerProfile = ${JSON.stringify(profile)};\n${DRIVER}` });
 }
 
 export async function setDrive(page: Page, values: { frames?: number[][][]; index?: number; playing?: boolean; offset?: number[] }): Promise<void> {
