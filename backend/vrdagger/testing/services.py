@@ -47,7 +47,8 @@ TEST_REDIS_DB = int(os.environ.get("VRDAGGER_TEST_REDIS_DB", "15"))
 
 @contextlib.contextmanager
 def redis_server() -> Iterator[str]:
-    """Yield a Redis URL: database TEST_REDIS_DB (15) of the running server on 6379, or a private redis-server on a free port."""
+    """Yield a Redis URL: database TEST_REDIS_DB (15) of the running server on 6379, or a private redis-server on
+    a free port."""
     if port_open(6379):
         yield f"redis://127.0.0.1:6379/{TEST_REDIS_DB}"
         return
