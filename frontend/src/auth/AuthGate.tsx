@@ -3,6 +3,7 @@ import { signOut, loadCurrentUser } from './account';
 import { useAuth } from './authStore';
 import { LoginView } from './LoginView';
 import { PairingPanel } from './PairingPanel';
+import './auth.css';
 
 /** The page behind a sign-in: the login view until someone is signed in, then an account bar above the views. */
 export function AuthGate({ children }: { children: ReactNode }) {

@@ -1,5 +1,6 @@
 import { lazy, Suspense } from 'react';
 import { Route, Switch, useSearch } from 'wouter';
+import { RequireRole } from '../auth/RequireRole';
 import { HomeView } from '../home/HomeView';
 import { isOperatorQuery, PATHS } from './paths';
 import './views.css';
@@ -20,7 +21,11 @@ export function AppRouter() {
         <Route path={PATHS.operator} component={OperatorView} />
         <Route path={PATHS.review} component={ReviewRounds} />
         <Route path={PATHS.reviewRound}>{(params) => <ReviewView roundId={params.roundId} />}</Route>
-        <Route path={PATHS.dashboard} component={DashboardView} />
+        <Route path={PATHS.dashboard}>
+          <RequireRole role="manager">
+            <DashboardView />
+          </RequireRole>
+        </Route>
         <Route>
           <main className="view-page" data-testid="not-found">
             <h1>Nothing here</h1>
