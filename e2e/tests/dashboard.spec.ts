@@ -73,3 +73,23 @@ test('the operator page does not load the dashboard chunk (nor the charts)', asy
   expect(scripts.some((url) => url.includes('OperatorView-'))).toBe(true);
   expect(scripts.filter((url) => url.includes('DashboardView-'))).toEqual([]);
 });
+
+test.describe('signed in as an operator', () => {
+  test.use({ signInAs: 'operator' });
+
+  test('the home view offers the tasks (one starts on a click) and the review queue, not the dashboard', async ({ page }, testInfo) => {
+    await page.goto('/');
+    await expect(page.getByTestId('task-valve-xhand_right')).toBeVisible();
+    await expect(page.getByTestId('task-valve-parallel_gripper')).toBeVisible();
+    await expect(page.getByTestId('review-count')).toHaveText(/^\d+$/);
+    await expect(page.getByTestId('open-dashboard')).toHaveCount(0);
+    await saveScreenshot(testInfo, 'home-operator', await page.screenshot());
+    // a task starts from the home view, no address typing
+    await page.getByTestId('difficulty-valve-xhand_right').selectOption('hard');
+    await page.getByTestId('start-valve-xhand_right').click();
+    await expect(page).toHaveURL(/\/operator\?task=valve&embodiment=xhand_right&difficulty=hard&mode=teleop$/);
+    await expect.poll(() => page.evaluate(() => window.__vrdagger?.status()), { timeout: 60_000 }).toBe('connected');
+    await page.goto('/dashboard');
+    await expect(page.getByTestId('forbidden-view')).toContainText('signed in as operator');
+  });
+});

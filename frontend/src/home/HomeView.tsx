@@ -1,5 +1,7 @@
 import { useEffect, useState } from 'react';
 import { api, unwrap, type Schemas } from '../api/client';
+import { useAuth } from '../auth/authStore';
+import { canSee } from '../auth/roles';
 import { operatorAddress, PATHS, reviewAddress } from '../router/paths';
 
 type TaskOption = Schemas['TaskOption'];
@@ -31,11 +33,12 @@ function TaskCard({ option }: { option: TaskOption }) {
   );
 }
 
-/** What there is to do: the tasks to record on, the rounds waiting for review (with their queue), the dashboard. */
+/** What there is to do: the tasks to record on, the rounds waiting for review (with their queue), the dashboard (managers). */
 export function HomeView() {
   const [tasks, setTasks] = useState<TaskOption[] | null>(null);
   const [rounds, setRounds] = useState<RoundOut[] | null>(null);
   const [error, setError] = useState<string | null>(null);
+  const role = useAuth((s) => s.user?.role);
   useEffect(() => {
     let live = true;
     const fail = (err: unknown) => live && setError(err instanceof Error ? err.message : String(err));
@@ -70,11 +73,15 @@ export function HomeView() {
       </ul>
       <h2>Record demonstrations</h2>
       <div className="grid">{tasks?.map((t) => <TaskCard key={`${t.task}-${t.embodiment}`} option={t} />)}</div>
-      <h2>Manage</h2>
-      <p>
-        <a href={PATHS.dashboard} data-testid="open-dashboard">Dashboard</a>: rounds, budgets, success, operator time, training,
-        the dataset.
-      </p>
+      {canSee(role, 'manager') && (
+        <>
+          <h2>Manage</h2>
+          <p>
+            <a href={PATHS.dashboard} data-testid="open-dashboard">Dashboard</a>: rounds, budgets, success, operator time,
+            training, the dataset.
+          </p>
+        </>
+      )}
     </main>
   );
 }
