@@ -151,4 +151,5 @@ def test_the_websocket_admits_the_sessions_owner_only(app, caller):
         assert _close_code(client, session_id, stranger) == 4403
         with client.websocket_connect(f"/ws/sessions/{session_id}", headers=owner) as ws:
             header, hello = frames.decode_server_frame(ws.receive_bytes())
-            assert header.type == frames.FrameType.HELLO and hello["session_id"] == session_id
+            assert header.type == frames.FrameType.HELLO
+            assert isinstance(hello, dict) and hello["session_id"] == session_id

@@ -18,11 +18,18 @@ from hypothesis import HealthCheck
 from vrdagger.api.app import create_app
 from vrdagger.testing.accounts import bearer, token_for
 
+# generation is slow on a busy 2-core machine and the strategies filter: neither is a failure here
+SLOW_IS_FINE = [
+    HealthCheck.too_slow,
+    HealthCheck.filter_too_much,
+    HealthCheck.data_too_large,
+    HealthCheck.function_scoped_fixture,
+]
 FUZZ = hypothesis.settings(
     max_examples=25,
     deadline=None,
     derandomize=True,  # the same cases every run: a CI failure reproduces here
-    suppress_health_check=list(HealthCheck),
+    suppress_health_check=SLOW_IS_FINE,
     database=None,
 )
 
@@ -65,7 +72,7 @@ def test_stateful_sequences_keep_the_contract(app):
             stateful_step_count=6,
             deadline=None,
             derandomize=True,
-            suppress_health_check=list(HealthCheck),
+            suppress_health_check=SLOW_IS_FINE,
             database=None,
         )
     )

@@ -42,12 +42,14 @@ def frames_for(side: str) -> st.SearchStrategy[bytes]:
     return st.one_of(st.binary(max_size=512), mutated(_valid[side]))
 
 
+# generation is slow on a busy 2-core machine and the strategies filter: neither is a failure here
+SLOW_IS_FINE = [HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large]
 FUZZ = hypothesis.settings(
     max_examples=CASES_PER_CODEC,
     deadline=None,
     derandomize=True,  # the same cases in CI as here
     database=None,
-    suppress_health_check=list(HealthCheck),
+    suppress_health_check=SLOW_IS_FINE,
 )
 
 

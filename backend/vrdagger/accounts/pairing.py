@@ -8,6 +8,7 @@ lives only PAIRING_LIFETIME.
 from __future__ import annotations
 
 from datetime import datetime, timedelta
+from typing import Literal
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session
@@ -63,7 +64,10 @@ def revoke_pairing(db: Session, user: User, pairing_id: str) -> PairingCode:
     return row
 
 
-def pairing_state(row: PairingCode, now: datetime | None = None) -> str:
+PairingState = Literal["waiting", "paired", "expired", "revoked"]
+
+
+def pairing_state(row: PairingCode, now: datetime | None = None) -> PairingState:
     now = now or utc_now()
     if row.revoked_at is not None:
         return "revoked"

@@ -21,15 +21,13 @@ MAX_BODY_BYTES = 1 << 20  # the API's largest body (a round's settings) is a few
 
 def _literal_methods(app: FastAPI, path: str) -> set[str]:
     """The methods of the routes whose path is exactly `path`, without parameters."""
-    return set().union(
-        *(set(route.methods) for route in iter_route_contexts(app.routes) if route.path == path and route.methods)
-    )
+    return set().union(*(set(route.methods or ()) for route in iter_route_contexts(app.routes) if route.path == path))
 
 
 def allowed_methods(app: FastAPI, path: str) -> list[str]:
     """The methods some route of `app` answers on `path` (the page's mount at / is no route of the API)."""
     matching = [
-        (route.path, set(route.methods))
+        (route.path, set(route.methods or ()))
         for route in iter_route_contexts(app.routes)
         if getattr(route, "methods", None) and route.path and _path_regex(route.path).match(path)
     ]
