@@ -69,6 +69,10 @@ def serve(settings):
         if time.monotonic() > deadline or not thread.is_alive():
             raise RuntimeError("uvicorn did not start")
         time.sleep(0.05)
+    from vrdagger.testing.accounts import token_for
+
+    # the sessions and the client process sign in as `vrdagger client` does: a bearer token in VRDAGGER_TOKEN
+    os.environ["VRDAGGER_TOKEN"] = token_for(app, "bench-operator", "operator")
     try:
         yield app, port
     finally:
@@ -79,7 +83,10 @@ def serve(settings):
 def create_session(port: int, task: str = "valve") -> str:
     body = json.dumps({"task": task, "control_hz": CONTROL_HZ, "time_limit": 600.0}).encode()
     req = urllib.request.Request(
-        f"http://127.0.0.1:{port}/api/sessions", method="POST", data=body, headers={"content-type": "application/json"}
+        f"http://127.0.0.1:{port}/api/sessions",
+        method="POST",
+        data=body,
+        headers={"content-type": "application/json", "authorization": f"Bearer {os.environ['VRDAGGER_TOKEN']}"},
     )
     with urllib.request.urlopen(req) as response:
         return json.loads(response.read())["id"]
@@ -97,9 +104,11 @@ def run_clients(port: int, ids: list[str], seconds: float) -> list[dict]:
 def client_main(port: int, ids: list[str], seconds: float) -> None:
     from vrdagger.live.client import stream
 
+    token = os.environ["VRDAGGER_TOKEN"]  # set by serve() in the parent process
+
     async def all_clients():
         return await asyncio.gather(
-            *[stream(f"ws://127.0.0.1:{port}/ws/sessions/{i}", "expert", seconds, INPUT_HZ) for i in ids]
+            *[stream(f"ws://127.0.0.1:{port}/ws/sessions/{i}", "expert", seconds, INPUT_HZ, token=token) for i in ids]
         )
 
     print(json.dumps(asyncio.run(all_clients())))
