@@ -168,3 +168,12 @@ def test_a_cookie_on_a_websocket_from_another_sites_page_is_refused(app):
         assert closed.value.code == 4401
         with client.websocket_connect(f"/ws/sessions/{session_id}", headers={"origin": "http://testserver"}) as ws:
             assert ws.receive_bytes()  # HELLO: the page's own origin
+
+
+def test_a_task_sessions_episodes_name_the_operator(client):
+    """The live configuration of a task session carries its creator's id: the recorder writes it as the
+    episode's operator_id (live/episode_recording.py)."""
+    me = client.get("/api/auth/me").json()["user"]
+    session = client.post("/api/sessions", json={"task": "valve"}).json()
+    config = client.app.state.live_hub.configs[session["id"]]  # type: ignore[attr-defined]
+    assert config["operator_id"] == me["id"]

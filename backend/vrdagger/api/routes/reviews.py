@@ -166,7 +166,7 @@ def _open_takeover(
     row = OperatorSession(scene_id=config.task or "", user_id=caller.user_id)
     db.add(row)
     db.flush()
-    request.app.state.live_hub.register(row.id, config.to_dict())
+    request.app.state.live_hub.register(row.id, {**config.to_dict(), "operator_id": caller.user_id})  # the correction's
     return SessionOut.from_row(row)
 
 

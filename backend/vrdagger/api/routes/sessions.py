@@ -34,7 +34,7 @@ def create_session(body: SessionCreate, request: Request, db: DbSession, caller:
             load_embodiment(body.embodiment)
         except EmbodimentError as error:
             raise HTTPException(status_code=404, detail=str(error)) from None
-        overrides = body.live_overrides()
+        overrides = {**body.live_overrides(), "operator_id": caller.user_id}  # its episodes name who recorded them
         if body.mode == "takeover":
             if body.episode_id is None or body.step is None:  # SessionCreate's validator refuses this already
                 raise HTTPException(status_code=422, detail="takeover mode needs episode_id and step")
