@@ -221,7 +221,14 @@ def _run_clients(port: int, token: str, ids: list[str], plan: LoadPlan) -> dict:
     command = [sys.executable, "-m", "vrdagger.testing.load", "--port", str(port), "--token", token]
     command += ["--seconds", str(plan.seconds), "--dashboards", str(plan.dashboards), "--warmup", str(plan.warmup_s)]
     command += ["--window", str(plan.window_s or 0), *ids]
-    done = subprocess.run(command, capture_output=True, text=True, timeout=plan.seconds * 3 + 120, check=False)
+    done = subprocess.run(
+        command,
+        capture_output=True,
+        text=True,
+        timeout=plan.seconds * 3 + 120,
+        check=False,
+        preexec_fn=die_with_parent,  # like the deployment: nothing outlives a killed run
+    )
     if done.returncode != 0:
         raise RuntimeError(f"the client process failed: {done.stderr.strip()[-2000:]}")
     return json.loads(done.stdout)
