@@ -12,6 +12,9 @@ x-app-environment: &app-environment
   REDIS_URL: redis://redis:6379/0
   DATA_DIR: /data
   SECRET_KEY: ${SECRET_KEY:-change-me-in-production}
+  # the first admin, made on the first start; without ADMIN_PASSWORD a generated one is printed once (docker compose logs backend)
+  ADMIN_NAME: ${ADMIN_NAME:-admin}
+  ADMIN_PASSWORD: ${ADMIN_PASSWORD:-}
   MUJOCO_GL: egl
 
 services:

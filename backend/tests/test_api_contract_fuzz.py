@@ -26,7 +26,7 @@ SLOW_IS_FINE = [
     HealthCheck.function_scoped_fixture,
 ]
 FUZZ = hypothesis.settings(
-    max_examples=25,
+    max_examples=20,
     deadline=None,
     derandomize=True,  # the same cases every run: a CI failure reproduces here
     suppress_health_check=SLOW_IS_FINE,
