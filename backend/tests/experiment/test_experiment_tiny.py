@@ -1,13 +1,15 @@
-"""The `tiny` preset end to end through the real command, its own real Celery worker, MuJoCo and SQLite: stopped
-after a few jobs and continued (nothing done twice), then the report's structure, and every number in it
-recomputed from the run's own files (job results, the chains' databases)."""
+"""The `tiny` preset end to end through the real command, its own real Celery worker, MuJoCo and SQLite: killed
+(SIGKILL) after a few jobs and run again (its worker gone with it, nothing finished done twice), then the report's
+structure, and every number in it recomputed from the run's own files (job results, the chains' databases)."""
 
 from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -24,28 +26,49 @@ pytestmark = pytest.mark.slow
 TINY = PRESETS["tiny"]
 
 
-def _vrdagger(*args: str, timeout: float = 900) -> subprocess.CompletedProcess:
+def _vrdagger(*args: str, timeout: float = 1800) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if k not in ("REDIS_URL", "DATABASE_URL", "DATA_DIR")}
     return subprocess.run(
         [sys.executable, "-m", "vrdagger.cli", *args], capture_output=True, text=True, timeout=timeout, env=env
     )
 
 
+def _finished(run: RunDir) -> dict[str, str]:
+    return {j.key: r["finished"] for j in build_plan(TINY) if (r := run.result(j.key)) is not None}
+
+
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory) -> tuple[RunDir, Path, dict[str, str]]:
+    """The run killed by SIGKILL once 4 jobs are done (its worker dies with it), then run again to the end."""
     root = tmp_path_factory.mktemp("experiment")
     run_dir, out = root / "run", root / "report"
-    first = _vrdagger("experiment", "run", "--preset", "tiny", "--run-dir", str(run_dir), "--max-jobs", "4")
-    assert first.returncode == 0, first.stderr[-3000:]
     run = RunDir(run_dir)
-    jobs = build_plan(TINY)
-    finished_first = {j.key: run.result(j.key)["finished"] for j in jobs if run.result(j.key) is not None}  # type: ignore[index]
-    assert len(finished_first) == 4, finished_first
+    env = {k: v for k, v in os.environ.items() if k not in ("REDIS_URL", "DATABASE_URL", "DATA_DIR")}
+    first = subprocess.Popen(
+        [sys.executable, "-m", "vrdagger.cli", "experiment", "run", "--preset", "tiny", "--run-dir", str(run_dir)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline = time.monotonic() + 1200
+    while len(_finished(run)) < 4 and first.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    worker_pid = int((run.worker_dir / "worker.pid").read_text())
+    first.send_signal(signal.SIGKILL)
+    first.wait()
+    finished_first = _finished(run)
+    assert 4 <= len(finished_first) < len(build_plan(TINY)), finished_first
+    deadline = time.monotonic() + 30
+    while Path(f"/proc/{worker_pid}").exists() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not Path(f"/proc/{worker_pid}").exists(), "the run's worker outlived the run"
     status = _vrdagger("experiment", "status", "--preset", "tiny", "--run-dir", str(run_dir))
-    assert status.returncode == 0 and f"jobs: 4 of {len(jobs)} done" in status.stdout, status.stdout
+    assert status.returncode == 0, status.stderr
+    assert f"jobs: {len(finished_first)} of {len(build_plan(TINY))} done" in status.stdout, status.stdout
+    assert "now: not running" in status.stdout, status.stdout
     second = _vrdagger("experiment", "run", "--preset", "tiny", "--run-dir", str(run_dir))
     assert second.returncode == 0, second.stderr[-3000:]
-    assert f"{len(jobs)} of {len(jobs)} done" in second.stdout
+    assert f"{len(build_plan(TINY))} of {len(build_plan(TINY))} done" in second.stdout
     report = _vrdagger("experiment", "report", "--preset", "tiny", "--run-dir", str(run_dir), "--out", str(out))
     assert report.returncode == 0, report.stderr[-3000:]
     return run, out, finished_first

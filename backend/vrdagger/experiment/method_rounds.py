@@ -25,7 +25,7 @@ from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.loop_settings import LoopSettings
 from vrdagger.active.round_store import get_round
 from vrdagger.active.synthetic_round import operate
-from vrdagger.data.models import Episode, Round
+from vrdagger.data.models import Episode, ReviewDecision, Round
 from vrdagger.experiment.workers import RunWorker
 from vrdagger.policy.jobs.place import DataPlace
 
@@ -56,31 +56,61 @@ def _rounds(place: DataPlace) -> list[Round]:
         return rows
 
 
-def _next_batch(place: DataPlace, round_id: str, round_seed: int, per_batch: int) -> int:
-    """The batch after the last one rolled out (0 when none was)."""
+def _last_batch(place: DataPlace, round_id: str, round_seed: int, per_batch: int) -> tuple[int, bool]:
+    """The last batch with a stored rollout (-1: none yet), and whether all its rollouts are stored (a run killed
+    mid-batch left it short: it is rolled out again, the stored rollouts kept)."""
     with place.open_database() as database, database.session() as db:
         last = db.scalar(select(func.max(Episode.seed)).where(Episode.round_id == round_id, Episode.kind == "rollout"))
-    return 0 if last is None else (last - round_seed) // per_batch + 1
+        if last is None:
+            return -1, True
+        batch = (last - round_seed) // per_batch
+        first = round_seed + batch * per_batch
+        stored = db.scalar(
+            select(func.count(Episode.id)).where(
+                Episode.round_id == round_id,
+                Episode.kind == "rollout",
+                Episode.status == "finalised",
+                Episode.seed >= first,
+                Episode.seed < first + per_batch,
+            )
+        )
+    return batch, stored == per_batch
+
+
+def _picked_uncorrected(place: DataPlace, round_id: str) -> list[str]:
+    with place.open_database() as database, database.session() as db:
+        return list(
+            db.scalars(
+                select(ReviewDecision.episode_id).where(
+                    ReviewDecision.round_id == round_id,
+                    ReviewDecision.decision == "picked",
+                    ReviewDecision.correction_episode_id.is_(None),
+                )
+            )
+        )
 
 
 def _collect(chain: Chain, worker: RunWorker, round_id: str, note: Callable[[str], None]) -> None:
     """Roll out, prepare and review batch after batch until a budget of the round is spent."""
     place = chain.place
-    row_seed = _round_row(place, round_id).seed
+    row_seed, per_batch = _round_row(place, round_id).seed, chain.settings.rollouts_per_batch
     while not round_engine.refresh(place, round_id):
-        queue = round_engine.to_review(place, round_id)
+        pending = _picked_uncorrected(place, round_id)
+        if pending:  # a run killed mid-correction: the pick is corrected again, its half-written correction removed
+            note(f"{len(pending)} picks whose correction did not finish: corrected again")
+            operate(place, round_id, pending)
+            continue
+        last, complete = _last_batch(place, round_id, row_seed, per_batch)
+        queue = round_engine.to_review(place, round_id) if complete else []
         if not queue:
-            batch = _next_batch(place, round_id, row_seed, chain.settings.rollouts_per_batch)
+            batch = last + 1 if complete else last
             if batch >= chain.max_batches:
-                raise NoBudgetSpent(
-                    f"{chain.max_batches} batches of {chain.settings.rollouts_per_batch} rollouts spent no budget"
-                )
+                raise NoBudgetSpent(f"{chain.max_batches} batches of {per_batch} rollouts spent no budget")
             units = round_engine.rollout_batches(place, round_id, batch)
             note(f"batch {batch}: {sum(len(u) for u in units)} rollouts")
+            where = _where(place)
             worker.map(
-                "vrdagger.rounds.roll_out",
-                [{"round_id": round_id, "place": _where(place), "seeds": u} for u in units],
-                "sim",
+                "vrdagger.rounds.roll_out", [{"round_id": round_id, "place": where, "seeds": u} for u in units], "sim"
             )
             queue = round_engine.to_review(place, round_id)
             if not queue:

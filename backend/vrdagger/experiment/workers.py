@@ -77,7 +77,9 @@ class RunWorker:
             return
         pid = int(pid_file.read_text() or 0)
         cmdline = Path(f"/proc/{pid}/cmdline")
-        if pid and cmdline.is_file() and b"vrdagger.cli\0worker" in cmdline.read_bytes():
+        if (
+            pid and cmdline.is_file() and b"vrdagger_worker.app" in cmdline.read_bytes()
+        ):  # `vrdagger worker` execs celery
             os.killpg(pid, signal.SIGKILL)
         pid_file.unlink(missing_ok=True)
 
