@@ -116,8 +116,10 @@ def browse(runs: int, query: str) -> dict:
                 capture_output=True,
                 text=True,
                 timeout=900,
-                check=True,
+                check=False,  # its stderr goes into the error below
             )  # fmt: skip
+            if out.returncode != 0:
+                raise RuntimeError(f"web_timings.mjs failed: {out.stderr.strip()[-2000:]}")
             return json.loads(out.stdout.strip().splitlines()[-1])
         finally:
             server.terminate()
@@ -182,7 +184,7 @@ def main() -> int:
             "browser": "Debian chromium, headless, SwiftShader WebGL",
             "load_average_1_5_15": [round(x, 1) for x in load],  # other work on the machine slows the timings
         },
-        "previous": {k: previous.get(k) for k in ("initial_js_gzip_kb", "entry", "operator_page", "scene_visible_ms")}
+        "previous": {k: previous[k] for k in ("entry", "operator_page", "scene_visible_ms", "machine") if k in previous}
         if previous
         else None,
     }

@@ -12,10 +12,15 @@ const browser = await chromium.launch({
     '--disable-component-update', '--disable-sync', '--use-gl=angle', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
 });
 
+// one sign-in (the server rate-limits logins); each visit is a fresh context (empty cache) with its cookies
+const signIn = await browser.newContext();
+const login = await signIn.request.post(`${base}/api/auth/login`, { data: { name: process.env.ADMIN_NAME, password: process.env.ADMIN_PASSWORD } });
+if (!login.ok()) throw new Error(`sign-in failed: ${login.status()} ${await login.text()}`);
+const storageState = await signIn.storageState();
+await signIn.close();
+
 async function visit(path, ready) {
-  const context = await browser.newContext({ viewport: { width: 960, height: 600 } });
-  const login = await context.request.post(`${base}/api/auth/login`, { data: { name: process.env.ADMIN_NAME, password: process.env.ADMIN_PASSWORD } });
-  if (!login.ok()) throw new Error(`sign-in failed: ${login.status()} ${await login.text()}`);
+  const context = await browser.newContext({ viewport: { width: 960, height: 600 }, storageState });
   const page = await context.newPage();
   const scripts = [];
   page.on('request', (r) => {

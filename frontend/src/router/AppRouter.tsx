@@ -6,7 +6,12 @@ import { isOperatorQuery, PATHS } from './paths';
 import './views.css';
 
 // Each view is a chunk of its own: the home view needs no three.js, the operator page no charts.
-const OperatorView = lazy(() => import('./OperatorView'));
+const operatorChunk = () => import('./OperatorView');
+// the operator page's chunk starts downloading with the page, beside the sign-in check, not after it
+if (window.location.pathname === PATHS.operator || (window.location.pathname === PATHS.home && isOperatorQuery(window.location.search))) {
+  void operatorChunk();
+}
+const OperatorView = lazy(operatorChunk);
 const ReviewRounds = lazy(() => import('../review/ReviewRounds'));
 const ReviewView = lazy(() => import('../review/ReviewView'));
 const DashboardView = lazy(() => import('../dashboard/DashboardView'));
