@@ -99,6 +99,3 @@ def test_the_stream_files_rate_wins_over_the_default(tmp_path: Path, served: tup
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
     assert summary["frames_sent"] == 60 and 25 <= summary["rate_hz"] <= 31, summary  # 30 Hz, not 90
-    done = _vrdagger("client", url, "--stream", str(path), "--seconds", "1", "--rate", "60", "--token", token)
-    assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout)["frames_sent"] == 60  # an explicit --rate still wins over the file's

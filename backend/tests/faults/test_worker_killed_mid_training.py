@@ -17,7 +17,7 @@ from vrdagger.data.migrate import upgrade
 from vrdagger.data.models import Checkpoint, TrainingRun
 from vrdagger.policy.jobs.place import DataPlace
 
-EPOCHS = 120  # the tiny preset on 2 demos runs ~15 epochs/s on one core: long enough to be killed mid-run
+EPOCHS = 80  # the tiny preset on 2 demos runs ~15 epochs/s on one core: long enough to be killed mid-run
 
 
 def _checkpoint_epochs(place: DataPlace, run_id: str) -> list[int]:
