@@ -1,7 +1,7 @@
-import { Canvas } from '@react-three/fiber';
 import { DesktopDriver } from './desktop/DesktopDriver';
 import { EpisodeList, PlaybackPanel } from './desktop/EpisodePanel';
 import { InWorldPanel } from './scene/InWorldPanel';
+import { SceneCanvas } from './scene/SceneCanvas';
 import { SceneView } from './scene/SceneView';
 import type { PageRequest } from './session/params';
 import { useConnection } from './state/connectionStore';
@@ -32,9 +32,7 @@ export function App({ request }: { request: PageRequest }) {
   ) : null;
   return (
     <>
-      <Canvas className="scene-canvas" shadows="percentage" dpr={[1, 2]} camera={{ fov: 50, near: 0.02, far: 60, position: [1.2, 1.4, 1.8] }}>
-        {vr ? <vr.VrRoot>{scene}</vr.VrRoot> : scene}
-      </Canvas>
+      <SceneCanvas vr={vr}>{scene}</SceneCanvas>
       <div className="overlay">
         <StatusPanel />
         {request.kind !== 'playback' && <VrEntry onEnter={enter} ready={vr !== null} />}

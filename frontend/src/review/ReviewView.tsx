@@ -1,7 +1,7 @@
-import { Canvas } from '@react-three/fiber';
 import { useEffect } from 'react';
 import { DesktopDriver } from '../desktop/DesktopDriver';
 import { InWorldPanel } from '../scene/InWorldPanel';
+import { SceneCanvas } from '../scene/SceneCanvas';
 import { SceneView } from '../scene/SceneView';
 import { useSceneStore } from '../state/sceneStore';
 import { useXrStatus } from '../state/xrStatusStore';
@@ -39,9 +39,7 @@ export default function ReviewView({ roundId }: { roundId: string }) {
   ) : null;
   return (
     <>
-      <Canvas className="scene-canvas" shadows="percentage" dpr={[1, 2]} camera={{ fov: 50, near: 0.02, far: 60, position: [1.2, 1.4, 1.8] }}>
-        {vr ? <vr.VrRoot>{scene}</vr.VrRoot> : scene}
-      </Canvas>
+      <SceneCanvas vr={vr}>{scene}</SceneCanvas>
       <div className="overlay review-overlay">
         <StatusPanel />
         <VrEntry onEnter={enter} ready={vr !== null} />

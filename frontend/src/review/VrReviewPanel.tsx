@@ -2,12 +2,10 @@ import { useFrame } from '@react-three/fiber';
 import { useEffect, useMemo, useRef } from 'react';
 import { CanvasTexture, SRGBColorSpace, VideoTexture } from 'three';
 import { playbackStore } from '../desktop/playback';
+import { FACE_OPERATOR, PANEL_POSITION } from '../scene/InWorldPanel';
 import { decide, scrub, togglePlay, watch } from './reviewFlow';
 import { reviewStore, useReview } from './reviewStore';
 
-/** MuJoCo (x, y, z) -> three (x, z, -y): where the operator panel floats, left of the work area, facing the operator. */
-const PANEL_POSITION: [number, number, number] = [-0.15, 1.42, -0.5];
-const FACE_OPERATOR: [number, number, number] = [0, -Math.PI / 2, 0];
 
 interface PanelButton {
   label: string;
@@ -116,6 +114,7 @@ export function VrReviewPanel() {
 
   const list = current ? buttons() : [];
   const columns = Math.max(1, Math.ceil(list.length / 2));
+  // where the operator panel floats during a takeover: left of the work area, facing the operator
   return (
     <group position={PANEL_POSITION} rotation={FACE_OPERATOR} name="vr-review-panel">
       <mesh>

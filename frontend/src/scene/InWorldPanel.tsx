@@ -8,8 +8,8 @@ import { teleopStore } from '../state/teleopStore';
 import { episodeSeconds, MODE_NAMES, PHASE_NAMES } from '../ui/TeleopPanel';
 
 /** MuJoCo (x, y, z) -> three (x, z, -y): the panel floats left of the work area, facing the operator. */
-const PANEL_POSITION: [number, number, number] = [-0.15, 1.42, -0.5];
-const FACE_OPERATOR: [number, number, number] = [0, -Math.PI / 2, 0];
+export const PANEL_POSITION: [number, number, number] = [-0.15, 1.42, -0.5];
+export const FACE_OPERATOR: [number, number, number] = [0, -Math.PI / 2, 0];
 
 const BUTTONS: { label: string; command: number; color: string }[] = [
   { label: 'REC', command: Command.RECORD, color: '#d64545' },
