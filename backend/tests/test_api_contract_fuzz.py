@@ -49,9 +49,29 @@ APP = _app()
 schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
 
 
+def _record_episodes(app, n: int = 2) -> None:
+    """Finished episodes with a policy and a human segment each, so the cases (and the stateful links from the
+    episode list) reach episodes and segments that exist."""
+    from vrdagger.data.episode_meta import EpisodeMeta
+    from vrdagger.data.recorder import EpisodeRecorder
+    from vrdagger.data.step_record import zeros_step
+
+    for _ in range(n):
+        recorder = EpisodeRecorder(
+            app.state.episode_store, app.state.database, EpisodeMeta(kind="demo"), background_writes=False
+        )
+        recorder.add_segment("policy")
+        for step in range(6):
+            if step == 3:
+                recorder.add_segment("human", "takeover", takeover_step=3)
+            recorder.append(zeros_step(4, 2, 9, 5, sim_time=step / 30))
+        recorder.finish(success=False)
+
+
 @pytest.fixture(scope="module")
 def app():
     with TestClient(APP):  # runs the lifespan: database, catalog, live hub
+        _record_episodes(APP)
         yield APP
 
 

@@ -7,10 +7,9 @@ a bad value is a 422 naming its field before anything is written.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, cast
+from typing import Any, Literal, cast
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
-from pydantic.json_schema import SkipJsonSchema
 
 from vrdagger.active.budgets import RoundBudgets
 from vrdagger.active.loop_settings import LoopSettings
@@ -24,7 +23,14 @@ Method = Literal["corrective", "hil", "bc"]  # vrdagger.data.models.METHODS
 RoundStatus = Literal["open", "training", "closed"]
 Decision = Literal["picked", "rejected", "discarded"]  # vrdagger.data.models.DECISIONS
 COUNT_LIMIT = 1_000_000  # no budget of a round comes near; keeps the numbers in the database's integers
-Count = Annotated[int, Field(gt=0, le=COUNT_LIMIT)]
+
+
+def _no_null(schema: dict[str, Any]) -> None:
+    """A field's schema without its `null` branch: the field may be left out, but null is refused (a validator)."""
+    branches = [branch for branch in schema.pop("anyOf", []) if branch.get("type") != "null"]
+    for branch in branches:
+        schema.update(branch)
+    schema.pop("default", None)
 
 
 # ---- requests ------------------------------------------------------------------------------------------------
@@ -49,9 +55,9 @@ class BudgetsPatch(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     # null is refused for these (the validator), so the schema does not offer it
-    corrections_per_round: Count | SkipJsonSchema[None] = None
-    reviews_per_batch: Count | SkipJsonSchema[None] = None
-    retrain_after_samples: Count | SkipJsonSchema[None] = None
+    corrections_per_round: int | None = Field(default=None, gt=0, le=COUNT_LIMIT, json_schema_extra=_no_null)
+    reviews_per_batch: int | None = Field(default=None, gt=0, le=COUNT_LIMIT, json_schema_extra=_no_null)
+    retrain_after_samples: int | None = Field(default=None, gt=0, le=COUNT_LIMIT, json_schema_extra=_no_null)
     operator_time_s: float | None = Field(default=None, gt=0, allow_inf_nan=False)
 
     @model_validator(mode="after")
