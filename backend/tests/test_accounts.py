@@ -177,3 +177,25 @@ def test_a_task_sessions_episodes_name_the_operator(client):
     session = client.post("/api/sessions", json={"task": "valve"}).json()
     config = client.app.state.live_hub.configs[session["id"]]  # type: ignore[attr-defined]
     assert config["operator_id"] == me["id"]
+
+
+def test_over_https_the_cookies_are_secure(app):
+    with TestClient(app, base_url="https://testserver") as client:
+        response = _login(client)
+    cookies = response.headers.get_list("set-cookie")
+    assert len(cookies) == 2 and all("Secure" in cookie for cookie in cookies)
+
+
+def test_expired_sessions_and_codes_sign_nobody_in(app):
+    from datetime import timedelta
+
+    from vrdagger.data.models import PairingCode, utc_now
+
+    with TestClient(app) as client, TestClient(app) as headset:
+        token = client.post("/api/auth/tokens", json=ADMIN).json()["token"]
+        code = client.post("/api/pairing", headers=bearer(token)).json()["code"]
+        with app.state.database.session() as db:  # an hour later
+            for row in [*db.query(Credential), *db.query(PairingCode)]:
+                row.expires_at = utc_now() - timedelta(seconds=1)
+        assert client.get("/api/auth/me", headers=bearer(token)).status_code == 401
+        assert headset.post("/api/auth/pair", json={"code": code}).status_code == 401
