@@ -38,6 +38,11 @@ test('dashboard: a round advancing live over its event stream, its charts, budge
   await expect(page.getByTestId('collection-times')).toBeVisible();
   await expect(page.getByTestId('evaluation-table')).toBeVisible();
   await expect(page.getByTestId('dataset-browser').locator('[data-testid^="dataset-episode-"]').first()).toBeVisible();
+  // the round's rollouts exported from the browser: an archive to download
+  await page.getByTestId('dataset-kind').selectOption('rollout');
+  await page.getByTestId('export').click();
+  await expect(page.getByTestId('export-download')).toBeVisible({ timeout: 60_000 });
+  await expect(page.getByTestId('export-state')).toContainText('KB');
   await saveScreenshot(testInfo, 'dashboard-rounds', await page.screenshot());
   // the page scrolls inside its view: the charts one by one
   await saveScreenshot(testInfo, 'dashboard-trace-chart', await page.getByTestId('trace-panel').screenshot());

@@ -28,15 +28,20 @@ test('review in VR: the snippets replay in the scene, one is picked, the takeove
   await expect.poll(async () => (await playback(page)).episodeId, { timeout: 30_000 }).toBe(snippet.id);
   const clip = (await (await round.api.get(`/api/snippets/${snippet.id}/poses`)).json()) as { bodies: string[]; poses: number[][][] };
   const wrist = clip.bodies.indexOf(WRIST);
+  await expect.poll(async () => (await playback(page)).finishedLoops, { timeout: 30_000, message: 'the 2 s snippet loops' }).toBeGreaterThanOrEqual(1);
+  // paused (the scene draws the step it stopped at), the scene's wrist is the clip's at that step
+  await page.getByTestId('replay-toggle').dispatchEvent('click');
+  await expect.poll(async () => (await playback(page)).playing).toBe(false);
+  const { step } = await playback(page);
+  const want = clip.poses[step][wrist];
   await expect
     .poll(async () => {
-      const { step } = await playback(page);
-      const node = await page.evaluate((w) => window.__vrdagger!.nodePose(w), WRIST);
-      const want = clip.poses[step]?.[wrist];
-      return node && want ? Math.hypot(node[0] - want[0], node[1] - want[1], node[2] - want[2]) < 0.02 : false;
+      const node = (await page.evaluate((w) => window.__vrdagger!.nodePose(w), WRIST))!;
+      return Math.hypot(node[0] - want[0], node[1] - want[1], node[2] - want[2]);
     }, { timeout: 30_000, message: 'the scene shows the clip' })
-    .toBe(true);
-  await expect.poll(async () => (await playback(page)).finishedLoops, { timeout: 30_000 }).toBeGreaterThanOrEqual(1);
+    .toBeLessThan(1e-3);
+  await page.getByTestId('replay-toggle').dispatchEvent('click');
+  await expect.poll(async () => (await playback(page)).playing).toBe(true);
   await saveScreenshot(testInfo, 'review-vr-snippet', await page.screenshot());
 
   // pick it (in VR the page's HTML sits under IWER's canvas: press the button the way the panel's click does)
@@ -69,7 +74,16 @@ test('review in VR: the snippets replay in the scene, one is picked, the takeove
   await expect.poll(async () => (await correctionsOf(round.api, item.episode_id))[0]?.status, { timeout: 30_000 }).toBe('finalised');
   const [correction] = await correctionsOf(round.api, item.episode_id);
   expect(correction).toMatchObject({ kind: 'correction', round_id: round.id, takeover_step: snippet.centre_step - LEAD_STEPS });
-  // the next failed rollout follows, its first snippet replaying
+  // the next failed rollout follows, its first snippet replaying; none of its moments is the mistake: reject all
   await expect.poll(() => shownItem(page), { timeout: 30_000 }).not.toBe(item.episode_id);
+  const next = (await shownItem(page))!;
+  if (next !== 'none') {
+    await expect.poll(async () => (await playback(page)).episodeId, { timeout: 30_000 }).not.toBe(snippet.id);
+    await page.getByTestId('reject-all').dispatchEvent('click');
+    await expect.poll(() => shownItem(page), { timeout: 30_000 }).not.toBe(next);
+    const queue = (await (await round.api.get(`/api/rounds/${round.id}/queue`)).json()) as { items: { episode_id: string }[] };
+    expect(queue.items.map((i) => i.episode_id)).not.toContain(next); // decided on the server
+    expect(await correctionsOf(round.api, next)).toEqual([]); // a rejection records no correction
+  }
   await round.api.dispose();
 });

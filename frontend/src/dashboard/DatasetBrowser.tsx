@@ -1,5 +1,6 @@
 import { useEffect, useState } from 'react';
 import { api, detailMessage, unwrap, type EpisodeSummary } from '../api/client';
+import { authFetch } from '../auth/authFetch';
 
 const KINDS = ['demo', 'rollout', 'correction', 'hil_correction', 'intervention'] as const;
 type Kind = (typeof KINDS)[number];
@@ -28,8 +29,9 @@ export function DatasetBrowser({ roundId, refresh }: { roundId: string | null; r
   const exportSelection = async () => {
     setExportState('exporting…');
     setDownload(null);
-    // the archive streams back: fetched here so a refusal (nothing selected, a bad filter) is shown, not downloaded
-    const response = await fetch('/api/exports', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ format, filter, name: 'dataset' }) });
+    // the archive streams back: fetched here (with the CSRF header) so a refusal (nothing selected, a bad filter,
+    // a role without exports) is shown, not downloaded
+    const response = await authFetch('/api/exports', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ format, filter, name: 'dataset' }) });
     if (!response.ok) {
       setExportState(`export refused: ${detailMessage(await response.json().catch(() => undefined), response)} (HTTP ${response.status})`);
       return;
