@@ -17,7 +17,8 @@ test('these are all the headset profiles IWER ships', async ({ page }) => {
   expect(shipped).toEqual([...PROFILES].sort());
 });
 
-for (const profile of PROFILES) {
+// metaQuest3 is the profile operator.spec.ts and vr.spec.ts run the whole flow on already
+for (const profile of PROFILES.filter((p) => p !== 'metaQuest3')) {
   test(`operator flow on ${profile}`, async ({ page }, testInfo) => {
     test.setTimeout(120_000);
     stream ??= expertStream(0);
