@@ -131,6 +131,7 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "vrdagger.cli", "experiment", *args], capture_output=True, text=True)
 
 
+@pytest.mark.slow  # a `vrdagger` process each
 def test_the_paper_dry_run_lists_its_jobs():
     done = _cli("run", "--preset", "paper", "--dry-run")
     assert done.returncode == 0
@@ -139,6 +140,7 @@ def test_the_paper_dry_run_lists_its_jobs():
     assert "train/pan/bc50/s0" in done.stdout and "preset=paper" in done.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args",
     [
@@ -154,6 +156,7 @@ def test_bad_input_is_one_line_and_exit_code_1(args):
     assert done.returncode == 1 and done.stderr.startswith("error: ") and len(done.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_a_run_directory_of_another_preset_is_refused(tmp_path):
     (tmp_path / "run.json").write_text(json.dumps({"preset": PRESETS["quick"].to_dict(), "started": "x", "code": {}}))
     done = _cli("run", "--preset", "tiny", "--run-dir", str(tmp_path), "--max-jobs", "1")
