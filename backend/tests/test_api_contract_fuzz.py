@@ -14,8 +14,11 @@ import pytest
 import schemathesis
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck
+from sqlalchemy import delete
 
+from vrdagger.accounts.rate_limit import AuthLimits, Limit
 from vrdagger.api.app import create_app
+from vrdagger.data.models import User
 from vrdagger.testing.accounts import bearer, token_for
 
 # generation is slow on a busy 2-core machine and the strategies filter: neither is a failure here
@@ -72,6 +75,9 @@ def _record_episodes(app, n: int = 2) -> None:
 def app():
     with TestClient(APP):  # runs the lifespan: database, catalog, live hub
         _record_episodes(APP)
+        # limits no generated sequence reaches: a 429 that depends on the clock would make a replayed case answer
+        # otherwise than the first time (test_accounts checks the real limits)
+        APP.state.auth_limits = AuthLimits(*(Limit("1000000/minute") for _ in range(4)))
         yield APP
 
 
@@ -85,6 +91,12 @@ def test_stateful_sequences_keep_the_contract(app):
     class Machine(schema.as_state_machine()):  # type: ignore[misc]
         def get_call_kwargs(self, case):
             return {"headers": bearer(token_for(app, "fuzz-admin", "admin"))}
+
+        def teardown(self):
+            """Each scenario starts from the same accounts: a replayed scenario that adds a user must get its 201
+            again, not a 409, or hypothesis sees a different run."""
+            with app.state.database.session() as db:
+                db.execute(delete(User).where(User.name.not_in(("admin", "fuzz-admin"))))
 
     Machine.run(
         settings=hypothesis.settings(

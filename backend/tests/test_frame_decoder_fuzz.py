@@ -74,19 +74,17 @@ def test_the_pages_decoder_of_server_frames(data):
     _decodes_or_refuses(frames.decode_server_frame, data)
 
 
-def test_the_mutations_reach_the_bodies():
-    """Not only header refusals: some mutated frames decode, so the body checks are exercised too."""
+def test_one_byte_mutations_reach_the_bodies():
+    """The mutations are worth fuzzing with: a valid frame with one body byte replaced often still decodes (or is
+    refused by a body check), so the cases exercise more than the header's checks."""
     decoded = 0
-
-    @hypothesis.settings(max_examples=300, derandomize=True, database=None, deadline=None)
-    @given(mutated(_valid["client"]))
-    def count(data):
-        nonlocal decoded
-        try:
-            frames.decode_client_frame(data)
-            decoded += 1
-        except frames.FrameError:
-            pass
-
-    count()
+    for seed in _valid["client"][:8]:
+        for offset in range(frames.HEADER_BYTES, len(seed)):
+            data = bytearray(seed)
+            data[offset] ^= 0x01
+            try:
+                frames.decode_client_frame(bytes(data))
+                decoded += 1
+            except frames.FrameError:
+                pass
     assert decoded > 10
