@@ -11,7 +11,7 @@ x-app-environment: &app-environment
   DATABASE_URL: postgresql+psycopg://vrdagger:${POSTGRES_PASSWORD:-vrdagger}@postgres:5432/vrdagger
   REDIS_URL: redis://redis:6379/0
   DATA_DIR: /data
-  SECRET_KEY: ${SECRET_KEY:-change-me-in-production}
+  SECRET_KEY: ${SECRET_KEY:-}  # unset: a random key made once in the data volume
   # the first admin, made on the first start; without ADMIN_PASSWORD a generated one is printed once (docker compose logs backend)
   ADMIN_NAME: ${ADMIN_NAME:-admin}
   ADMIN_PASSWORD: ${ADMIN_PASSWORD:-}

@@ -6,7 +6,9 @@ REDIS_URL switches the broker (and the live-session bus) to Redis; DATABASE_URL 
 
 from __future__ import annotations
 
-from functools import lru_cache
+import os
+import secrets
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 from pydantic import Field
@@ -22,7 +24,9 @@ class Settings(BaseSettings):
     redis_url: str | None = Field(default=None, description="Redis URL; unset means the embedded broker")
     data_dir: Path = Field(default=REPO_ROOT / "var" / "data", description="episode store and media")
     secret_key: str = Field(
-        default="dev-insecure-change-me", description="keys the digests of session tokens and pairing codes"
+        default="",
+        description="keys the digests of session tokens and pairing codes; unset: the deployment's own random key "
+        "in DATA_DIR/secret_key, made on first use",
     )
     admin_name: str = Field(default="admin", description="the first admin, created on first start when none exists")
     admin_password: str | None = Field(
@@ -68,6 +72,23 @@ class Settings(BaseSettings):
     @property
     def broker_kind(self) -> str:
         return "redis" if self.redis_url else "sqla+sqlite"
+
+    @cached_property
+    def signing_key(self) -> str:
+        """SECRET_KEY, or else this deployment's own random key, kept in DATA_DIR (so a backup of the data volume
+        carries it) and made by whichever process needs it first. A fixed default would be one key that every
+        unconfigured deployment shares."""
+        if self.secret_key:
+            return self.secret_key
+        path = self.data_dir / "secret_key"
+        self.ensure_dirs()
+        try:
+            fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        except FileExistsError:
+            return path.read_text().strip()
+        with os.fdopen(fd, "w") as handle:
+            handle.write(secrets.token_urlsafe(48) + "\n")
+        return path.read_text().strip()
 
     def ensure_dirs(self) -> None:
         self.data_dir.mkdir(parents=True, exist_ok=True)

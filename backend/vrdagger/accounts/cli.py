@@ -89,4 +89,4 @@ def token(name: str) -> None:
         user = get_user(db, name)
         if user.disabled_at is not None:
             _fail(f"user {name!r} is disabled")
-        typer.echo(issue(db, user, "bearer", get_settings().secret_key).secret)
+        typer.echo(issue(db, user, "bearer", get_settings().signing_key).secret)

@@ -49,7 +49,7 @@ def identify(connection: HTTPConnection) -> Caller | None:
     secret = token if token is not None else connection.cookies.get(SESSION_COOKIE)
     if not secret:
         return None
-    key = connection.app.state.settings.secret_key
+    key = connection.app.state.settings.signing_key
     with connection.app.state.database.session() as db:
         found = resolve(db, secret, key)
         if found is None:

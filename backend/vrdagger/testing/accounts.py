@@ -33,7 +33,7 @@ def token_for(app: FastAPI, name: str, role: str = "operator", password: str | N
             user = User(name=name, role=role, password_hash=hash_password(password) if password else None)
             db.add(user)
             db.flush()
-        return issue(db, user, "bearer", app.state.settings.secret_key).secret
+        return issue(db, user, "bearer", app.state.settings.signing_key).secret
 
 
 def bearer(token: str) -> dict[str, str]:

@@ -57,7 +57,7 @@ def _check_password(request: Request, db, body: Login) -> User:
 def login(body: Login, request: Request, response: Response, db: DbSession) -> Me:
     """Sign in with name and password: sets the session cookie and answers the CSRF token to send back."""
     user = _check_password(request, db, body)
-    issued = issue(db, user, "cookie", request.app.state.settings.secret_key)
+    issued = issue(db, user, "cookie", request.app.state.settings.signing_key)
     set_session_cookies(request, response, issued)
     return Me(user=UserOut.of_row(user), csrf_token=issued.credential.csrf_token, kind="cookie")
 
@@ -66,7 +66,7 @@ def login(body: Login, request: Request, response: Response, db: DbSession) -> M
 def create_token(body: Login, request: Request, db: DbSession) -> TokenOut:
     """A bearer token for a script or the Python client (`vrdagger client --token`, VRDAGGER_TOKEN)."""
     user = _check_password(request, db, body)
-    issued = issue(db, user, "bearer", request.app.state.settings.secret_key)
+    issued = issue(db, user, "bearer", request.app.state.settings.signing_key)
     return TokenOut(token=issued.secret, expires_at=issued.credential.expires_at)
 
 

@@ -33,7 +33,7 @@ def _user(db, caller) -> User:
 
 @router.post("/api/pairing", response_model=PairingCreated, status_code=201)
 def start_pairing(caller: OperatorCaller, request: Request, db: DbSession) -> PairingCreated:
-    row, code = create_code(db, _user(db, caller), request.app.state.settings.secret_key)
+    row, code = create_code(db, _user(db, caller), request.app.state.settings.signing_key)
     return PairingCreated(id=row.id, code=code, expires_at=row.expires_at)
 
 
@@ -61,7 +61,7 @@ def claim_code(body: PairingClaim, request: Request, response: Response, db: DbS
     """The headset's side: the code signs it in as the laptop's user (a session cookie of its own)."""
     auth_limits = limits(request)
     enforce((auth_limits.pairing_per_address, client_address(request)), (auth_limits.pairing_overall, "all"))
-    issued = claim(db, body.code, request.app.state.settings.secret_key)
+    issued = claim(db, body.code, request.app.state.settings.signing_key)
     if issued is None:
         raise HTTPException(status_code=401, detail="no such code, or it expired, was used or revoked")
     set_session_cookies(request, response, issued)
