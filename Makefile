@@ -19,17 +19,27 @@ APT_TEST := chromium redis-server postgresql
 
 FRONTEND_SOURCES := $(shell find frontend/src frontend/index.html frontend/vite.config.ts frontend/tsconfig*.json -type f 2>/dev/null) docs/protocol-vectors.json
 
-.PHONY: up test test-fast setup setup-test bench lint $(LINT_CHECKS) clean
+.PHONY: up test test-python test-browser test-fast setup setup-test bench lint $(LINT_CHECKS) clean
 
 up: setup
 	$(BIN)/vrdagger up
 
 # Lint first: a layering breach or a type error fails before minutes of suites. backend/ and worker/ run as two
 # pytest sessions so each reads its own pyproject (markers, options).
+#
+# Then two lanes at once (make -j2): the Python suites and the browser suites. Most of either lane's time is spent
+# waiting on servers, workers and subprocesses rather than computing, so on 2 cores the lanes overlap at little
+# cost; they share no state (the e2e server runs on its own port, data directory and embedded broker; the Python
+# suites keep to Redis database 15). Output is kept whole line by line (--output-sync=line).
 test: setup setup-test
 	$(MAKE) --no-print-directory lint
+	$(MAKE) --no-print-directory -j2 --output-sync=line test-python test-browser
+
+test-python:
 	$(BIN)/python -m pytest backend/tests -q
 	$(BIN)/python -m pytest worker/tests -q
+
+test-browser:
 	cd frontend && npm test
 	cd e2e && npx playwright test
 
