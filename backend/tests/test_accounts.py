@@ -108,6 +108,14 @@ def test_logins_are_rate_limited(app):
     assert limited.status_code == 429 and int(limited.headers["retry-after"]) > 0
 
 
+def test_right_passwords_spend_no_tries(app):
+    with TestClient(app) as client:
+        app.state.auth_limits = AuthLimits(login_per_name=Limit("3/minute"), login_per_address=Limit("3/minute"))
+        answers = [_login(client).status_code for _ in range(6)]  # a lab's browsers and scripts sign in often
+        answers += [_login(client, password="guess").status_code for _ in range(4)]
+    assert answers == [200] * 6 + [401, 401, 401, 429]
+
+
 def test_a_headset_pairs_with_a_code_once_and_the_laptop_can_revoke_it(app):
     with TestClient(app) as laptop, TestClient(app) as headset, TestClient(app) as late:
         operator = bearer(token_for(app, "olga", "operator"))

@@ -1,5 +1,6 @@
-"""Rate limits on what guesses secrets: logins (per client address and per account name) and pairing claims
-(per client address, and over all clients: a 6-digit code must not be found by many addresses at once).
+"""Rate limits on what guesses secrets: failed logins (per client address and per account name: a right password
+spends nothing, so a lab's scripts and browsers signing in often are never refused) and pairing claims (every
+claim, per client address and over all clients: a 6-digit code must not be found by many addresses at once).
 
 Moving windows from the `limits` library, kept in this process's memory: one app process serves the API
 (`vrdagger up`), and a restart forgetting the counts costs an attacker a restart's wait each time.
@@ -29,6 +30,10 @@ class Limit:
 
     def hit(self, key: str) -> bool:
         return self._limiter.hit(self._item, key)
+
+    def allows(self, key: str) -> bool:
+        """Whether `key` has tries left, without spending one."""
+        return self._limiter.test(self._item, key)
 
     def retry_after_s(self, key: str) -> int:
         import time

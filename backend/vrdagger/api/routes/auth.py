@@ -32,10 +32,10 @@ def client_address(request: Request) -> str:
     return request.client.host if request.client is not None else "unknown"
 
 
-def enforce(*checks: tuple[Limit, str]) -> None:
-    """429 with Retry-After when any (limit, key) is spent; each try counts against every limit."""
+def refuse_when_spent(*checks: tuple[Limit, str]) -> None:
+    """429 with Retry-After when any (limit, key) has no tries left."""
     for limit, key in checks:
-        if not limit.hit(key):
+        if not limit.allows(key):
             retry = limit.retry_after_s(key)
             raise HTTPException(
                 status_code=429,
@@ -44,11 +44,23 @@ def enforce(*checks: tuple[Limit, str]) -> None:
             )
 
 
+def enforce(*checks: tuple[Limit, str]) -> None:
+    """Every try counts against every limit: 429 once any is spent."""
+    refuse_when_spent(*checks)
+    for limit, key in checks:
+        limit.hit(key)
+
+
 def _check_password(request: Request, db, body: Login) -> User:
+    """Only a wrong password spends a try (per address and per name); once either is spent, even the right one
+    waits."""
     auth_limits = limits(request)
-    enforce((auth_limits.login_per_address, client_address(request)), (auth_limits.login_per_name, body.name))
+    checks = ((auth_limits.login_per_address, client_address(request)), (auth_limits.login_per_name, body.name))
+    refuse_when_spent(*checks)
     user = authenticate(db, body.name, body.password)
     if user is None:
+        for limit, key in checks:
+            limit.hit(key)
         raise HTTPException(status_code=401, detail=WRONG)
     return user
 
