@@ -30,10 +30,10 @@ up: setup
 # Then two lanes at once (make -j2): the Python suites and the browser suites. Most of either lane's time is spent
 # waiting on servers, workers and subprocesses rather than computing, so on 2 cores the lanes overlap at little
 # cost; they share no state (the e2e server runs on its own port, data directory and embedded broker; the Python
-# suites keep to Redis database 15). Output is kept whole line by line (--output-sync=line).
+# suites keep to Redis database 15). Their output interleaves, live (a synced lane would be silent for minutes).
 test: setup setup-test
 	$(MAKE) --no-print-directory lint
-	$(MAKE) --no-print-directory -j2 --output-sync=line test-python test-browser
+	$(MAKE) --no-print-directory -j2 test-python test-browser
 
 test-python:
 	$(BIN)/python -m pytest backend/tests -q

@@ -1,7 +1,9 @@
 import { useEffect, useRef, useState } from 'react';
+import { useStore } from 'zustand';
 import { Quaternion, Vector3 } from 'three';
 import { activeSocket } from '../net/link';
 import { encodeHandFrame, HAND_FLOATS, InputKind } from '../protocol/frames';
+import { connectionStore } from '../state/connectionStore';
 import { latestPose } from '../state/poseStore';
 import { teleopStore } from '../state/teleopStore';
 import { syntheticHandJoints, type WristPose } from './syntheticHand';
@@ -24,6 +26,8 @@ const MOVES: Record<string, [number, number, number]> = {
 export function DesktopDriver() {
   const [enabled, setEnabled] = useState(false);
   const state = useRef({ wrist: null as WristPose | null, grip: 0, keys: new Set<string>(), seq: 0 });
+  // a new session (a review's takeover) puts the hand on its robot hand again
+  const sessionId = useStore(connectionStore, (c) => c.sessionId);
 
   useEffect(() => {
     if (!enabled) return;
@@ -44,6 +48,8 @@ export function DesktopDriver() {
       const dt = Math.min(0.1, (now - last) / 1000);
       last = now;
       if (!s.wrist) {
+        // only the live session's own poses: before its first STATE the scene may still show a replayed clip
+        if (teleopStore.getState().states === 0) return;
         const pose = latestPose(WRIST_BODY);
         if (!pose) return;
         s.wrist = { position: new Vector3(pose[0], pose[1], pose[2]), rotation: new Quaternion(pose[4], pose[5], pose[6], pose[3]) };
@@ -72,7 +78,7 @@ export function DesktopDriver() {
       s.keys.clear();
       s.wrist = null;
     };
-  }, [enabled]);
+  }, [enabled, sessionId]);
 
   return (
     <section className="panel desktop-driver" data-testid="desktop-driver">
