@@ -6,33 +6,20 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 import time
 from pathlib import Path
 
 import pytest
 from round_testing import SETTINGS, base_policy, prepared_round, wait_for_closed_rounds
 
-from vrdagger.cli import worker_command
 from vrdagger.data.models import Episode, ReviewDecision, Snippet
 from vrdagger.data.recovery import verify
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.settings import Settings
+from vrdagger.testing.worker_processes import start_worker
 from vrdagger_worker.app import QUEUES, make_celery
 
 VISIBILITY_S = 6  # short, so the test waits seconds for the redelivery; every task here is shorter than this
-
-
-def _worker(place: DataPlace, redis_url: str, log: Path) -> subprocess.Popen:
-    env = {
-        **os.environ,
-        "DATA_DIR": str(place.data_dir),
-        "DATABASE_URL": place.database_url,
-        "REDIS_URL": redis_url,
-        "BROKER_VISIBILITY_TIMEOUT_S": str(VISIBILITY_S),
-    }
-    command = worker_command(1, ",".join(QUEUES), "prefork")
-    return subprocess.Popen(command, env=env, stdout=log.open("ab"), stderr=subprocess.STDOUT, start_new_session=True)
 
 
 def _count(place: DataPlace, **where) -> int:
@@ -54,7 +41,7 @@ def test_a_round_survives_a_killed_worker(tmp_path, policy, empty_redis_url):
     from vrdagger_worker.tasks.rounds import run_round
 
     log = tmp_path / "workers.log"
-    first = _worker(place, redis_url, log)
+    first = start_worker(place, redis_url, ",".join(QUEUES), log, VISIBILITY_S)
     try:
         app.set_current()  # the shared tasks send through this app (its Redis broker)
         where = {"data_dir": str(place.data_dir), "database_url": place.database_url}
@@ -68,7 +55,7 @@ def test_a_round_survives_a_killed_worker(tmp_path, policy, empty_redis_url):
     finally:
         if first.poll() is None:
             os.killpg(first.pid, signal.SIGKILL)
-    second = _worker(place, redis_url, log)
+    second = start_worker(place, redis_url, ",".join(QUEUES), log, VISIBILITY_S)
     try:
         (closed,) = wait_for_closed_rounds(place, 1, timeout_s=420)
     finally:
