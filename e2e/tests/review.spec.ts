@@ -75,7 +75,10 @@ test('review in VR: the snippets replay in the scene, one is picked, the takeove
   const [correction] = await correctionsOf(round.api, item.episode_id);
   expect(correction).toMatchObject({ kind: 'correction', round_id: round.id, takeover_step: snippet.centre_step - LEAD_STEPS });
   // the next failed rollout follows, its first snippet replaying; none of its moments is the mistake: reject all
-  await expect.poll(() => shownItem(page), { timeout: 30_000 }).not.toBe(item.episode_id);
+  // (null while the page loads the queue: wait for the item it then shows, or 'none')
+  await expect
+    .poll(async () => { const shown = await shownItem(page); return shown !== null && shown !== item.episode_id; }, { timeout: 30_000 })
+    .toBe(true);
   const next = (await shownItem(page))!;
   if (next !== 'none') {
     await expect.poll(async () => (await playback(page)).episodeId, { timeout: 30_000 }).not.toBe(snippet.id);
