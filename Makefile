@@ -27,13 +27,13 @@ up: setup
 # Lint first: a layering breach or a type error fails before minutes of suites. backend/ and worker/ run as two
 # pytest sessions so each reads its own pyproject (markers, options).
 #
-# Then two lanes at once (make -j2): the Python suites and the browser suites. Most of either lane's time is spent
-# waiting on servers, workers and subprocesses rather than computing, so on 2 cores the lanes overlap at little
-# cost; they share no state (the e2e server runs on its own port, data directory and embedded broker; the Python
-# suites keep to Redis database 15). Their output interleaves, live (a synced lane would be silent for minutes).
+# The Python suites, then the browser suites. (Run as two lanes at once, make -j2, the suite took 14 min instead of
+# ~24, but the loop CLI's resume-equals-uninterrupted test failed in both runs with lanes (passing alone): a result that moves
+# with the machine's load, to be found before the lanes come back.)
 test: setup setup-test
 	$(MAKE) --no-print-directory lint
-	$(MAKE) --no-print-directory -j2 test-python test-browser
+	$(MAKE) --no-print-directory test-python
+	$(MAKE) --no-print-directory test-browser
 
 test-python:
 	$(BIN)/python -m pytest backend/tests -q
