@@ -27,9 +27,9 @@ up: setup
 # Lint first: a layering breach or a type error fails before minutes of suites. backend/ and worker/ run as two
 # pytest sessions so each reads its own pyproject (markers, options).
 #
-# The Python suites, then the browser suites. (Run as two lanes at once, make -j2, the suite took 14 min instead of
-# ~24, but the loop CLI's resume-equals-uninterrupted test failed in both runs with lanes (passing alone): a result that moves
-# with the machine's load, to be found before the lanes come back.)
+# The Python suites, then the browser suites. (As two lanes at once, make -j2, the suite took 14 min instead of ~24,
+# but the loop CLI's resume-equals-uninterrupted test failed in both runs with lanes, passing alone: a result that
+# moves with the machine's load, to be found before the lanes come back.)
 test: setup setup-test
 	$(MAKE) --no-print-directory lint
 	$(MAKE) --no-print-directory test-python
