@@ -4,8 +4,6 @@ snippets, decisions or corrections; the database and the episode store agree."""
 
 from __future__ import annotations
 
-import os
-import signal
 import time
 from pathlib import Path
 
@@ -16,7 +14,7 @@ from vrdagger.data.models import Episode, ReviewDecision, Snippet
 from vrdagger.data.recovery import verify
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.settings import Settings
-from vrdagger.testing.worker_processes import start_worker
+from vrdagger.testing.worker_processes import kill_worker, start_worker, stop_worker
 from vrdagger_worker.app import QUEUES, make_celery
 
 VISIBILITY_S = 6  # short, so the test waits seconds for the redelivery; every task here is shorter than this
@@ -50,17 +48,14 @@ def test_a_round_survives_a_killed_worker(tmp_path, policy, empty_redis_url):
         while _count(place, round_id=round_id, kind="rollout") == 0:  # mid-rollouts: the first unit is writing
             assert time.monotonic() < deadline and first.poll() is None, log.read_text()[-3000:]
             time.sleep(0.05)
-        os.killpg(first.pid, signal.SIGKILL)  # the worker and its pool child, no cleanup
-        first.wait(10)
+        kill_worker(first)  # the worker and its pool child, no cleanup
     finally:
-        if first.poll() is None:
-            os.killpg(first.pid, signal.SIGKILL)
+        kill_worker(first)
     second = start_worker(place, redis_url, ",".join(QUEUES), log, VISIBILITY_S)
     try:
         (closed,) = wait_for_closed_rounds(place, 1, timeout_s=420)
     finally:
-        os.killpg(second.pid, signal.SIGTERM)
-        second.wait(30)
+        stop_worker(second)
     assert closed.id == round_id
     with place.open_database() as database:
         with database.session() as db:
