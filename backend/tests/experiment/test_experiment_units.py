@@ -128,6 +128,19 @@ def test_the_plans_list_every_job():
     assert len({j.key for j in paper}) == len(paper)
     first_of_cell = next(j for j in tiny if j.seed == 0)
     assert first_of_cell.key == "demos/valve/s0" and first_of_cell.params["demos"] == max(PRESETS["tiny"].demo_counts)
+    # the cell's chains right after BC base, the only jobs that need its (unpublished) weights; the larger BC last
+    cell = [j.key for j in quick if j.task == "valve" and j.seed == 1]
+    assert cell[:3] == ["demos/valve/s1", "train/valve/bc50/s1", "evaluate/valve/bc50/s1"], cell
+    assert cell[3:11] == [
+        "rounds/valve/hil/s1",
+        "evaluate/valve/hil-r1/s1",
+        "evaluate/valve/hil-r2/s1",
+        "rounds/valve/corrective/s1",
+        "evaluate/valve/corrective-r1/s1",
+        "evaluate/valve/corrective-r2/s1",
+        "signal/valve/s1",
+        "train/valve/bc100/s1",
+    ], cell
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:

@@ -3,9 +3,13 @@
 
 Per task: the range calibration (when the preset calibrates), then per seed: the synthetic operator's
 demonstrations on Default (one collection of the largest count, through the teleop path), BC on the base ones
-(whose optimiser steps set every other model's budget), BC on the larger demonstration sets, each evaluated on
-Default and Hard; for each reviewing method a chain of rounds from BC base (collection on Default), each round's
-policy evaluated; the uncertainty-signal check on Corrective's first round. The report comes last.
+(whose optimiser steps set every other model's budget), evaluated on Default and Hard; for each reviewing method a
+chain of rounds from BC base (collection on Default), each round's policy evaluated; the uncertainty-signal check
+on Corrective's first round; last, BC on the larger demonstration sets, each evaluated. The report comes last.
+
+The chains come right after BC base because they are the only jobs that need its weights, which are not published
+(`published_work`): a run continued on a new machine trains BC base again only while a chain of its cell is left,
+so a cell's chains run in the session that trained BC base, not after two more trainings that need no base.
 """
 
 from __future__ import annotations
@@ -48,6 +52,14 @@ def round_name(method: str, rounds: int) -> str:
     return f"{method}-r{rounds}"
 
 
+def _bc_jobs(task: str, seed: int, demos: int, training: dict[str, Any], evaluation: dict[str, Any]) -> list[Job]:
+    """BC on the cell's first `demos` demonstrations, then its evaluation."""
+    return [
+        Job("train", task, seed, bc_name(demos), {**training, "demos": demos}),
+        Job("evaluate", task, seed, bc_name(demos), {**evaluation, "queue": "sim"}),
+    ]
+
+
 def build_plan(
     preset: ExperimentPreset, tasks: tuple[str, ...] | None = None, seeds: tuple[int, ...] | None = None
 ) -> list[Job]:
@@ -69,17 +81,8 @@ def build_plan(
         for seed in seeds or preset.seeds:
             demos_params = {"demos": max(preset.demo_counts), "difficulty": "default", "by": "synthetic operator"}
             jobs.append(Job("demos", task, seed, params=demos_params))
-            for demos in preset.demo_counts:
-                jobs.append(
-                    Job(
-                        "train",
-                        task,
-                        seed,
-                        bc_name(demos),
-                        {**train, "demos": demos, "steps": budget, "queue": "training", "device": preset.train_device},
-                    )
-                )
-                jobs.append(Job("evaluate", task, seed, bc_name(demos), {**evaluation, "queue": "sim"}))
+            training = {**train, "steps": budget, "queue": "training", "device": preset.train_device}
+            jobs.extend(_bc_jobs(task, seed, preset.base_demos, training, evaluation))
             for method in preset.methods:
                 jobs.append(
                     Job(
@@ -102,6 +105,9 @@ def build_plan(
                     jobs.append(Job("evaluate", task, seed, round_name(method, k), {**evaluation, "queue": "sim"}))
             if "corrective" in preset.methods:
                 jobs.append(Job("signal", task, seed, params={"round": 1, "successes_scored": preset.signal_successes}))
+            for demos in preset.demo_counts:
+                if demos != preset.base_demos:
+                    jobs.extend(_bc_jobs(task, seed, demos, training, evaluation))
     return jobs
 
 
