@@ -157,12 +157,29 @@ def test_the_paper_dry_run_lists_its_jobs():
 
 
 @pytest.mark.slow
+def test_only_runs_the_jobs_it_names():
+    done = _cli(
+        "run", "--preset", "quick", "--seeds", "1", "--only", "train/*/bc150/*, evaluate/*/bc150/*", "--dry-run"
+    )
+    assert done.returncode == 0, done.stderr
+    jobs = [line.split()[0] for line in done.stdout.splitlines()[3:]]
+    assert jobs == [
+        "train/valve/bc150/s1",
+        "evaluate/valve/bc150/s1",
+        "train/drawer/bc150/s1",
+        "evaluate/drawer/bc150/s1",
+    ]
+    assert done.stdout.startswith("experiment preset quick: 4 jobs")
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args",
     [
         ("run", "--preset", "huge", "--dry-run"),
         ("run", "--preset", "tiny", "--tasks", "pan", "--dry-run"),
         ("run", "--preset", "tiny", "--seeds", "x", "--dry-run"),
+        ("run", "--preset", "tiny", "--only", "train/pan/*", "--dry-run"),
         ("status", "--preset", "tiny", "--run-dir", "/nonexistent/run"),
         ("report", "--preset", "tiny", "--run-dir", "/nonexistent/run"),
     ],

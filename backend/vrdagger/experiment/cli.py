@@ -67,6 +67,17 @@ def _subset(raw: str | None, allowed: tuple, kind: str, cast: Callable[[str], An
     return values
 
 
+def _matching(jobs: list, raw: str) -> list:
+    """The jobs whose key matches one of the comma-separated shell-style patterns, in plan order."""
+    from fnmatch import fnmatchcase
+
+    patterns = [p.strip() for p in raw.split(",") if p.strip()]
+    chosen = [j for j in jobs if any(fnmatchcase(j.key, p) for p in patterns)]
+    if not chosen:
+        _fail(f"--only {raw!r} matches no job of this plan (keys look like train/valve/bc150/s0)")
+    return chosen
+
+
 @experiment_app.command("run")
 def run(
     preset: Preset = "tiny",
@@ -74,6 +85,13 @@ def run(
     tasks: Annotated[str | None, typer.Option(help="only these tasks of the preset (comma-separated)")] = None,
     seeds: Annotated[str | None, typer.Option(help="only these seeds of the preset (comma-separated)")] = None,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="list every job and exit")] = False,
+    only: Annotated[
+        str | None,
+        typer.Option(
+            help="only the jobs whose key matches one of these patterns (comma-separated, shell-style: "
+            "'train/*/bc150/*'); what they need must be done or published"
+        ),
+    ] = None,
     max_jobs: Annotated[int | None, typer.Option(help="stop after running this many jobs")] = None,
     report_to: Annotated[
         Path | None,
@@ -88,6 +106,8 @@ def run(
 
     chosen = _preset(preset)
     jobs = build_plan(chosen, _subset(tasks, chosen.tasks, "tasks"), _subset(seeds, chosen.seeds, "seeds", int))
+    if only is not None:
+        jobs = _matching(jobs, only)
     if dry_run:
         typer.echo(format_plan(chosen, jobs), nl=False)
         return
