@@ -302,7 +302,12 @@ def test_a_unit_left_unpublished_is_run_on_a_new_machine_from_the_published_rest
     rerun = [j.key for j in build_plan(TINY) if unit_of(j.key) in missing | {(base, "valve", 1)}]
     assert f"ran {len(rerun)} jobs; {len(build_plan(TINY))} of {len(build_plan(TINY))} done" in again.stdout
     demos = fresh.result("demos/valve/s1")
-    assert demos is not None and demos["recorded_again"] == {"published_digest": demos["digest"], "same": True}
+    assert demos is not None and demos["recorded_again"] == {
+        "published_digest": demos["digest"],
+        "same": True,
+        "lengths_differ_at": [],
+        "published_lengths": None,
+    }
     assert demos["episodes"] != run.result("demos/valve/s1")["episodes"]  # type: ignore[index]  # new store ids
     for key in (k for k in rerun if k.startswith("evaluate/")):  # one thread per job: the same numbers again
         assert _rates(fresh.result(key)) == _rates(run.result(key)), key

@@ -13,6 +13,7 @@ import pytest
 
 from vrdagger.active.retraining import epochs_for_steps
 from vrdagger.experiment.calibration import calibrate_difficulty
+from vrdagger.experiment.demonstrations import lengths_differing
 from vrdagger.experiment.plan import build_plan
 from vrdagger.experiment.presets import PRESETS, Calibration
 from vrdagger.experiment.signal_check import auroc, expert_boundary, hits
@@ -205,3 +206,15 @@ def test_the_report_says_where_a_round_took_fewer_corrections_than_its_budget():
     (line,) = findings({**results, "signal_check": {}}, quick)
     assert line.startswith("valve: corrective's round 1 took 34 (seed 0) of its 50 corrections")
     assert "within 12 batches of 64 rollouts" in line
+
+
+def test_demos_recorded_again_may_differ_in_length_only_beyond_the_base_demos():
+    """Another CPU's floating point ended demo 60 a step sooner: BC base and the chains read the first 50, so the
+    cell goes on (the index is kept); a difference among the first 50, or another count, is refused."""
+    published = [20] * 150
+    assert lengths_differing(list(published), published, 50) == []
+    assert lengths_differing([20] * 60 + [19] + [20] * 89, published, 50) == [60]
+    with pytest.raises(RuntimeError, match="within the first 50"):
+        lengths_differing([20] * 49 + [19] + [20] * 100, published, 50)
+    with pytest.raises(RuntimeError, match="within the first 50"):
+        lengths_differing([20] * 149, published, 50)

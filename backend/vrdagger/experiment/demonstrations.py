@@ -72,6 +72,23 @@ def demos_digest(place: DataPlace, episode_ids: list[str]) -> str:
     return digest.hexdigest()
 
 
+def lengths_differing(again: list[int], published: list[int], base_demos: int) -> list[int]:
+    """Where demonstrations recorded again on another machine differ in length from the published ones (another
+    CPU's floating point can end a demo a step sooner). BC base, the gradient budget and the chains read only the
+    first `base_demos`, so a difference there (or in the count) means the cell's published work is not this
+    recording's: refused. A difference beyond them touches only the larger BC sets, which keep the model the
+    published recording trained (the result lists the indices)."""
+    count_differs = len(again) != len(published)
+    differ = [i for i, (a, b) in enumerate(zip(again, published, strict=False)) if a != b]
+    if count_differs or (differ and differ[0] < base_demos):
+        raise RuntimeError(
+            f"the demonstrations recorded again differ from the published ones within the first {base_demos} "
+            f"(lengths {again[:5]}... != {published[:5]}..., {len(differ)} differ): the published models were "
+            "trained on others; run this cell again in a new run directory"
+        )
+    return differ
+
+
 def has_demos(place: DataPlace, episode_ids: list[str]) -> bool:
     """Whether the place holds these demonstrations (a run continued on a new machine has no place yet)."""
     from vrdagger.data.models import Episode

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from contextlib import nullcontext
 from pathlib import Path
 
-from vrdagger.experiment.demonstrations import demo_place_name, seed_chain_place
+from vrdagger.experiment.demonstrations import demo_place_name, lengths_differing, seed_chain_place
 from vrdagger.experiment.plan import Job, bc_name
 from vrdagger.experiment.presets import ExperimentPreset
 from vrdagger.experiment.run_state import RunDir
@@ -59,8 +59,8 @@ class Runner:
     def demos_of(self, task: str, seed: int) -> dict:
         """The cell's `demos` result, its demonstrations recorded again first when its place is gone (a run
         continued from published results on a new machine): same seeds, same operator, so the same demos, which
-        the digest checks (lengths must match; a digest that differs, e.g. on another CPU's floating point, is
-        recorded in the result). The result then names the new episode ids."""
+        the digest checks (lengths must match over the base demos: `lengths_differing`; a digest that differs,
+        e.g. on another CPU's floating point, is recorded in the result). The result then names the new ids."""
         from vrdagger.experiment.demonstrations import has_demos
 
         key = f"demos/{task}/s{seed}"
@@ -69,15 +69,15 @@ class Runner:
         if has_demos(self.run.place(found["place"]), found["episodes"]):
             return found
         again = self.demos(task, seed, found["place"], len(found["episodes"]), operator_seed=seed)
-        if again["lengths"] != found["lengths"]:
-            raise RuntimeError(
-                f"{task} s{seed}: the demonstrations recorded again differ from the published ones (lengths "
-                f"{again['lengths'][:5]}... != {found['lengths'][:5]}...): the published models were trained on "
-                "others; run this cell again in a new run directory"
-            )
+        try:
+            differ = lengths_differing(again["lengths"], found["lengths"], self.preset.base_demos)
+        except RuntimeError as error:
+            raise RuntimeError(f"{task} s{seed}: {error}") from None
         again["recorded_again"] = {
             "published_digest": found.get("digest"),
             "same": found.get("digest") == again["digest"],
+            "lengths_differ_at": differ,
+            "published_lengths": found["lengths"] if differ else None,
         }
         self.run.save_result(key, again)
         return again
