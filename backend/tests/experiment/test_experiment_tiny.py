@@ -317,3 +317,29 @@ def test_a_unit_left_unpublished_is_run_on_a_new_machine_from_the_published_rest
     # what the new machine measured replaced what the other had published: the chain started from this BC base
     assert json.loads(elsewhere.read_text()) == fresh.result(f"evaluate/valve/{base}/s1") != measured_elsewhere
     assert json.loads((published / "jobs" / "demos" / "valve" / "s1.json").read_text())["recorded_again"]["same"]
+
+
+def test_sigterm_stops_a_run_and_its_worker_as_ctrl_c_does(tmp_path):
+    """A run left in the background ignores SIGINT (the shell's doing), so `kill` (TERM) is how it is stopped: the
+    run exits 130 saying how to continue, and takes its worker down with it."""
+    run = RunDir(tmp_path / "run")
+    env = {k: v for k, v in os.environ.items() if k not in ("REDIS_URL", "DATABASE_URL", "DATA_DIR")}
+    started = subprocess.Popen(
+        [sys.executable, "-m", "vrdagger.cli", "experiment", "run", "--preset", "tiny", "--run-dir", str(run.root)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 300
+    while not (run.worker_dir / "worker.pid").is_file() or not (run.current() or {}).get("job"):
+        assert started.poll() is None and time.monotonic() < deadline, "the run never began a job"
+        time.sleep(0.2)
+    worker_pid = int((run.worker_dir / "worker.pid").read_text())
+    started.send_signal(signal.SIGTERM)
+    _, stderr = started.communicate(timeout=90)
+    assert started.returncode == 130, stderr[-2000:]
+    assert "interrupted: `vrdagger experiment run --preset tiny" in stderr
+    assert not (run.worker_dir / "worker.pid").exists()
+    with pytest.raises(ProcessLookupError):
+        os.killpg(worker_pid, 0)  # the worker's whole process group is gone

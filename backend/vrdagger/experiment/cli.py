@@ -14,6 +14,7 @@ stopped. Bad input exits with code 1 and one line on stderr; Ctrl-C exits with 1
 from __future__ import annotations
 
 import shlex
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -142,6 +143,9 @@ def run(
             write_report(run_state, report_to, command)
 
     runner = Runner(chosen, run_state, lambda line: tqdm.write(line, file=sys.stderr))
+    # SIGTERM (`kill`, a service manager) stops the run as Ctrl-C does, its worker with it: a shell starts a
+    # background job with SIGINT ignored, so TERM is how a run left in the background is stopped
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         ran = runner.execute(jobs, max_jobs, progress)
     except KeyboardInterrupt:
