@@ -28,15 +28,15 @@ up: setup
 # pytest sessions so each reads its own pyproject (markers, options).
 #
 # The installs at once (-j3: the pip installs, npm and the page's build mostly wait on disk; the apt steps are
-# ordered, dpkg takes one at a time). Then two lanes at once (-j2): the backend suite but the experiment's, beside
-# the worker suite, the browser suites and the experiment's tiny run (its minutes balance the lanes). One after the
-# other they took ~34 min, over CI's 30. The second lane keeps to Redis database 14 (the backend's is 15): each
-# suite flushes its own. Last, alone, the tests that judge speed (marker `quiet`): beside the other lane they
-# measured the machine's load, not the app. A failure stops no other suite (make -k; the quiet tests run anyway),
-# so one run lists every failure.
+# ordered, dpkg takes one at a time), the lint among them as soon as the venv and e2e's npm are in (it needs no
+# more; a failure still stops `test` before the suites). Then two lanes at once (-j2): the backend suite but the
+# experiment's, beside the worker suite, the browser suites and the experiment's tiny run (its minutes balance the
+# lanes). One after the other they took ~34 min, over CI's 30. The second lane keeps to Redis database 14 (the
+# backend's is 15): each suite flushes its own. Last, alone, the tests that judge speed (marker `quiet`): beside
+# the other lane they measured the machine's load, not the app. A failure stops no other suite (make -k; the quiet
+# tests run anyway), so one run lists every failure.
 test:
-	$(MAKE) --no-print-directory -j3 setup setup-test
-	$(MAKE) --no-print-directory lint
+	$(MAKE) --no-print-directory -j3 setup setup-test lint
 	lanes=0; $(MAKE) --no-print-directory -k -j2 test-backend-but-experiment test-second-lane || lanes=$$?; \
 	  $(MAKE) --no-print-directory test-quiet && exit $$lanes
 
