@@ -112,7 +112,7 @@ def test_unreadable_checkpoints_are_refused(tmp_path):
         load_checkpoint(tmp_path / "other.pt")
     save_checkpoint(tmp_path / "v.pt", {})
     assert load_checkpoint(tmp_path / "v.pt")["version"] == 1
-    assert not (tmp_path / "v.pt.tmp").exists()
+    assert not list(tmp_path.glob(".v*tmp*")), "the temporary is left beside the checkpoint"
 
 
 def test_progress_callbacks_and_history(tmp_path, tiny):

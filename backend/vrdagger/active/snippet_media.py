@@ -14,7 +14,6 @@ worker killed mid-write leaves no half file that a retry would take for done; a 
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +22,7 @@ import numpy as np
 from vrdagger.active.review_store import snippets_of
 from vrdagger.active.snippets import window_bounds
 from vrdagger.data.database import Database
+from vrdagger.data.durable_files import replacing, write_text_atomic
 from vrdagger.data.media import encode_mp4
 from vrdagger.data.store import EpisodeStore
 from vrdagger.sim.replay import replay_body_poses, replay_frames
@@ -38,33 +38,25 @@ class ClipMedia:
     poses: Path
 
 
-def _atomic_write_json(path: Path, payload: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(payload, separators=(",", ":")))
-    os.replace(tmp, path)
-
-
 def _write_clip(
     directory: Path, name: str, task: str, embodiment: str, states: np.ndarray, start: int, stop: int, control_hz: float
 ) -> ClipMedia:
     directory.mkdir(parents=True, exist_ok=True)
     clip = states[start:stop]
     video, poses = directory / f"{name}.mp4", directory / f"{name}.poses.json"
-    tmp_video = directory / f"{name}.tmp.mp4"
-    encode_mp4(replay_frames(task, clip, "external", REVIEW_SIZE, embodiment), tmp_video, control_hz)
-    os.replace(tmp_video, video)
+    # one writer at a time: a redelivered preparation overwrites what a killed worker left half written
+    with replacing(video, one_writer=True) as tmp_video:
+        encode_mp4(replay_frames(task, clip, "external", REVIEW_SIZE, embodiment), tmp_video, control_hz)
     track = replay_body_poses(task, clip, embodiment)
-    _atomic_write_json(
-        poses,
-        {
-            "start_step": start,
-            "stop_step": stop,
-            "control_hz": control_hz,
-            "bodies": track.bodies,
-            "times": np.round(track.times, 6).tolist(),
-            "poses": np.round(track.poses, 5).tolist(),
-        },
-    )
+    payload = {
+        "start_step": start,
+        "stop_step": stop,
+        "control_hz": control_hz,
+        "bodies": track.bodies,
+        "times": np.round(track.times, 6).tolist(),
+        "poses": np.round(track.poses, 5).tolist(),
+    }
+    write_text_atomic(poses, json.dumps(payload, separators=(",", ":")), one_writer=True)
     return ClipMedia(start, stop, video, poses)
 
 

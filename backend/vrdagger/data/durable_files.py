@@ -39,12 +39,15 @@ def fsync_tree(root: Path) -> None:
 
 
 @contextlib.contextmanager
-def replacing(path: Path) -> Iterator[Path]:
+def replacing(path: Path, one_writer: bool = False) -> Iterator[Path]:
     """A temporary path beside `path` that replaces it when the block ends (and is removed if the block raises).
-    It keeps `path`'s suffix (matplotlib's savefig picks the format by it) and names the process, so two processes
-    writing one file (two experiment runs side by side publishing one report) never write into one temporary."""
+    It keeps `path`'s suffix (matplotlib's savefig and the MP4 encoder pick the format by it) and names the process,
+    so two processes writing one file (two experiment runs side by side publishing one report) never write into one
+    temporary. A file only one writer at a time makes (`one_writer`: a checkpoint, a task's output that a redelivered
+    task writes again) takes a fixed temporary instead: one a killed writer left is overwritten by the next, not
+    left beside the file for good."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    tmp = path.with_name(f".{path.stem}{'' if one_writer else f'.{os.getpid()}'}.tmp{path.suffix}")
     try:
         yield tmp
         os.replace(tmp, path)
@@ -52,19 +55,18 @@ def replacing(path: Path) -> Iterator[Path]:
         tmp.unlink(missing_ok=True)
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    with replacing(path) as tmp:
+def write_text_atomic(path: Path, text: str, one_writer: bool = False) -> None:
+    with replacing(path, one_writer) as tmp:
         tmp.write_text(text)
 
 
 def write_json_atomic(path: Path, payload: dict, fsync: bool = True) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w") as handle:
+    """An episode's own JSON (meta, progress), written by its one recorder, fsynced unless told not to."""
+    with replacing(path, one_writer=True) as tmp, open(tmp, "w") as handle:
         json.dump(payload, handle, indent=1, default=_json_default)
         handle.flush()
         if fsync:
             os.fsync(handle.fileno())
-    os.replace(tmp, path)
     if fsync:
         fsync_dir(path.parent)
 

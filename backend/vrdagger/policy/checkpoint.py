@@ -22,12 +22,12 @@ Files are written to a temporary name and renamed, so a kill mid-write leaves th
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
 import torch
 
+from vrdagger.data.durable_files import replacing
 from vrdagger.policy.configuration_diffusion import ConfigError, DiffusionConfig, PolicyShapes
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy
 
@@ -41,10 +41,8 @@ class CheckpointError(ValueError):
 
 def save_checkpoint(path: str | Path, payload: dict[str, Any]) -> Path:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save({"format": FORMAT, "version": VERSION, **payload}, tmp)
-    os.replace(tmp, path)
+    with replacing(path, one_writer=True) as tmp:  # a resumed training overwrites what a killed one left
+        torch.save({"format": FORMAT, "version": VERSION, **payload}, tmp)
     return path
 
 

@@ -13,12 +13,12 @@ Uncertainty traces are written beside the store, not into the (finalised, immuta
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
 from vrdagger.data.database import Database
+from vrdagger.data.durable_files import write_text_atomic
 from vrdagger.data.paths import trace_path
 from vrdagger.data.store import EpisodeStore
 from vrdagger.data.store_errors import EpisodeNotFound
@@ -88,8 +88,5 @@ def episode_from_store(
 
 def write_trace(data_dir: str | Path, episode_id: str, trace: np.ndarray, info: dict) -> Path:
     path = trace_path(data_dir, episode_id)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps({"episode_id": episode_id, **info, "trace": [float(x) for x in trace]}))
-    os.replace(tmp, path)
+    write_text_atomic(path, json.dumps({"episode_id": episode_id, **info, "trace": [float(x) for x in trace]}))
     return path
