@@ -208,6 +208,35 @@ def test_the_report_says_where_a_round_took_fewer_corrections_than_its_budget():
     assert "within 12 batches of 64 rollouts" in line
 
 
+def test_the_report_says_where_the_retrained_policies_got_slower():
+    from vrdagger.experiment.findings import findings
+
+    quick = PRESETS["quick"]
+
+    def row(label: str, seconds: float | None, std: float = 0.1) -> dict:
+        unmeasured = {"mean": None, "std": None}
+        return {
+            "label": label,
+            "completion_time": {"mean": seconds, "std": std},
+            "success": unmeasured,
+            "subtask": unmeasured,
+        }
+
+    rows = {
+        "bc50": row("BC 50", 1.2),
+        "bc100": row("BC 100", None),
+        "bc150": row("BC 150", None),
+        "corrective-r1": row("Corrective 50 + 50", 1.57),
+        "corrective-r2": row("Corrective 50 + 100", 2.02),
+        "hil-r1": row("HIL 50 + 50", 1.25),
+        "hil-r2": row("HIL 50 + 100", 1.28),  # within the spread: not a finding
+    }
+    results = {"table_one": {"valve": {"default": rows}}, "collection_time": {}, "signal_check": {}}
+    (line,) = [line for line in findings(results, quick) if "took longer" in line]
+    assert line.startswith("valve default: corrective's successful episodes took longer")
+    assert "(BC 50 1.20 s -> Corrective 50 + 50 1.57 s -> Corrective 50 + 100 2.02 s)" in line
+
+
 def test_demos_recorded_again_may_differ_in_length_only_beyond_the_base_demos():
     """Another CPU's floating point ended demo 60 a step sooner: BC base and the chains read the first 50, so the
     cell goes on (the index is kept); a difference among the first 50, or another count, is refused."""

@@ -41,6 +41,7 @@ def findings(results: dict, preset: ExperimentPreset) -> list[str]:
                     f"{late:.1f} points of those after reaching the subtask (failed late), "
                     f"{100 - max(subtask, success):.1f} points never reaching it."
                 )
+    lines += _completion_times(results, preset)
     for task, methods in results["collection_time"].items():
         for method in preset.methods:
             figures = methods.get(method, {})
@@ -80,4 +81,27 @@ def findings(results: dict, preset: ExperimentPreset) -> list[str]:
                 f"{100 * mc:.0f} % of failed rollouts, random windows {100 * rnd:.0f} %, largest-action-change windows "
                 f"{100 * act:.0f} %; AUROC of peak uncertainty for failure {('-' if au is None else f'{au:.2f}')}."
             )
+    return lines
+
+
+def _completion_times(results: dict, preset: ExperimentPreset) -> list[str]:
+    """Where a method's successful episodes got slower round after round (beyond the seed spread): a failure mode
+    the success rate alone hides, and a trace of what the corrections taught."""
+    lines = []
+    base = bc_name(preset.base_demos)
+    for task, by_difficulty in results["table_one"].items():
+        for difficulty, rows in by_difficulty.items():
+            for method in preset.methods:
+                chain = [base, *(round_name(method, k) for k in preset.rounds)]
+                times = [rows.get(model, {}).get("completion_time", {}) for model in chain]
+                if any(t.get("mean") is None for t in times):
+                    continue
+                slower = times[-1]["mean"] - times[0]["mean"]
+                if slower <= max(times[-1]["std"] or 0.0, times[0]["std"] or 0.0):
+                    continue
+                steps = " -> ".join(f"{rows[m]['label']} {t['mean']:.2f} s" for m, t in zip(chain, times, strict=True))
+                lines.append(
+                    f"{task} {difficulty}: {method}'s successful episodes took longer as its corrections were added "
+                    f"({steps}): the retrained policies move more slowly or hesitate where BC base did not."
+                )
     return lines
