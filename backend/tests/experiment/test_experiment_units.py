@@ -84,6 +84,18 @@ def test_calibration_bisects_towards_the_target():
     assert not spent["met"] and len(spent["trials"]) == 3 and spent["trials"][1]["scale"] < 1.0
 
 
+def test_calibration_goes_on_past_the_tolerance_to_its_aim():
+    """Valve's shipped Default: seed 0's BC 50 at 93 % is within 10 of the paper's 84, but seeds spread by ~5
+    points, so the search goes on until it is within 4 (a response like Valve's: 93 % at 1, 70 % at 2)."""
+
+    def measure(scale: float) -> float:
+        return 116.0 - 23.0 * scale
+
+    found = calibrate_difficulty(measure, 84.0, Calibration(), tolerance=10.0)
+    assert [t["success"] for t in found["trials"]][0] == 93.0 and len(found["trials"]) > 1
+    assert found["met"] and abs(found["success"] - 84.0) <= 4.0
+
+
 def test_the_expert_boundary_is_the_last_saving_step():
     for boundary in (0, 1, 37, 158):
         asked: list[int] = []

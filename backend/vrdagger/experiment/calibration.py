@@ -53,13 +53,14 @@ def success_at(
 def calibrate_difficulty(
     measure: Callable[[float], float], target: float, settings: Calibration, tolerance: float = CALIBRATION_TOLERANCE
 ) -> dict:
-    """Bisection on log(scale) from 1 (the shipped range); every trial is kept, the closest one is chosen."""
+    """Bisection on log(scale) from 1 (the shipped range) until a trial lands within `settings.aim` of the target;
+    every trial is kept, the closest one is chosen, and `met` says whether it is within `tolerance`."""
     lo, hi, scale = math.log(settings.scale_lo), math.log(settings.scale_hi), 1.0
     trials = []
     for _ in range(settings.max_trials):
         success = measure(scale)
         trials.append({"scale": scale, "success": success})
-        if abs(success - target) <= tolerance:
+        if abs(success - target) <= min(settings.aim, tolerance):
             break
         if success > target:
             lo = math.log(scale)  # too easy: widen

@@ -22,12 +22,17 @@ CALIBRATION_TOLERANCE = 10.0  # points
 @dataclass(frozen=True)
 class Calibration:
     """How the range scales are searched: bisection on the scale of each difficulty's ranges, BC 50 (seed 0)
-    evaluated on `episodes` held-out starts per candidate, at most `max_trials` candidates per difficulty."""
+    evaluated on `episodes` held-out starts per candidate, at most `max_trials` candidates per difficulty, until
+    one lands within `aim` points of the target. `aim` is tighter than the tolerance (CALIBRATION_TOLERANCE) a
+    calibration is judged by because only seed 0 is calibrated: Valve's shipped Default gave seed 0's BC 50 93 %
+    (within 10 of 84, so the search stopped there) and seed 1's 99.5 %, which left 3 failures in 768 rollouts to
+    correct."""
 
     episodes: int = 200
     max_trials: int = 6
     scale_lo: float = 0.25
     scale_hi: float = 4.0
+    aim: float = 4.0  # points
 
 
 @dataclass(frozen=True)
