@@ -259,3 +259,22 @@ def test_demos_recorded_again_may_differ_in_length_only_beyond_the_base_demos():
         lengths_differing([20] * 49 + [19] + [20] * 100, published, 50)
     with pytest.raises(RuntimeError, match="within the first 50"):
         lengths_differing([20] * 149, published, 50)
+
+
+def test_runs_side_by_side_publish_one_overlay_with_every_tasks_scales(tmp_path):
+    """Two runs calibrate Valve and Drawer side by side, each publishing its own overlay to one directory: the
+    published one keeps both tasks (a copy kept whichever published last, and the next run seeded from it sampled
+    the other task's shipped ranges)."""
+    from vrdagger.experiment.published_work import publish_ranges
+
+    valve_run, drawer_run, published = tmp_path / "valve.json", tmp_path / "drawer.json", tmp_path / "ranges.json"
+    write_overlay(valve_run, {"valve": {"default": 1.4, "hard": 1.4}})
+    write_overlay(drawer_run, {"drawer": {"default": 2.0, "hard": 1.2}})
+    publish_ranges(valve_run, published)
+    publish_ranges(drawer_run, published)
+    write_overlay(valve_run, {"valve": {"default": 1.5, "hard": 1.4}})  # a later continuation's own wins
+    publish_ranges(valve_run, published)
+    assert json.loads(published.read_text()) == {
+        "drawer": {"default": 2.0, "hard": 1.2},
+        "valve": {"default": 1.5, "hard": 1.4},
+    }

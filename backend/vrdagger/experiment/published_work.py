@@ -114,10 +114,19 @@ def publish(run: RunDir, preset: ExperimentPreset, jobs: list[Job], results_dir:
         write_json(target, result)
         written += 1
     if (run.root / "ranges.json").is_file():
-        shutil.copyfile(run.root / "ranges.json", results_dir / "ranges.json")
+        publish_ranges(run.root / "ranges.json", results_dir / "ranges.json")
     if run.config_path.is_file():
         write_json(results_dir / "run.json", _merged_config(run.config(), results_dir / "run.json"))
     return written
+
+
+def publish_ranges(ours: Path, published: Path) -> None:
+    """The published range overlay with this run's tasks put in: runs side by side calibrate different tasks (each
+    run's overlay holds the tasks it calibrated or was seeded with), so a copy would drop the others' scales."""
+    from vrdagger.sim.tasks.ranges import check_overlay, write_overlay
+
+    theirs = check_overlay(json.loads(published.read_text())) if published.is_file() else {}
+    write_overlay(published, {**theirs, **check_overlay(json.loads(ours.read_text()))})
 
 
 def published_units(results_dir: Path) -> set[Unit]:
