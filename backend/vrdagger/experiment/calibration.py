@@ -1,10 +1,11 @@
 """Calibration of a task's Default and Hard initial-state ranges (never the policy) to the paper's operating point.
 
-The comparison means something only where BC on the base demonstrations leaves failures to correct. So, per task:
-BC on the base demonstrations (seed 0, trained on the shipped Default ranges) is evaluated under range scales
-(`sim.tasks.ranges`) searched by bisection in log scale, per difficulty, until its success lands within the
-tolerance of the paper's BC 50 (`PAPER_BC50`) or the trials are spent; the closest scale is kept. Success falls as
-the ranges widen, so a success above the target widens them, one below narrows them. Candidates are evaluated on
+The comparison means something only where BC on the base demonstrations leaves failures to correct. So, per task,
+range scales (`sim.tasks.ranges`) are searched by bisection in log scale, per difficulty, until BC's success lands
+within the aim of the paper's BC 50 (`PAPER_BC50`) or the trials are spent; the closest scale is kept. Success
+falls as the ranges widen, so a success above the target widens them, one below narrows them. Default's candidates
+are judged by the BC 50 the cells would train there (demonstrations recorded at that scale: `Runner.calibrate`),
+Hard's by the BC 50 of the chosen Default. Candidates are evaluated on
 starts of their own (seeds from `CALIBRATION_SEED`), never the held-out starts every model is evaluated on.
 """
 
@@ -16,14 +17,14 @@ from collections.abc import Callable
 from contextlib import contextmanager
 from pathlib import Path
 
-from vrdagger.experiment.presets import CALIBRATION_TOLERANCE, PAPER_BC50, Calibration
+from vrdagger.experiment.presets import CALIBRATION_TOLERANCE, Calibration
 from vrdagger.sim.tasks.ranges import RANGES_ENV, Overlay, write_overlay
 
 CALIBRATION_SEED = 1_500_000
 
 
 @contextmanager
-def _ranges(path: Path, overlay: Overlay):
+def sampling_from(path: Path, overlay: Overlay):
     """This process samples from `overlay` (written to `path`) for the length of the block."""
     write_overlay(path, overlay)
     before = os.environ.get(RANGES_ENV)
@@ -44,7 +45,7 @@ def success_at(
     from vrdagger.policy.checkpoint import load_policy
     from vrdagger.policy.evaluation import EvaluationOptions, evaluate
 
-    with _ranges(scratch, {task: {difficulty: scale}}):
+    with sampling_from(scratch, {task: {difficulty: scale}}):
         options = EvaluationOptions(task, episodes, (difficulty,), CALIBRATION_SEED, min(envs, episodes), nthread=1)
         result = evaluate(load_policy(checkpoint), options)
     return 100.0 * result.results[difficulty].success_rate
@@ -69,19 +70,3 @@ def calibrate_difficulty(
         scale = math.exp((lo + hi) / 2)
     best = min(trials, key=lambda t: abs(t["success"] - target))
     return {**best, "target": target, "met": abs(best["success"] - target) <= tolerance, "trials": trials}
-
-
-def calibrate_task(
-    task: str, checkpoint: Path, settings: Calibration, envs: int, scratch: Path, note: Callable[[str], None]
-) -> dict[str, dict]:
-    """Both difficulties of `task`: {difficulty: {scale, success, target, met, trials}}."""
-    out = {}
-    for difficulty, target in zip(("default", "hard"), PAPER_BC50[task], strict=True):
-
-        def measure(scale: float, difficulty=difficulty, target=target) -> float:
-            success = success_at(task, checkpoint, difficulty, scale, settings.episodes, envs, scratch)
-            note(f"calibrating {task}/{difficulty}: scale {scale:.3f} -> {success:.1f} % (target {target:g})")
-            return success
-
-        out[difficulty] = calibrate_difficulty(measure, target, settings)
-    return out

@@ -153,33 +153,56 @@ class Runner:
         return next(r["checkpoint"] for r in chain["rounds"] if r["index"] == int(rounds))
 
     def calibrate(self, job: Job) -> dict:
-        from vrdagger.experiment.calibration import calibrate_task
+        """Default's scale is judged by the BC 50 a cell would train at it: seed 0's synthetic operator records the
+        base demos on Default at the candidate scale, BC trains on them (seed 0: the cells' BC 50 of seed 0, on the
+        same demos), and is evaluated there. A policy trained on the shipped ranges and evaluated on wider ones
+        underrates it badly: Valve's gave 88 % at twice the shipped Default and 51 % at 1.41 times the shipped Hard,
+        where the cells' BC 50 of seed 0, trained at twice the Default, got 97.0 % and 78.5 % (held-out starts).
+        Hard's scale is judged by the BC 50 of the chosen Default. Each candidate's demos
+        and policy are kept in the run (`calibration-policy/...`), so a killed calibration resumes."""
+        from vrdagger.experiment.calibration import calibrate_difficulty, success_at
+        from vrdagger.experiment.presets import PAPER_BC50
 
-        base = self.preset.base_demos
-        trained = self.run.result(f"calibration-policy/{job.task}")
-        if trained is None:
-            # the policy calibration holds fixed: BC on the base demos of the shipped ranges (this task is not in
-            # the run's overlay yet), seed 0, recorded by seed 0's synthetic operator as the cells' demos are
-            name = f"calibration-{job.task}"
-            demos = self.run.result(f"calibration-demos/{job.task}")
-            if demos is None:
-                demos = self.demos(job.task, 0, name, base, operator_seed=0)
-                self.run.save_result(f"calibration-demos/{job.task}", demos)
-            run_dir = self.run.root / "calibration" / job.task / bc_name(base)
-            trained = self.train(job.task, 0, demos, base, run_dir, self.run.place(name))
-            self.run.save_result(f"calibration-policy/{job.task}", trained)
-        result = calibrate_task(
-            job.task,
-            Path(trained["checkpoint"]),
-            self.preset.calibration,
-            self.preset.eval_envs,
-            self.run.root / "calibration" / job.task / "candidate-ranges.json",
-            self.note,
+        task, settings = job.task, self.preset.calibration
+        scratch = self.run.root / "calibration" / task / "candidate-ranges.json"
+
+        def measure(difficulty: str, scale: float, checkpoint: str) -> float:
+            success = success_at(
+                task, Path(checkpoint), difficulty, scale, settings.episodes, self.preset.eval_envs, scratch
+            )
+            target = PAPER_BC50[task][("default", "hard").index(difficulty)]
+            self.note(f"calibrating {task}/{difficulty}: scale {scale:.3f} -> {success:.1f} % (target {target:g})")
+            return success
+
+        default = calibrate_difficulty(
+            lambda scale: measure("default", scale, self._calibration_policy(task, scale, scratch)["checkpoint"]),
+            PAPER_BC50[task][0],
+            settings,
         )
+        chosen = self._calibration_policy(task, default["scale"], scratch)["checkpoint"]
+        hard = calibrate_difficulty(lambda scale: measure("hard", scale, chosen), PAPER_BC50[task][1], settings)
         overlay = active_overlay()
-        overlay[job.task] = {d: r["scale"] for d, r in result.items()}
+        overlay[task] = {"default": default["scale"], "hard": hard["scale"]}
         write_overlay(self.run.ranges_path, overlay)
-        return {"checkpoint": trained["checkpoint"], "difficulties": result}
+        return {"checkpoint": chosen, "difficulties": {"default": default, "hard": hard}}
+
+    def _calibration_policy(self, task: str, default_scale: float, scratch: Path) -> dict:
+        """BC on seed 0's base demos recorded on Default at `default_scale` (trained once per scale)."""
+        from vrdagger.experiment.calibration import sampling_from
+
+        base, tag = self.preset.base_demos, f"default-x{default_scale:.4f}"
+        trained = self.run.result(f"calibration-policy/{task}/{tag}")
+        if trained is None:
+            name = f"calibration-{task}-{tag}"
+            demos = self.run.result(f"calibration-demos/{task}/{tag}")
+            if demos is None:
+                with sampling_from(scratch, {task: {"default": default_scale}}):  # this process records them
+                    demos = self.demos(task, 0, name, base, operator_seed=0)
+                self.run.save_result(f"calibration-demos/{task}/{tag}", demos)
+            run_dir = self.run.root / "calibration" / task / tag / bc_name(base)
+            trained = self.train(task, 0, demos, base, run_dir, self.run.place(name))
+            self.run.save_result(f"calibration-policy/{task}/{tag}", trained)
+        return trained
 
     def evaluate(self, job: Job) -> dict:
         assert job.seed is not None and job.model is not None and self.worker is not None
