@@ -278,3 +278,12 @@ def test_runs_side_by_side_publish_one_overlay_with_every_tasks_scales(tmp_path)
         "drawer": {"default": 2.0, "hard": 1.2},
         "valve": {"default": 1.5, "hard": 1.4},
     }
+
+
+def test_calibration_stops_where_widening_the_ranges_did_not_lower_success():
+    """BC trained on the wider ranges too: Valve's seed 0 got 94 % at the shipped Default and 97 % at twice it, so
+    widening cannot reach the target; the search stops and keeps the closest trial rather than spend its trials."""
+    measured = {1.0: 94.0, 2.0: 97.0}
+    found = calibrate_difficulty(lambda scale: measured[scale], 84.0, Calibration(), tolerance=10.0)
+    assert [t["scale"] for t in found["trials"]] == [1.0, 2.0]
+    assert found["scale"] == 1.0 and found["met"] and "from 94.0 % to 97.0 %" in found["stopped"]

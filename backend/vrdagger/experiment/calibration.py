@@ -55,13 +55,22 @@ def calibrate_difficulty(
     measure: Callable[[float], float], target: float, settings: Calibration, tolerance: float = CALIBRATION_TOLERANCE
 ) -> dict:
     """Bisection on log(scale) from 1 (the shipped range) until a trial lands within `settings.aim` of the target;
-    every trial is kept, the closest one is chosen, and `met` says whether it is within `tolerance`."""
+    every trial is kept, the closest one is chosen, and `met` says whether it is within `tolerance`. The search
+    stops early (`stopped`) where a step the wrong way came back: success that did not fall as the ranges widened
+    (or rise as they narrowed) says the ranges are not what sets it, as when BC trains on the wider ranges too."""
     lo, hi, scale = math.log(settings.scale_lo), math.log(settings.scale_hi), 1.0
-    trials = []
+    trials: list[dict] = []
+    stopped = None
     for _ in range(settings.max_trials):
         success = measure(scale)
         trials.append({"scale": scale, "success": success})
         if abs(success - target) <= min(settings.aim, tolerance):
+            break
+        if len(trials) > 1 and (trials[-2]["success"] - success) * (scale - trials[-2]["scale"]) < 0:
+            stopped = (
+                f"success went from {trials[-2]['success']:.1f} % to {success:.1f} % as the scale went from "
+                f"{trials[-2]['scale']:.3f} to {scale:.3f}: not the way bisection needs"
+            )
             break
         if success > target:
             lo = math.log(scale)  # too easy: widen
@@ -69,4 +78,5 @@ def calibrate_difficulty(
             hi = math.log(scale)  # too hard: narrow
         scale = math.exp((lo + hi) / 2)
     best = min(trials, key=lambda t: abs(t["success"] - target))
-    return {**best, "target": target, "met": abs(best["success"] - target) <= tolerance, "trials": trials}
+    met = abs(best["success"] - target) <= tolerance
+    return {**best, "target": target, "met": met, "trials": trials, "stopped": stopped}

@@ -116,6 +116,7 @@ def markdown(results: dict, preset: ExperimentPreset) -> str:
         for task, by_difficulty in results["calibration"].items():
             for difficulty, c in by_difficulty.items():
                 trials = ", ".join(f"{t['scale']:.2f}: {t['success']:.1f}" for t in c["trials"])
+                trials += f" (stopped: {c['stopped']})" if c.get("stopped") else ""
                 out.append(
                     _row(
                         task,
