@@ -97,6 +97,8 @@ def test_sessions_api_checks_the_checkpoint(client, checkpoint, settings):
     assert missing.status_code == 404 and "runs/nope.pt" in missing.json()["detail"]
     assert client.post("/api/sessions", json={**body, "mode": "teleop"}).status_code == 422
     assert client.post("/api/sessions", json={**body, "task": "drawer"}).status_code == 422
+    gripper = client.post("/api/sessions", json={**body, "embodiment": "parallel_gripper"})
+    assert gripper.status_code == 422 and "trained for 'xhand_right'" in gripper.json()["detail"]
     (settings.data_dir / "runs" / "junk.pt").write_bytes(b"not a checkpoint")
     junk = client.post("/api/sessions", json={**body, "checkpoint": "runs/junk.pt"})
     assert junk.status_code == 422 and "runs/junk.pt" in junk.json()["detail"]

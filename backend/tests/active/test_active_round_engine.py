@@ -4,6 +4,8 @@ review and takeovers -> the round's budget spent -> retraining on demos + correc
 from __future__ import annotations
 
 import shutil
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -16,7 +18,11 @@ from vrdagger.data.database import Database
 from vrdagger.data.models import CollectionTime, Episode, ReviewDecision, Round, Snippet
 from vrdagger.data.recovery import verify
 from vrdagger.policy.jobs.place import DataPlace
+from vrdagger.policy.jobs.train import train_job
 from vrdagger.sim.catalog import sync_catalog
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "policy"))  # store_episodes: real task episodes
+from store_episodes import record_expert_episodes  # noqa: E402
 
 TINY_TRAIN = {"preset": "tiny", "epochs": 2}
 
@@ -124,3 +130,17 @@ def test_a_redelivered_operate_redoes_a_half_written_correction_before_counting_
         assert verify(place.store, database).ok
     finally:
         database.dispose()
+
+
+def test_a_policy_rolls_out_with_the_hand_it_was_trained_on(place):
+    """A checkpoint trained on gripper demonstrations is rolled out with the gripper, and its rollouts say so (the
+    takeover and the review's replay simulate the hand a rollout's row names)."""
+    with place.open_database() as database:
+        demos = record_expert_episodes(place.store, database, 2, steps=16, embodiment="parallel_gripper")
+    train_job({"preset": "tiny", "epochs": 1}, place.runs_dir / "gripper", place=place, episodes=demos)
+    budgets = RoundBudgets(corrections_per_round=1, reviews_per_batch=1, retrain_after_samples=1)
+    settings = LoopSettings(method="hil", rollouts_per_batch=2, batch_size=2, num_envs=2, nthread=1, train=TINY_TRAIN)
+    round_id = start_round(place, "valve", "runs/gripper/policy.pt", budgets, settings, seed=7)
+    rollouts = roll_out(place, round_id, rollout_batches(place, round_id)[0])
+    with place.open_database() as database, database.session() as db:
+        assert [db.get_one(Episode, episode).embodiment_id for episode in rollouts] == ["parallel_gripper"] * 2

@@ -11,7 +11,7 @@ from store_episodes import record_expert_episodes
 
 from vrdagger.data.migrate import upgrade
 from vrdagger.data.models import Checkpoint, Evaluation, TrainingRun
-from vrdagger.policy.checkpoint import load_checkpoint
+from vrdagger.policy.checkpoint import checkpoint_embodiment, load_checkpoint
 from vrdagger.policy.configuration_diffusion import ConfigError
 from vrdagger.policy.dataset import DatasetError
 from vrdagger.policy.evaluation import EvaluationOptions
@@ -59,7 +59,7 @@ def test_train_job_on_store_episodes_tracks_the_run(recorded, trained):
     run, epochs = trained
     assert epochs == [1, 2] and run.epochs == 2 and run.resumed_from_epoch == 0
     assert run.checkpoint == place.runs_dir / "r1" / "policy.pt" and run.final_loss is not None
-    assert load_checkpoint(run.checkpoint)["meta"] == {"task": "valve", "run_id": "r1"}
+    assert load_checkpoint(run.checkpoint)["meta"] == {"task": "valve", "embodiment": "xhand_right", "run_id": "r1"}
     assert load_checkpoint(run.checkpoint)["dataset"]["episodes"] == 3
     with place.open_database() as database, database.session() as db:
         row = db.get(TrainingRun, "r1")
@@ -76,6 +76,19 @@ def test_a_failing_train_job_fails_its_run_with_the_reason(recorded):
         assert row.status == "failed" and row.error.startswith("ConfigError: unknown preset")
     with pytest.raises(DatasetError, match="is not in the database"):
         train_job({"preset": "tiny"}, place.runs_dir / "r4", place=place, episodes=["0" * 32, *ids])
+
+
+def test_a_policy_is_trained_for_one_hand(recorded):
+    """Its actions are one hand's joint targets: the checkpoint names the hand, and episodes of two are refused."""
+    place, ids, _ = recorded
+    with place.open_database() as database:
+        grippers = record_expert_episodes(place.store, database, 2, steps=16, embodiment="parallel_gripper")
+    run = train_job({"preset": "tiny", "epochs": 1}, place.runs_dir / "r5", place=place, episodes=grippers)
+    assert checkpoint_embodiment(load_checkpoint(run.checkpoint)) == "parallel_gripper"
+    one = EvaluationOptions(n_episodes=1, num_envs=1, nthread=1)
+    assert evaluate_job(run.checkpoint, one, place=place).result.results["default"].n_episodes == 1  # its hand
+    with pytest.raises(DatasetError, match=r"2 hands \(parallel_gripper, xhand_right\)"):
+        train_job({"preset": "tiny"}, place.runs_dir / "r6", place=place, episodes=[*grippers, *ids])
 
 
 def test_score_job_writes_the_trace_beside_the_store(recorded, trained):

@@ -58,6 +58,13 @@ def _policy_of_thread(path: str, _thread: int):
     return load_policy(path)
 
 
+@lru_cache(maxsize=8)
+def _embodiment(path: str) -> str:
+    from vrdagger.policy.checkpoint import checkpoint_embodiment, load_checkpoint
+
+    return checkpoint_embodiment(load_checkpoint(path))
+
+
 def start_round(
     place: DataPlace,
     task: str,
@@ -99,7 +106,7 @@ def roll_out(place: DataPlace, round_id: str, seeds: list[int]) -> list[str]:
             row = get_round(db, round_id)
             task, settings, checkpoint_id = row.task_id, settings_of(row), row.checkpoint_id
             path = checkpoint_of(place, row)
-        policy = _policy(str(path))
+        policy, embodiment = _policy(str(path)), _embodiment(str(path))
         rollouts = record_rollouts(
             policy,
             task,
@@ -107,9 +114,9 @@ def roll_out(place: DataPlace, round_id: str, seeds: list[int]) -> list[str]:
             "default",
             num_envs=settings.num_envs,
             nthread=settings.nthread,
+            embodiment=embodiment,
             time_limit=settings.time_limit,
         )
-        embodiment = "xhand_right"
         return [
             store_rollout(
                 place.store,

@@ -15,7 +15,7 @@ Format (a dict; loads with `torch.load(weights_only=True)`, so a checkpoint cann
     rng           {"torch": global CPU RNG state, "generator": the training generator's state}
     history       {"loss": [mean loss per epoch], "lr": [...], "epoch_time_s": [...]}
     dataset       {"episodes": n, "steps": n, "windows": n}
-    meta          free-form (task, seed, ...)
+    meta          free-form (task, the hand it was trained on as "embodiment", seed, ...)
 
 Files are written to a temporary name and renamed, so a kill mid-write leaves the previous checkpoint intact.
 """
@@ -59,6 +59,11 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     if ckpt.get("version") != VERSION:
         raise CheckpointError(f"{path}: checkpoint format version {ckpt.get('version')}, this code reads {VERSION}")
     return ckpt
+
+
+def checkpoint_embodiment(ckpt: dict[str, Any]) -> str:
+    """The hand the policy was trained on: its actions are that hand's joint targets and wrist deltas."""
+    return str(ckpt.get("meta", {}).get("embodiment", "xhand_right"))  # older checkpoints: all the default hand
 
 
 def checkpoint_config(ckpt: dict[str, Any]) -> DiffusionConfig:

@@ -85,8 +85,8 @@ def get_session(session_id: str, db: DbSession) -> SessionOut:
 
 
 def _policy_checkpoint(request: Request, body: SessionCreate, checkpoint: str) -> dict:
-    """`checkpoint` (the body's): a file inside DATA_DIR, trained for this task; it drives the session at its own
-    control rate."""
+    """`checkpoint` (the body's): a file inside DATA_DIR, trained for this task and hand; it drives the session at
+    its own control rate."""
     if body.mode != "intervention":
         raise HTTPException(status_code=422, detail="a checkpoint drives only intervention sessions")
     try:
@@ -95,13 +95,16 @@ def _policy_checkpoint(request: Request, body: SessionCreate, checkpoint: str) -
         raise HTTPException(status_code=422, detail="checkpoint must be a path inside the data directory") from None
     if not path.is_file():
         raise HTTPException(status_code=404, detail=f"no checkpoint {checkpoint!r} in the data directory")
-    from vrdagger.policy.checkpoint import CheckpointError, load_checkpoint
+    from vrdagger.policy.checkpoint import CheckpointError, checkpoint_embodiment, load_checkpoint
     from vrdagger.policy.live_policy import TRAINED_CONTROL_HZ
 
     try:
-        meta = load_checkpoint(path).get("meta", {})
+        payload = load_checkpoint(path)
     except CheckpointError as error:  # said with the client's path, not the server's
         raise HTTPException(status_code=422, detail=str(error).replace(str(path), checkpoint)) from None
+    meta, hand = payload.get("meta", {}), checkpoint_embodiment(payload)
     if meta.get("task") not in (None, body.task):
         raise HTTPException(status_code=422, detail=f"checkpoint was trained on {meta['task']!r}, not on {body.task!r}")
+    if hand != body.embodiment:
+        raise HTTPException(status_code=422, detail=f"checkpoint was trained for {hand!r}, not for {body.embodiment!r}")
     return {"checkpoint": str(path), "control_hz": float(meta.get("control_hz", TRAINED_CONTROL_HZ))}

@@ -1,4 +1,5 @@
-"""The evaluation job: a checkpoint rolled out on N seeds per difficulty, recorded against its Checkpoint row."""
+"""The evaluation job: a checkpoint rolled out with its hand on N seeds per difficulty, recorded against its
+Checkpoint row."""
 
 from __future__ import annotations
 
@@ -26,14 +27,15 @@ def evaluate_job(
 ) -> EvaluatedCheckpoint:
     """Batched rollouts (`evaluation.evaluate`); `progress(done, total)` in episodes, (0, total) once the policy
     is loaded. With `checkpoint_id` the result becomes Evaluation rows of that checkpoint."""
-    from vrdagger.policy.checkpoint import load_policy
+    from vrdagger.policy.checkpoint import checkpoint_embodiment, load_checkpoint, policy_from_checkpoint
     from vrdagger.policy.evaluation import evaluate
     from vrdagger.policy.tracking import record_evaluation
 
-    policy = load_policy(checkpoint)
+    payload = load_checkpoint(checkpoint)
+    policy = policy_from_checkpoint(payload, where=str(checkpoint))
     if progress is not None:
         progress(0, options.total_episodes)
-    result = evaluate(policy, options, progress=progress)
+    result = evaluate(policy, options, embodiment=checkpoint_embodiment(payload), progress=progress)
     if not checkpoint_id:
         return EvaluatedCheckpoint(result, None)
     with place.open_database() as database:

@@ -51,6 +51,26 @@ def scripted_demos(
     return collect_expert_demos(task, n, seed=config.seed, cameras=cameras).episodes
 
 
+def trained_hand(database: Database, items: Sequence[str], demos: Demos, with_demos: bool = False) -> str:
+    """The one hand of the episodes `training_episodes` reads for the same arguments (scripted demos and .npz
+    files: the default hand); a policy acts for one hand, so episodes of two are refused."""
+    from vrdagger.data.models import Episode
+    from vrdagger.policy.dataset import DatasetError
+
+    used = demos if with_demos or not items else ()
+    ids = [item for item in [*items, *([] if isinstance(used, int) else used)] if not item.endswith(".npz")]
+    with database.session() as db:
+        recorded = [hand for (hand,) in db.query(Episode.embodiment_id).filter(Episode.id.in_(ids))]
+    # the hand scripted demos are collected with, and the one a row without a hand and a .npz file mean
+    default = not ids or isinstance(used, int) or None in recorded or any(item.endswith(".npz") for item in items)
+    hands = {hand for hand in recorded if hand} | ({"xhand_right"} if default else set())
+    if len(hands) > 1:
+        raise DatasetError(
+            f"the episodes were recorded with {len(hands)} hands ({', '.join(sorted(hands))}); train one"
+        )
+    return hands.pop()
+
+
 Demos = int | Sequence[str]  # that many scripted-expert demos, or recorded demonstrations by store episode id
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from vrdagger.policy.configuration_diffusion import DiffusionConfig
-from vrdagger.policy.jobs.inputs import Demos, config_from, training_episodes
+from vrdagger.policy.jobs.inputs import Demos, config_from, trained_hand, training_episodes
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.policy.training import EpochReport, TrainingCallback
 
@@ -80,9 +80,15 @@ def train_job(
         tracker = DatabaseProgress(database, run_id, place.data_dir) if run_id else None
         try:
             cfg = config_from(config)
+            hand = trained_hand(database, episodes, demos, with_demos)
             data = training_episodes(episodes, place, database, task, demos, cfg, note, with_demos)
             callbacks = [*([tracker] if tracker else []), *([_EpochHook(on_epoch)] if on_epoch else [])]
-            checkpoint_meta = {"task": task, **({"run_id": run_id} if run_id else {}), **(meta or {})}
+            checkpoint_meta = {
+                "task": task,
+                "embodiment": hand,
+                **({"run_id": run_id} if run_id else {}),
+                **(meta or {}),
+            }
             result = train(
                 cfg,
                 data,
