@@ -4,15 +4,18 @@ review and takeovers -> the round's budget spent -> retraining on demos + correc
 from __future__ import annotations
 
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
 from vrdagger.active.budgets import RoundBudgets
+from vrdagger.active.exceptions import RetrainingElsewhere
 from vrdagger.active.loop_settings import LoopSettings
-from vrdagger.active.retraining import next_round, retrain
+from vrdagger.active.retraining import RETRAINING_LOCK, next_round, retrain
 from vrdagger.active.round_engine import prepare_review, roll_out, rollout_batches, start_round, to_review
+from vrdagger.active.round_store import close_collection
 from vrdagger.active.synthetic_round import operate
 from vrdagger.data.database import Database
 from vrdagger.data.models import CollectionTime, Episode, ReviewDecision, Round, Snippet
@@ -144,3 +147,34 @@ def test_a_policy_rolls_out_with_the_hand_it_was_trained_on(place):
     rollouts = roll_out(place, round_id, rollout_batches(place, round_id)[0])
     with place.open_database() as database, database.session() as db:
         assert [db.get_one(Episode, episode).embodiment_id for episode in rollouts] == ["parallel_gripper"] * 2
+
+
+HOLD_LOCK = """
+import fcntl, sys, time
+handle = open(sys.argv[1], "a")
+fcntl.flock(handle, fcntl.LOCK_EX)
+print("held", flush=True)
+time.sleep(120)
+"""
+
+
+def test_one_process_at_a_time_retrains_a_round(place):
+    """A second retraining of a round (a `vrdagger loop` beside a worker, or a task redelivered while the first
+    still trains) is refused while the first holds the run directory; once its holder dies, it goes ahead."""
+    budgets = RoundBudgets(corrections_per_round=1, reviews_per_batch=1, retrain_after_samples=1)
+    settings = LoopSettings(method="hil", rollouts_per_batch=2, batch_size=2, train=TINY_TRAIN, demos=4)
+    round_id = start_round(place, "valve", "runs/base.pt", budgets, settings, seed=9)
+    with place.open_database() as database, database.session() as db:
+        assert close_collection(db, round_id)
+    lock = place.runs_dir / f"round-{round_id}" / RETRAINING_LOCK
+    lock.parent.mkdir(parents=True)
+    holder = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(lock)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout is not None and holder.stdout.readline() == "held\n"
+        with pytest.raises(RetrainingElsewhere, match="retrained by another process"):
+            retrain(place, round_id)
+    finally:
+        holder.kill()
+        holder.wait()
+    checkpoint, corrections = retrain(place, round_id)
+    assert (place.data_dir / checkpoint).is_file() and corrections == 0

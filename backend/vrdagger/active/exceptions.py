@@ -1,6 +1,7 @@
 """What the active loop refuses, one class per reason, so the API can map each to its status code.
 
-InvalidBudget -> 422, NotInQueue -> 404, AlreadyDecided / DiscardedEpisode / RoundAlreadyOpen -> 409.
+InvalidBudget -> 422, NotInQueue -> 404, AlreadyDecided / DiscardedEpisode / RoundAlreadyOpen -> 409;
+RetrainingElsewhere is met by the workers and the command line, not the API.
 """
 
 from __future__ import annotations
@@ -28,3 +29,7 @@ class DiscardedEpisode(ActiveError):
 
 class RoundAlreadyOpen(ActiveError):
     """The task already has an open round, with other budgets than the ones asked for."""
+
+
+class RetrainingElsewhere(ActiveError):
+    """Another process is retraining the round (a `vrdagger loop` and a worker, or a redelivered task)."""

@@ -5,7 +5,9 @@ The training set of round k's policy is the base demonstrations (`LoopSettings.d
 the first policy saw) and the kept corrections of rounds 1..k of the task (finalised, not discarded), each with
 its rollout's observation history before the takeover and only its own actions learnt. Each round trains into
 its own run directory (`DATA_DIR/runs/round-<id>`), from scratch, so a retraining killed mid-way resumes from
-that directory's last checkpoint (`train_job`, `resume=True`) and a finished one is found there again.
+that directory's last checkpoint (`train_job`, `resume=True`) and a finished one is found there again. One process
+at a time trains a round: the run directory's lock file is held for the whole training (`RetrainingElsewhere`
+for a second one), and the kernel drops it when its holder dies, so a redelivered retraining goes ahead.
 
 A fixed training compute: when the round's training settings name `gradient_steps` (the experiment's presets
 do), the epochs are chosen for that many optimiser steps on this round's data (`epochs_for_steps`), so a policy
@@ -14,12 +16,16 @@ retrained on more data is not also trained longer than the ones it is compared w
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import fcntl
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sqlalchemy import select
 
 from vrdagger.active.budgets import RoundBudgets
+from vrdagger.active.exceptions import RetrainingElsewhere
 from vrdagger.active.round_engine import ROUND_SEED_STRIDE, settings_of, start_round
 from vrdagger.active.round_store import budgets_of, get_round, kept_correction, mark_trained
 from vrdagger.data.models import Episode, Round
@@ -64,6 +70,21 @@ def _training_spec(place: DataPlace, database, task: str, settings, corrections:
     return budgeted_training(dict(settings.train), data)
 
 
+RETRAINING_LOCK = ".retraining.lock"
+
+
+@contextmanager
+def _only_trainer(run_dir: Path, name: str) -> Iterator[None]:
+    """This process alone trains into `run_dir` (two would interleave its checkpoints), or RetrainingElsewhere."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with open(run_dir / RETRAINING_LOCK, "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise RetrainingElsewhere(f"{name} is being retrained by another process") from None
+        yield
+
+
 def retrain(
     place: DataPlace,
     round_id: str,
@@ -83,24 +104,25 @@ def retrain(
             raise ValueError(f"round {row.index} ({round_id}) is still collecting; a budget must be spent first")
         task, index, settings = row.task_id, row.index, settings_of(row)
         corrections = training_set(db, task, index)
-    with place.open_database() as database:
-        spec = _training_spec(place, database, task, settings, corrections)
     run_dir = place.runs_dir / f"round-{round_id}"
-    trained = train_job(
-        spec,
-        run_dir,
-        place=place,
-        task=task,
-        demos=settings.demos,
-        episodes=corrections,
-        with_demos=True,
-        meta={"round_id": round_id, "round": index, "corrections": len(corrections)},
-        progress_bar=progress_bar,
-        on_epoch=on_epoch,
-        device=device,
-    )
-    with place.open_database() as database, database.session() as db:
-        mark_trained(db, round_id)
+    with _only_trainer(run_dir, f"round {index} ({round_id})"):
+        with place.open_database() as database:
+            spec = _training_spec(place, database, task, settings, corrections)
+        trained = train_job(
+            spec,
+            run_dir,
+            place=place,
+            task=task,
+            demos=settings.demos,
+            episodes=corrections,
+            with_demos=True,
+            meta={"round_id": round_id, "round": index, "corrections": len(corrections)},
+            progress_bar=progress_bar,
+            on_epoch=on_epoch,
+            device=device,
+        )
+        with place.open_database() as database, database.session() as db:
+            mark_trained(db, round_id)
     return str(trained.checkpoint.relative_to(place.data_dir)), len(corrections)
 
 

@@ -12,7 +12,7 @@
     operate                                                         queue "live" (live takeover sessions)
       -> budget spent: retrain(round)                               queue "training" (a GPU worker can take it)
       -> not spent: run_round(round, batch + 1)
-    retrain -> next_round -> run_round(next, 0) while rounds are left
+    retrain -> next_round -> run_round(next, 0) while rounds are left (skipped while another process retrains it)
 
 Every task is `acks_late`: a worker killed mid-task leaves it to be redelivered, and the engine's keys (rollout
 ids per seed, snippets per rank, one decision per rollout, one correction per pick) make the redelivery write
@@ -25,6 +25,7 @@ from celery import chord, group, shared_task
 from celery.canvas import Signature
 
 from vrdagger.active import retraining, round_engine
+from vrdagger.active.exceptions import RetrainingElsewhere
 from vrdagger.active.synthetic_round import operate as operate_queue
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.settings import Settings
@@ -101,7 +102,10 @@ def operate(self, round_id: str, place: dict, batch: int, queue: list[str], roun
 def retrain(self, round_id: str, place: dict, rounds: int):
     where = _place(place)
     device = Settings().train_device  # the worker's: a GPU worker on the training queue retrains on its GPU
-    checkpoint, corrections = retraining.retrain(where, round_id, device=device)
+    try:
+        checkpoint, corrections = retraining.retrain(where, round_id, device=device)
+    except RetrainingElsewhere as elsewhere:  # its holder opens the next round; a second would train it twice
+        return {"round_id": round_id, "skipped": str(elsewhere)}
     following = retraining.next_round(where, round_id, checkpoint)
     if rounds <= 1:
         return {"round_id": round_id, "checkpoint": checkpoint, "corrections": corrections, "next_round": following}
