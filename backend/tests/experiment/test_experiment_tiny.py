@@ -319,6 +319,38 @@ def test_a_unit_left_unpublished_is_run_on_a_new_machine_from_the_published_rest
     assert json.loads((published / "jobs" / "demos" / "valve" / "s1.json").read_text())["recorded_again"]["same"]
 
 
+def test_lanes_run_what_is_left_side_by_side_from_the_published_rest(tiny_run, tmp_path):
+    """`experiment lanes` splits what is not published (seed 1's HIL chain and BC 8) into two streams, runs them as
+    two runs side by side, each in its own directory, and both publish into one directory: everything is then
+    published, with the numbers of the run that made them in one go; run again, nothing is left."""
+    from vrdagger.experiment.published_work import publish, published_units, unit_of
+
+    run, _, _ = tiny_run
+    bigger = f"bc{TINY.demo_counts[-1]}"
+    missing = {(bigger, "valve", 1), ("hil", "valve", 1)}
+    published = tmp_path / "published"
+    publish(run, TINY, [j for j in build_plan(TINY) if unit_of(j.key) not in missing], published)
+    runs = tmp_path / "runs"
+    lanes = _vrdagger(
+        "experiment", "lanes", "--preset", "tiny", "--lanes", "2", "--report-to", str(published),
+        "--run-root", str(runs),
+    )  # fmt: skip
+    assert lanes.returncode == 0, lanes.stderr[-3000:]
+    events = [line.split(": ")[:2] for line in lanes.stderr.splitlines() if line.startswith("valve/s1/")]
+    assert [e for e in events if e[1].startswith("started")] == [
+        ["valve/s1/hil", "started (6 jobs; log " + str(runs / "lanes" / "tiny-valve-s1-hil.log") + ")"],
+        ["valve/s1/rest", "started (3 jobs; log " + str(runs / "lanes" / "tiny-valve-s1-rest.log") + ")"],
+    ]
+    assert all(e[1].startswith("started") for e in events[:2]), events  # both started before either ended
+    assert {"tiny-valve-s1-hil", "tiny-valve-s1-rest"} <= {p.name for p in runs.iterdir()}
+    plan = build_plan(TINY)
+    assert published_units(published) == {u for j in plan if (u := unit_of(j.key)) is not None}
+    for key in (j.key for j in plan if unit_of(j.key) in missing and j.key.startswith("evaluate/")):
+        assert _rates(json.loads((published / "jobs" / f"{key}.json").read_text())) == _rates(run.result(key)), key
+    again = _vrdagger("experiment", "lanes", "--preset", "tiny", "--report-to", str(published), "--run-root", str(runs))
+    assert again.returncode == 0 and "experiment tiny: 0 streams done" in again.stdout, again.stderr[-3000:]
+
+
 def test_sigterm_stops_a_run_and_its_worker_as_ctrl_c_does(tmp_path):
     """A run left in the background ignores SIGINT (the shell's doing), so `kill` (TERM) is how it is stopped: the
     run exits 130 saying how to continue, and takes its worker down with it."""

@@ -7,6 +7,7 @@ import json
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -287,3 +288,46 @@ def test_calibration_stops_where_widening_the_ranges_did_not_lower_success():
     found = calibrate_difficulty(lambda scale: measured[scale], 84.0, Calibration(), tolerance=10.0)
     assert [t["scale"] for t in found["trials"]] == [1.0, 2.0]
     assert found["scale"] == 1.0 and found["met"] and "from 94.0 % to 97.0 %" in found["stopped"]
+
+
+def test_what_is_left_splits_into_streams_that_need_only_published_work():
+    """A task's calibration first; per cell a stream per method chain left (with the demonstrations and BC base
+    it rolls out) and one for the larger BC models; a cell whose chains are published trains BC base there."""
+    from vrdagger.experiment.lanes import streams_left
+
+    quick = PRESETS["quick"]
+    published = {("calibrate", "valve", None), ("demos", "valve", 0), ("bc50", "valve", 0), ("bc100", "valve", 0)}
+    published |= {("hil", "valve", 0), ("corrective", "valve", 0), ("bc150", "valve", 0)}  # valve s0: all of it
+    published |= {("hil", "valve", 1), ("corrective", "valve", 1), ("bc100", "valve", 1)}  # s1: BC 50 and 150 left
+    streams = streams_left(quick, build_plan(quick, seeds=(0, 1)), published)
+    assert [s.name for s in streams] == [
+        "valve/s1/rest",
+        "calibrate/drawer",
+        "drawer/s0/hil",
+        "drawer/s0/corrective",
+        "drawer/s0/rest",
+        "drawer/s1/hil",
+        "drawer/s1/corrective",
+        "drawer/s1/rest",
+    ]
+    by_name = {s.name: s for s in streams}
+    assert by_name["valve/s1/rest"].keys == (
+        "demos/valve/s1",
+        "train/valve/bc50/s1",
+        "evaluate/valve/bc50/s1",
+        "train/valve/bc150/s1",
+        "evaluate/valve/bc150/s1",
+    )
+    assert by_name["drawer/s0/corrective"].keys == (
+        "demos/drawer/s0",
+        "train/drawer/bc50/s0",
+        "evaluate/drawer/bc50/s0",
+        "rounds/drawer/corrective/s0",
+        "evaluate/drawer/corrective-r1/s0",
+        "evaluate/drawer/corrective-r2/s0",
+        "signal/drawer/s0",
+    )
+    assert by_name["calibrate/drawer"].seed is None and by_name["calibrate/drawer"].keys == ("calibrate/drawer",)
+    command = by_name["drawer/s1/hil"].command("quick", Path("/runs"), Path("/results"))
+    assert command[command.index("--run-dir") + 1] == "/runs/quick-drawer-s1-hil"
+    assert command[command.index("--seeds") + 1] == "1" and command[-2:] == ["--report-to", "/results"]

@@ -3,6 +3,7 @@
     vrdagger experiment run --preset tiny                     # the whole pipeline in minutes
     vrdagger experiment run --preset quick --report-to docs/results/quick   # hours on 2 cores; resumable
     vrdagger experiment run --preset paper --dry-run          # every job it would run
+    vrdagger experiment lanes --preset quick --report-to docs/results/quick   # what is left, runs side by side
     vrdagger experiment status --preset quick                 # where a run stands
     vrdagger experiment report --preset quick --out docs/results/quick
     vrdagger experiment report --published docs/results/quick   # every cell published there, from any run
@@ -13,6 +14,7 @@ stopped. Bad input exits with code 1 and one line on stderr; Ctrl-C exits with 1
 
 from __future__ import annotations
 
+import os
 import shlex
 import signal
 import sys
@@ -162,6 +164,50 @@ def run(
     typer.echo(
         f"experiment {preset}: ran {ran} jobs; {len(jobs) - left} of {len(jobs)} done; run directory {run_state.root}"
     )
+
+
+@experiment_app.command("lanes")
+def lanes(
+    report_to: Annotated[Path, typer.Option(help="the results directory every run publishes into and continues from")],
+    preset: Preset = "tiny",
+    lanes: Annotated[int, typer.Option(help="runs side by side (each takes about one core)")] = os.cpu_count() or 1,
+    tasks: Annotated[str | None, typer.Option(help="only these tasks of the preset (comma-separated)")] = None,
+    seeds: Annotated[str | None, typer.Option(help="only these seeds of the preset (comma-separated)")] = None,
+    run_root: Annotated[
+        Path | None, typer.Option(help="where the runs' directories and logs go (default var/experiment)")
+    ] = None,
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="list the streams and their jobs, and exit")] = False,
+) -> None:
+    """Run what is left of the preset's experiment as streams side by side (`experiment/lanes.py`), each a `run`
+    in its own directory publishing into --report-to; run it again and it goes on from what is published."""
+    from vrdagger.experiment.lanes import run_lanes, streams_left
+    from vrdagger.experiment.plan import build_plan
+    from vrdagger.experiment.published_work import published_units
+    from vrdagger.settings import REPO_ROOT
+
+    chosen = _preset(preset)
+    if lanes < 1:
+        _fail(f"--lanes must be positive, got {lanes}")
+    jobs = build_plan(chosen, _subset(tasks, chosen.tasks, "tasks"), _subset(seeds, chosen.seeds, "seeds", int))
+    streams = streams_left(chosen, jobs, published_units(report_to))
+    root = (run_root or REPO_ROOT / "var" / "experiment").resolve()
+    if dry_run:
+        for stream in streams:
+            typer.echo(f"{stream.name:<22} vrdagger {shlex.join(stream.command(preset, root, report_to)[3:])}")
+        typer.echo(f"{len(streams)} streams left on {lanes} lanes")
+        return
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # as `run`: TERM stops a background run
+    try:
+        failed = run_lanes(streams, lanes, preset, root, report_to, lambda line: typer.echo(line, err=True))
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: the same command continues from what is published in {report_to}", err=True)
+        raise typer.Exit(code=130) from None
+    if failed:
+        _fail(
+            f"{len(failed)} of {len(streams)} streams failed ({', '.join(s.name for s in failed)}); their logs "
+            f"are in {root / 'lanes'}; the same command runs them again"
+        )
+    typer.echo(f"experiment {preset}: {len(streams)} streams done; published in {report_to}")
 
 
 @experiment_app.command("status")
