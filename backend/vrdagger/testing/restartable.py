@@ -7,6 +7,7 @@ those, so these always start their own, on a free port under a temporary directo
         ...  # a deployment on redis.url and postgres.url
         redis.restart(down_s=3)        # SIGKILL, then the same server on the same port and files
         postgres.restart()             # pg_ctl restart -m fast: every connection is cut
+        postgres.shut_down(); ...; postgres.start_again()   # an outage as long as the test needs
 """
 
 from __future__ import annotations
@@ -102,6 +103,13 @@ class PrivatePostgres:
     def restart(self) -> None:
         """A fast shutdown (every session is disconnected, open transactions roll back), then start again."""
         self._pg_ctl("restart", "-m", "fast")
+
+    def shut_down(self) -> None:
+        """A fast shutdown; `start_again` brings the same cluster back on its port."""
+        self._pg_ctl("stop", "-m", "fast")
+
+    def start_again(self) -> None:
+        self._pg_ctl("start")
 
     def stop(self) -> None:
         with contextlib.suppress(subprocess.CalledProcessError):
