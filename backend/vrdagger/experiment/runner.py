@@ -165,22 +165,23 @@ class Runner:
 
         task, settings = job.task, self.preset.calibration
         scratch = self.run.root / "calibration" / task / "candidate-ranges.json"
+        targets = dict(zip(("default", "hard"), PAPER_BC50[task], strict=True))
 
         def measure(difficulty: str, scale: float, checkpoint: str) -> float:
             success = success_at(
                 task, Path(checkpoint), difficulty, scale, settings.episodes, self.preset.eval_envs, scratch
             )
-            target = PAPER_BC50[task][("default", "hard").index(difficulty)]
+            target = targets[difficulty]
             self.note(f"calibrating {task}/{difficulty}: scale {scale:.3f} -> {success:.1f} % (target {target:g})")
             return success
 
         default = calibrate_difficulty(
             lambda scale: measure("default", scale, self._calibration_policy(task, scale, scratch)["checkpoint"]),
-            PAPER_BC50[task][0],
+            targets["default"],
             settings,
         )
         chosen = self._calibration_policy(task, default["scale"], scratch)["checkpoint"]
-        hard = calibrate_difficulty(lambda scale: measure("hard", scale, chosen), PAPER_BC50[task][1], settings)
+        hard = calibrate_difficulty(lambda scale: measure("hard", scale, chosen), targets["hard"], settings)
         overlay = active_overlay()
         overlay[task] = {"default": default["scale"], "hard": hard["scale"]}
         write_overlay(self.run.ranges_path, overlay)
