@@ -196,12 +196,25 @@ def lanes(
             typer.echo(f"{stream.name:<22} vrdagger {shlex.join(stream.command(preset, root, report_to)[3:])}")
         typer.echo(f"{len(streams)} streams left on {lanes} lanes")
         return
+    from tqdm import tqdm
+
     signal.signal(signal.SIGTERM, signal.default_int_handler)  # as `run`: TERM stops a background run
+    bar = tqdm(total=len(streams), desc=f"experiment {preset} lanes", unit="stream", dynamic_ncols=True)
     try:
-        failed = run_lanes(streams, lanes, preset, root, report_to, lambda line: typer.echo(line, err=True))
+        failed = run_lanes(
+            streams,
+            lanes,
+            preset,
+            root,
+            report_to,
+            lambda line: tqdm.write(line, file=sys.stderr),
+            lambda _: bar.update(),
+        )
     except KeyboardInterrupt:
         typer.echo(f"interrupted: the same command continues from what is published in {report_to}", err=True)
         raise typer.Exit(code=130) from None
+    finally:
+        bar.close()
     if failed:
         _fail(
             f"{len(failed)} of {len(streams)} streams failed ({', '.join(s.name for s in failed)}); their logs "

@@ -118,10 +118,12 @@ def run_lanes(
     run_root: Path,
     results: Path,
     say: Callable[[str], None],
+    ended: Callable[[Stream], None] = lambda _: None,
 ) -> list[Stream]:
-    """Run `streams` on `lanes` side-by-side runs (a task's streams start once its calibration is done); returns
-    the streams that failed. Interrupted (Ctrl-C, SIGTERM), it stops the runs under way (each exits as its own
-    Ctrl-C makes it, its worker with it) and raises KeyboardInterrupt."""
+    """Run `streams` on `lanes` side-by-side runs (a task's streams start once its calibration is done), saying
+    each start and end and calling `ended` with each stream that ended; returns the streams that failed.
+    Interrupted (Ctrl-C, SIGTERM), it stops the runs under way (each exits as its own Ctrl-C makes it, its worker
+    with it) and raises KeyboardInterrupt."""
     (run_root / "lanes").mkdir(parents=True, exist_ok=True)
     waiting, running, failed = list(streams), [], []
     calibrating = {s.task for s in streams if s.seed is None}
@@ -137,6 +139,7 @@ def run_lanes(
                 else:
                     failed.append(lane.stream)
                     say(f"{lane.stream.name}: failed (exit {lane.process.returncode}): {_last_line(lane.log)}")
+                ended(lane.stream)
             blocked = {s.task for s in failed if s.seed is None}  # a failed calibration: its task cannot go on
             waiting = [s for s in waiting if s.task not in blocked]
             while len(running) < lanes:
