@@ -118,7 +118,7 @@ def run_lanes(
     run_root: Path,
     results: Path,
     say: Callable[[str], None],
-    ended: Callable[[Stream], None] = lambda _: None,
+    ended: Callable[[Stream], object] = lambda _: None,
 ) -> list[Stream]:
     """Run `streams` on `lanes` side-by-side runs (a task's streams start once its calibration is done), saying
     each start and end and calling `ended` with each stream that ended; returns the streams that failed.

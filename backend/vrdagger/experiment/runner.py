@@ -165,7 +165,7 @@ class Runner:
 
         task, settings = job.task, self.preset.calibration
         scratch = self.run.root / "calibration" / task / "candidate-ranges.json"
-        targets = dict(zip(("default", "hard"), PAPER_BC50[task], strict=True))
+        targets: dict[str, float] = dict(zip(("default", "hard"), PAPER_BC50[task], strict=True))
 
         def measure(difficulty: str, scale: float, checkpoint: str) -> float:
             success = success_at(
