@@ -59,8 +59,10 @@ def trained_hand(database: Database, items: Sequence[str], demos: Demos, with_de
 
     used = demos if with_demos or not items else ()
     ids = [item for item in [*items, *([] if isinstance(used, int) else used)] if not item.endswith(".npz")]
-    with database.session() as db:
-        recorded = [hand for (hand,) in db.query(Episode.embodiment_id).filter(Episode.id.in_(ids))]
+    recorded: list[str | None] = []
+    if ids:  # scripted demos and files only: no database needed (the command line trains without one)
+        with database.session() as db:
+            recorded = [hand for (hand,) in db.query(Episode.embodiment_id).filter(Episode.id.in_(ids))]
     # the hand scripted demos are collected with, and the one a row without a hand and a .npz file mean
     default = not ids or isinstance(used, int) or None in recorded or any(item.endswith(".npz") for item in items)
     hands = {hand for hand in recorded if hand} | ({"xhand_right"} if default else set())
