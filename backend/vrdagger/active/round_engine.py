@@ -44,25 +44,19 @@ def checkpoint_of(place: DataPlace, row: Round) -> Path:
 
 
 def _policy(path: str):
-    """One loaded policy per checkpoint and worker thread: loading costs more than scoring a short episode, and a
-    policy carries per-call state (the MC-dropout switch and a pass's frozen masks), so two tasks of a worker's
-    thread pool (`--pool threads`) must not share one: a rollout would sample dropout, a scoring pass lose its
-    masks mid-call."""
+    """One loaded policy per checkpoint and worker thread, with the hand it acts for: loading costs more than
+    scoring a short episode, and a policy carries per-call state (the MC-dropout switch and a pass's frozen
+    masks), so two tasks of a worker's thread pool (`--pool threads`) must not share one: a rollout would sample
+    dropout, a scoring pass lose its masks mid-call."""
     return _policy_of_thread(path, threading.get_ident())
 
 
 @lru_cache(maxsize=8)
 def _policy_of_thread(path: str, _thread: int):
-    from vrdagger.policy.checkpoint import load_policy
+    from vrdagger.policy.checkpoint import checkpoint_embodiment, load_checkpoint, policy_from_checkpoint
 
-    return load_policy(path)
-
-
-@lru_cache(maxsize=8)
-def _embodiment(path: str) -> str:
-    from vrdagger.policy.checkpoint import checkpoint_embodiment, load_checkpoint
-
-    return checkpoint_embodiment(load_checkpoint(path))
+    checkpoint = load_checkpoint(path)
+    return policy_from_checkpoint(checkpoint, where=path), checkpoint_embodiment(checkpoint)
 
 
 def start_round(
@@ -106,7 +100,7 @@ def roll_out(place: DataPlace, round_id: str, seeds: list[int]) -> list[str]:
             row = get_round(db, round_id)
             task, settings, checkpoint_id = row.task_id, settings_of(row), row.checkpoint_id
             path = checkpoint_of(place, row)
-        policy, embodiment = _policy(str(path)), _embodiment(str(path))
+        policy, embodiment = _policy(str(path))
         rollouts = record_rollouts(
             policy,
             task,
@@ -153,7 +147,7 @@ def prepare_review(place: DataPlace, round_id: str, episode_id: str) -> int:
         if method == "hil":
             write_rollout_media(place.store, database, episode_id)
             return 0
-        scorer = MCDropoutScorer(_policy(str(path)), settings.n_passes)
+        scorer = MCDropoutScorer(_policy(str(path))[0], settings.n_passes)
         scored = score_rollout(scorer, place.store, database, episode_id, control_hz, str(path))
         write_snippet_media(place.store, database, episode_id)
         return len(scored.windows)

@@ -25,6 +25,7 @@ from vrdagger.data.database import Database
 from vrdagger.data.durable_files import replacing, write_text_atomic
 from vrdagger.data.media import encode_mp4
 from vrdagger.data.store import EpisodeStore
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.replay import replay_body_poses, replay_frames
 
 REVIEW_SIZE = (240, 320)  # (height, width): legible on a laptop and on an in-VR panel, cheap to render on a CPU
@@ -67,7 +68,7 @@ def _episode(store: EpisodeStore, database: Database, episode_id: str) -> tuple[
         row = db.get(Episode, episode_id)
         if row is None or not row.task_id:
             raise ValueError(f"episode {episode_id} is not a rollout of a known task")
-        task, embodiment, control_hz = row.task_id, row.embodiment_id or "xhand_right", float(row.control_hz)
+        task, embodiment, control_hz = row.task_id, row.embodiment_id or DEFAULT_EMBODIMENT, float(row.control_hz)
     return task, embodiment, control_hz, store.open(episode_id).read("sim_state")
 
 

@@ -38,9 +38,8 @@ from vrdagger.operators.human_hand import keypoints_for_command
 from vrdagger.operators.time_model import TimeModel
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.policy.live_policy import TRAINED_CONTROL_HZ
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.env import DEFAULT_TIME_LIMIT
-
-EMBODIMENT = "xhand_right"
 
 
 @dataclass
@@ -121,7 +120,7 @@ def record_demonstrations(
 
         config = LiveConfig(
             task=task,
-            embodiment=EMBODIMENT,
+            embodiment=DEFAULT_EMBODIMENT,
             difficulty=difficulty,
             seed=next_seed,
             mode="teleop",
@@ -132,8 +131,8 @@ def record_demonstrations(
         driver = KeypointDriver(
             config,
             controller_factory=expert_for,
-            keypoints=lambda q, p, rot: keypoints_for_command(EMBODIMENT, q, p, rot, hand),
-            open_hand_q=posture(EMBODIMENT, "open"),
+            keypoints=lambda q, p, rot: keypoints_for_command(DEFAULT_EMBODIMENT, q, p, rot, hand),
+            open_hand_q=posture(DEFAULT_EMBODIMENT, "open"),
             recorder_factory=store_recorder_factory(place.store, database, background=False),
             session_id=session_id,
         )

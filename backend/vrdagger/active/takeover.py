@@ -15,6 +15,7 @@ from vrdagger.data.database import Database
 from vrdagger.data.models import Episode, Round
 from vrdagger.data.store import EpisodeStore
 from vrdagger.live.config import LiveConfig
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 TAKEOVER_MODE = {"corrective": "takeover", "hil": "hil_takeover"}
 
@@ -44,7 +45,7 @@ def takeover_config(
     state = store.open(episode_id).read("sim_state", step, step + 1)[0]
     return LiveConfig(
         task=task,
-        embodiment=embodiment or "xhand_right",
+        embodiment=embodiment or DEFAULT_EMBODIMENT,
         difficulty=difficulty,
         seed=seed or 0,
         mode=TAKEOVER_MODE[method],

@@ -28,6 +28,7 @@ from vrdagger.data.models import Episode, ReviewDecision
 from vrdagger.data.paths import trace_path
 from vrdagger.experiment.workers import RunWorker
 from vrdagger.policy.jobs.place import DataPlace
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 HIT_SLACK_S = 1.0
 
@@ -40,7 +41,7 @@ def expert_succeeds_from(task: str, episode: Episode, state: np.ndarray) -> bool
 
     env = VRDaggerEnv(
         task,
-        episode.embodiment_id or "xhand_right",
+        episode.embodiment_id or DEFAULT_EMBODIMENT,
         control_hz=episode.control_hz,
         time_limit=episode.n_steps / episode.control_hz,
     )

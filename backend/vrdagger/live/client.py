@@ -25,6 +25,7 @@ import numpy as np
 
 from vrdagger.live.next_episode import NextEpisode, sim_seconds
 from vrdagger.protocol import frames
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 WRIST_BODY_SUFFIX = "right_hand_base"
 
@@ -82,7 +83,7 @@ class ExpertMotion:
         from vrdagger.geometry.rotations import quat_to_mat
         from vrdagger.retarget.retargeter import Retargeter
 
-        self.rt = Retargeter(hello.get("embodiment") or "xhand_right")
+        self.rt = Retargeter(hello.get("embodiment") or DEFAULT_EMBODIMENT)
         names = hello["bodies"]
         wrist = next(i for i, n in enumerate(names) if n.endswith(self.rt.spec.root_body))
         self.p0, self.r0 = poses[wrist, :3].astype(float), quat_to_mat(poses[wrist, 3:].astype(float))

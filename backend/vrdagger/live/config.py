@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 from vrdagger.protocol.frames import Mode
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 # LiveConfig.mode -> the mode STATE frames carry; each has its controller (`vrdagger.live.controllers`)
 # a HIL takeover behaves as a takeover on the wire; only what it records differs (a "hil_correction")
@@ -24,7 +25,7 @@ class LiveConfig:
     """What a live session simulates and how. `task=None` streams a plain scene (`scene_id`) without teleop."""
 
     task: str | None = "valve"
-    embodiment: str = "xhand_right"
+    embodiment: str = DEFAULT_EMBODIMENT
     difficulty: str = "default"
     seed: int = 0
     mode: str = "teleop"

@@ -30,6 +30,7 @@ import torch
 from vrdagger.data.durable_files import replacing
 from vrdagger.policy.configuration_diffusion import ConfigError, DiffusionConfig, PolicyShapes
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 FORMAT = "vrdagger.diffusion_policy"
 VERSION = 1
@@ -63,7 +64,7 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
 
 def checkpoint_embodiment(ckpt: dict[str, Any]) -> str:
     """The hand the policy was trained on: its actions are that hand's joint targets and wrist deltas."""
-    return str(ckpt.get("meta", {}).get("embodiment", "xhand_right"))  # older checkpoints: all the default hand
+    return str(ckpt.get("meta", {}).get("embodiment", DEFAULT_EMBODIMENT))  # older checkpoints: all the default hand
 
 
 def checkpoint_config(ckpt: dict[str, Any]) -> DiffusionConfig:

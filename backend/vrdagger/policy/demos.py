@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vrdagger.policy.sim_adapter import policy_fields
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 
 @dataclass
@@ -33,7 +34,7 @@ def collect_expert_demos(
     cameras: tuple[str, ...] = (),
     image_size: tuple[int, int] = (96, 96),
     max_attempts: int | None = None,
-    embodiment: str = "xhand_right",
+    embodiment: str = DEFAULT_EMBODIMENT,
 ) -> Demos:
     from vrdagger.operators.experts import make_expert
 

@@ -23,6 +23,7 @@ import torch
 
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy
 from vrdagger.policy.sim_adapter import policy_fields, sanitize_actions
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 EVAL_SEED = 1_000_000
 
@@ -127,7 +128,7 @@ def evaluate(
     policy: DiffusionPolicy,
     options: EvaluationOptions = EvaluationOptions(),
     *,
-    embodiment: str = "xhand_right",
+    embodiment: str = DEFAULT_EMBODIMENT,
     time_limit: float | None = None,
     image_size: tuple[int, int] | None = None,
     progress: Callable[[int, int], None] | None = None,

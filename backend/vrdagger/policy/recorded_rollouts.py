@@ -17,6 +17,7 @@ import torch
 
 from vrdagger.policy.evaluation import EVAL_SEED, rollout_batch
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 
 @dataclass
@@ -67,7 +68,7 @@ def record_rollouts(
     difficulty: str = "default",
     num_envs: int = 64,
     nthread: int = 0,
-    embodiment: str = "xhand_right",
+    embodiment: str = DEFAULT_EMBODIMENT,
     seed: int = EVAL_SEED,
     num_inference_steps: int | None = None,
     time_limit: float | None = None,

@@ -24,6 +24,7 @@ from vrdagger.data.store import EpisodeStore
 from vrdagger.data.store_errors import EpisodeNotFound
 from vrdagger.policy.dataset import DatasetError
 from vrdagger.policy.sim_adapter import policy_fields
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 
 def _recorded_with(database: Database, episode_id: str) -> tuple[str | None, str | None]:
@@ -64,7 +65,7 @@ def episode_from_store(
     missing = [f for f in ("sim_state", "joint_targets", "ee_delta") if not reader.has(f)]
     if missing:
         raise DatasetError(f"episode {episode_id} lacks {', '.join(missing)}")
-    env = VRDaggerEnv(task, embodiment or row_embodiment or "xhand_right", cameras=render)  # default hand
+    env = VRDaggerEnv(task, embodiment or row_embodiment or DEFAULT_EMBODIMENT, cameras=render)  # default hand
     try:
         states = reader.read("sim_state")
         if states.shape[1:] != (mujoco.mj_stateSize(env.model, STATE_SPEC),):

@@ -54,7 +54,7 @@ from vrdagger.retarget.terms import (
     PoseSmoothnessTerm,
     Term,
 )
-from vrdagger.sim.embodiment import WEBXR_JOINTS, EmbodimentSpec, load_embodiment
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT, WEBXR_JOINTS, EmbodimentSpec, load_embodiment
 
 JOINT_INDEX = {name: i for i, name in enumerate(WEBXR_JOINTS)}
 FINGERTIP_JOINTS = ("thumb-tip", "index-finger-tip", "middle-finger-tip", "ring-finger-tip", "pinky-finger-tip")
@@ -96,7 +96,7 @@ class RetargetResult:
 class Retargeter:
     """Per-operator retargeting state (the warm start); `solve(keypoints)` once per hand frame."""
 
-    def __init__(self, embodiment: str | EmbodimentSpec = "xhand_right", config: RetargeterConfig | None = None):
+    def __init__(self, embodiment: str | EmbodimentSpec = DEFAULT_EMBODIMENT, config: RetargeterConfig | None = None):
         self.spec = load_embodiment(embodiment) if isinstance(embodiment, str) else embodiment
         self.config = config or RetargeterConfig()
         cfg, spec = self.config, self.spec

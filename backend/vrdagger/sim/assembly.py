@@ -20,7 +20,7 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from vrdagger.sim.embodiment import EmbodimentSpec, load_embodiment
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT, EmbodimentSpec, load_embodiment
 
 HAND_PREFIX = "hand/"
 WRIST_MOCAP = "wrist_mocap"
@@ -160,6 +160,6 @@ def _compiled(task_name: str, embodiment_key: str) -> mujoco.MjModel:
     return build_spec(task, load_embodiment(embodiment_key)).compile()
 
 
-def compile_scene(task_name: str, embodiment: str = "xhand_right") -> mujoco.MjModel:
+def compile_scene(task_name: str, embodiment: str = DEFAULT_EMBODIMENT) -> mujoco.MjModel:
     """The compiled model of a task with an embodiment (cached per process; never mutate it)."""
     return _compiled(task_name, embodiment)

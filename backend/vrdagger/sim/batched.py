@@ -18,6 +18,7 @@ import numpy as np
 
 from vrdagger.sim import assembly as asm
 from vrdagger.sim.action import wrist_target_single
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.env import VRDaggerEnv
 from vrdagger.sim.episode_state import reset_state, update_latches
 from vrdagger.sim.observations import observe_batch
@@ -31,7 +32,12 @@ class BatchedEnv:
     """`num_envs` copies of `VRDaggerEnv(task, embodiment, **kwargs)` (cameras are not batched)."""
 
     def __init__(
-        self, task: str = "valve", embodiment: str = "xhand_right", num_envs: int = 64, nthread: int = 0, **env_kwargs
+        self,
+        task: str = "valve",
+        embodiment: str = DEFAULT_EMBODIMENT,
+        num_envs: int = 64,
+        nthread: int = 0,
+        **env_kwargs,
     ):
         if num_envs < 1:
             raise ValueError("num_envs must be >= 1")

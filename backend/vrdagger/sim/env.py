@@ -37,7 +37,7 @@ from vrdagger.sim.action import (  # noqa: E402
     WristLimits,
     wrist_target_single,
 )
-from vrdagger.sim.embodiment import EmbodimentSpec, load_embodiment  # noqa: E402
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT, EmbodimentSpec, load_embodiment  # noqa: E402
 from vrdagger.sim.episode_state import reset_state, update_latches  # noqa: E402
 from vrdagger.sim.observations import ee_pose9  # noqa: E402
 from vrdagger.sim.rendering import offscreen_renderer  # noqa: E402
@@ -60,7 +60,7 @@ class VRDaggerEnv:
     def __init__(
         self,
         task: str | Task = "valve",
-        embodiment: str | EmbodimentSpec = "xhand_right",
+        embodiment: str | EmbodimentSpec = DEFAULT_EMBODIMENT,
         *,
         control_hz: float = 20.0,
         physics_dt: float = 0.002,

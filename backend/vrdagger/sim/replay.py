@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vrdagger.sim.assembly import HAND_PREFIX
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.env import VRDaggerEnv
 from vrdagger.sim.glb_export import body_names
 from vrdagger.sim.state import SimState, StateError, state_size
@@ -56,7 +57,7 @@ def _replay(
         env.close()
 
 
-def replay_body_poses(task: str, states: np.ndarray, embodiment: str = "xhand_right") -> BodyPoseTrack:
+def replay_body_poses(task: str, states: np.ndarray, embodiment: str = DEFAULT_EMBODIMENT) -> BodyPoseTrack:
     """Every body's world pose at each state."""
     poses, bodies = _replay(
         task, states, embodiment, VRDaggerEnv.body_poses, lambda env, n: np.empty((n, env.model.nbody, 7), np.float32)
@@ -70,7 +71,7 @@ def replay_frames(
     states: np.ndarray,
     camera: str = "external",
     size: tuple[int, int] = (240, 320),
-    embodiment: str = "xhand_right",
+    embodiment: str = DEFAULT_EMBODIMENT,
 ) -> np.ndarray:
     """(T, H, W, 3) uint8: `camera` ("external" or "wrist") rendered at each restored state, `size` = (H, W)."""
     frames, _ = _replay(
@@ -89,7 +90,7 @@ def _progress_and_reach(env: VRDaggerEnv) -> np.ndarray:
     return np.array([env.task.progress(view)[0], np.linalg.norm(palm - target)])
 
 
-def replay_progress(task: str, states: np.ndarray, embodiment: str = "xhand_right") -> np.ndarray:
+def replay_progress(task: str, states: np.ndarray, embodiment: str = DEFAULT_EMBODIMENT) -> np.ndarray:
     """(T,) how far towards the goal the episode is at each restored state, as a person watching judges it:
     `APPROACH_WEIGHT` for the palm closing on the object (its distance against the first state's), the rest the
     task's own measure (`Task.progress`); once the task's measure moves, the reach counts as done."""

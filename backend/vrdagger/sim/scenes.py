@@ -14,6 +14,7 @@ from typing import Protocol
 import mujoco
 
 from vrdagger.sim.demo_tabletop import DemoTabletopMotion, build_demo_tabletop
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 
 class SceneMotion(Protocol):
@@ -45,7 +46,7 @@ SCENES: dict[str, SceneEntry] = {
 
 # ---- TASK_SCENES: the simulation package registers its task scenes here ----------------------------------
 # (kept as a block of its own so that task modules are added without touching the registry's logic)
-def _task_scene(task: str, embodiment: str = "xhand_right") -> Callable[[], mujoco.MjModel]:
+def _task_scene(task: str, embodiment: str = DEFAULT_EMBODIMENT) -> Callable[[], mujoco.MjModel]:
     def build() -> mujoco.MjModel:
         from vrdagger.sim.assembly import compile_scene
 
@@ -60,21 +61,21 @@ TASK_SCENES: dict[str, SceneEntry] = {
         "Pan: grasp the pan, place it on the marked burner (XHand)",
         _task_scene("pan"),
         task="pan",
-        embodiment="xhand_right",
+        embodiment=DEFAULT_EMBODIMENT,
     ),
     "drawer": SceneEntry(
         "drawer",
         "Drawer: pull open the marked drawer (XHand)",
         _task_scene("drawer"),
         task="drawer",
-        embodiment="xhand_right",
+        embodiment=DEFAULT_EMBODIMENT,
     ),
     "valve": SceneEntry(
         "valve",
         "Valve: turn the wall valve a quarter turn (XHand)",
         _task_scene("valve"),
         task="valve",
-        embodiment="xhand_right",
+        embodiment=DEFAULT_EMBODIMENT,
     ),
     "valve-gripper": SceneEntry(
         "valve-gripper",

@@ -27,6 +27,7 @@ from vrdagger.api.schemas.dashboard import (
 from vrdagger.api.schemas.rounds import Method
 from vrdagger.data.models import METHODS, Checkpoint, CollectionTime, Episode, Evaluation, Round, Task
 from vrdagger.data.models.vocabularies import DIFFICULTIES
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 router = APIRouter(tags=["dashboard"])
 
@@ -44,7 +45,7 @@ def list_tasks() -> list[TaskOption]:
         TaskOption(
             task=entry.task,
             name=entry.name,
-            embodiment=entry.embodiment or "xhand_right",
+            embodiment=entry.embodiment or DEFAULT_EMBODIMENT,
             scene_id=entry.id,
             difficulties=list(DIFFICULTIES),
             modes=START_MODES,

@@ -27,6 +27,7 @@ from vrdagger.data.media import episode_media
 from vrdagger.data.models import Episode, Snippet
 from vrdagger.data.paths import NAME
 from vrdagger.data.store_errors import EpisodeNotFound
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 router = APIRouter(tags=["episodes"])
 
@@ -96,7 +97,7 @@ def episode_poses(
         raise _not_found(error) from None
     if not row.task_id or not reader.has("sim_state"):
         raise HTTPException(status_code=422, detail=f"episode {episode_id} has no task or no recorded states")
-    embodiment = row.embodiment_id or "xhand_right"  # the simulator's default hand
+    embodiment = row.embodiment_id or DEFAULT_EMBODIMENT  # the simulator's default hand
     try:
         track = replay_body_poses(row.task_id, reader.read("sim_state")[::stride], embodiment)
     except StateError as error:

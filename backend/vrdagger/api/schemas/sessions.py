@@ -10,6 +10,7 @@ from vrdagger.api.schemas.common import UtcDatetime
 from vrdagger.api.schemas.rows import RowOut
 from vrdagger.data.models import OperatorSession
 from vrdagger.data.paths import EPISODE_ID
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 
 class SessionCreate(BaseModel):
@@ -38,7 +39,7 @@ class SessionCreate(BaseModel):
 
     scene_id: str | None = Field(default=None, min_length=1, max_length=64)
     task: str | None = Field(default=None, min_length=1, max_length=64)
-    embodiment: str = Field(default="xhand_right", min_length=1, max_length=64)
+    embodiment: str = Field(default=DEFAULT_EMBODIMENT, min_length=1, max_length=64)
     difficulty: Literal["default", "hard"] = "default"
     mode: Literal["teleop", "intervention", "takeover"] = "teleop"
     seed: int = Field(default=0, ge=0)

@@ -22,6 +22,7 @@ import numpy as np
 
 from vrdagger.geometry.rotations import mat_to_rotvec, r6_to_mat, rotvec_to_mat
 from vrdagger.sim.action import ActionLayout
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.tasks.base import Task
 
 
@@ -76,7 +77,7 @@ class Expert:
         control_dt: float = 0.05,
         style: ExpertStyle | None = None,
         seed: int = 0,
-        embodiment: str = "xhand_right",
+        embodiment: str = DEFAULT_EMBODIMENT,
     ):
         self.task = task
         self.layout = layout

@@ -11,6 +11,7 @@ import numpy as np
 from vrdagger.data.database import Database
 from vrdagger.policy.configuration_diffusion import DiffusionConfig
 from vrdagger.policy.jobs.place import DataPlace
+from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 
 def config_from(spec: DiffusionConfig | Mapping[str, Any]) -> DiffusionConfig:
@@ -65,7 +66,7 @@ def trained_hand(database: Database, items: Sequence[str], demos: Demos, with_de
             recorded = [hand for (hand,) in db.query(Episode.embodiment_id).filter(Episode.id.in_(ids))]
     # the hand scripted demos are collected with, and the one a row without a hand and a .npz file mean
     default = not ids or isinstance(used, int) or None in recorded or any(item.endswith(".npz") for item in items)
-    hands = {hand for hand in recorded if hand} | ({"xhand_right"} if default else set())
+    hands = {hand for hand in recorded if hand} | ({DEFAULT_EMBODIMENT} if default else set())
     if len(hands) > 1:
         raise DatasetError(
             f"the episodes were recorded with {len(hands)} hands ({', '.join(sorted(hands))}); train one"
