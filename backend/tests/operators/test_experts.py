@@ -46,7 +46,7 @@ def test_expert_takes_over_mid_episode(task, warmup):
     env.reset(seed=1)
     env.set_state(snapshot)
     obs = env.observe()
-    info = run(env, make_expert(env, seed=3), obs)
+    info = run(env, make_expert(env, seed=3, taking_over=True), obs)
     assert info["success"], task
 
 
@@ -71,3 +71,41 @@ def test_expert_emits_webxr_keypoints():
     assert np.allclose(np.linalg.norm(kp[:, 3:], axis=1), 1.0)
     assert expert.wrist_command is not None
     assert np.allclose(kp[0, :3], expert.wrist_command[0])
+
+
+def _expert_episode(env, seed: int) -> tuple[list, list[str]]:
+    """The states and the phase the expert was in at each step of one episode from the start."""
+    obs, _ = env.reset(seed=seed)
+    expert = make_expert(env, seed=seed)
+    states, phases = [], []
+    while True:
+        states.append(env.get_state())
+        action = expert.act(obs)
+        phases.append(expert.phase)
+        obs, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            return states, phases
+
+
+@pytest.mark.parametrize(
+    "task,resumable",
+    [
+        ("valve", ("insert", "push")),
+        ("drawer", ("align", "descend", "close")),
+        ("pan", ("descend", "lift", "carry", "lower")),
+    ],
+)
+def test_expert_taking_over_carries_on_in_the_phase_the_hand_is_in(task, resumable):
+    """A correction taken over where the task was going well goes on from there, as a person would, rather than
+    backing off to the approach pose and starting again (which taught retrained policies to hesitate)."""
+    env = VRDaggerEnv(task)
+    states, phases = _expert_episode(env, seed=0)
+    for phase in resumable:
+        steps = [t for t, p in enumerate(phases) if p == phase]
+        assert steps, (task, phase, sorted(set(phases)))
+        step = steps[len(steps) // 2]
+        env.reset(seed=0)
+        env.set_state(states[step])
+        taking_over = make_expert(env, seed=5, taking_over=True)
+        taking_over.act(env.observe())
+        assert taking_over.phase == phase, (task, step, phase, taking_over.phase)

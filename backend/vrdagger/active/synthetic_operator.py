@@ -56,7 +56,7 @@ class SyntheticOperator:
         embodiment = config.embodiment
         driver = KeypointDriver(
             config,
-            controller_factory=lambda env, seed: make_expert(env, seed=seed),
+            controller_factory=lambda env, seed: make_expert(env, seed=seed, taking_over=True),
             keypoints=lambda q, p, rot: keypoints_for_command(embodiment, q, p, rot, self.hand),
             open_hand_q=posture(embodiment, "open"),
             recorder_factory=store_recorder_factory(store, database, background=False),

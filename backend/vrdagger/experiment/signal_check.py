@@ -48,7 +48,7 @@ def expert_succeeds_from(task: str, episode: Episode, state: np.ndarray) -> bool
     try:
         env.reset(seed=episode.seed or 0, difficulty=episode.difficulty)
         env.set_state(SimState(np.asarray(state, dtype=np.float64), env.signature))
-        expert = make_expert(env, seed=episode.seed or 0)
+        expert = make_expert(env, seed=episode.seed or 0, taking_over=True)
         obs, terminated, truncated = env.observe(), False, False
         while not (terminated or truncated) and not env.success:
             obs, _, terminated, truncated, _ = env.step(expert.act(obs))

@@ -78,11 +78,15 @@ class Expert:
         style: ExpertStyle | None = None,
         seed: int = 0,
         embodiment: str = DEFAULT_EMBODIMENT,
+        taking_over: bool = False,
     ):
         self.task = task
         self.layout = layout
         self.dt = control_dt
         self.embodiment = embodiment
+        # a correction: the first step starts in the phase the restored state is in (`_phase_from_state` of the
+        # task's expert), as a person taking over carries on; otherwise with the approach, as every demo does
+        self.taking_over = taking_over
         self.base_style = style
         self.reset(seed)
 

@@ -12,6 +12,9 @@ hand frame (under the proximal phalanges, fingertips beyond it). Phases, re-deci
     release   open the fingers and back off once the drawer is open
 The gripper instead comes straight in front of the bar and pinches it (jaws opening vertically).
 If the hand drifts more than 3.5 cm from p_g while hooked, it lifts, re-opens and approaches again.
+Taking over mid-episode (a correction), it carries on from the phase the hand is in (`_phase_from_state`), as a
+person would, rather than backing off to the approach pose: hooked at p_g pull, at p_g close, over or behind the
+bar descend, above it in front align (`taking_over`; a demonstration starts with the approach).
 """
 
 from __future__ import annotations
@@ -42,6 +45,23 @@ class DrawerExpert(Expert):
             return np.array(PRE_HOOK[self.embodiment])
         return posture(self.embodiment, "hook_open" if name == "pre_hook" else name)
 
+    def _phase_from_state(self, rc: np.ndarray, offset: np.ndarray, hand_q: np.ndarray) -> str:
+        """The phase to start in with the wrist at `offset` (world) from the grasp pose p_g: the one whose target
+        the hand can go straight to without its fingers crossing the bar."""
+        out, side, up = rc.T @ offset  # along x_C (out of the cabinet), sideways, up
+        hooked = np.max(np.abs(hand_q - self._posture("hook"))) < 0.35
+        if hooked and np.linalg.norm(offset) < 0.035:  # the tolerance of a hook while pulling (`plan`)
+            return "pull"
+        if np.linalg.norm(offset) < 0.02:
+            return "close"
+        if self.embodiment == "parallel_gripper" or abs(side) > 0.03:
+            return "approach"
+        if -0.08 <= out <= 0.02 and 0.0 <= up <= self.lift + 0.03:
+            return "descend"  # fingertips over the gap behind the bar
+        if 0.02 < out <= 0.15 and 0.03 <= up <= self.lift + 0.05:
+            return "align"  # in front of the bar and above it
+        return "approach"
+
     def plan(self, obs, ee_pos, ee_rot):
         f = self.task.unpack(obs["privileged"])
         k = int(np.argmax(f["target"]))
@@ -65,7 +85,9 @@ class DrawerExpert(Expert):
         if self.phase in ("close", "pull") and err > 0.035:
             self.set_phase("approach")
         if self.phase == "start":
-            self.set_phase("approach")
+            self.set_phase(
+                self._phase_from_state(rc, ee_pos - p_g, obs["hand_qpos"]) if self.taking_over else "approach"
+            )
         if self.phase == "approach" and self.embodiment == "parallel_gripper":
             target = p_g + 0.08 * xc  # straight in front of the bar, then in
             ep, er = pose_error(ee_pos, ee_rot, target, rot)
