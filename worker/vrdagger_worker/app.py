@@ -31,6 +31,8 @@ TASK_ROUTES = {
     "vrdagger.policy.evaluate": {"queue": "sim"},
     "vrdagger.policy.score": {"queue": "sim"},
 }
+# ~10 min, as the result backend waits: 0, 1, 2, ... s between tries up to 10 s each
+PUBLISH_RETRY = {"max_retries": 60, "interval_start": 0, "interval_step": 1, "interval_max": 10}
 
 
 class DatabaseRetryingTask(Task):
@@ -70,6 +72,9 @@ def make_celery(settings: Settings | None = None) -> Celery:
         # backoff, instead of failing the task (a failed part fails its whole chord, and the round stalls)
         result_backend_always_retry=True,
         result_backend_max_retries=60,  # ~10 min at the 10 s cap between tries
+        # and a task sent while Redis is down (a chord's callback, a stage's `replace`, the next batch) waits for
+        # it too: Celery's default gives up after ~1 s, failing the sending task and stalling the round
+        task_publish_retry_policy=PUBLISH_RETRY,
         # a task running when the broker connection drops cannot be acknowledged any more, and Redis hands it
         # out again: stop it and let the redelivery run it once (every round stage is idempotent), rather than
         # have both finish and a chord count one part twice; the stopped task is requeued, not failed

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -14,7 +16,9 @@ from round_under_fault import assert_round_whole, deployment, wait_until_closed
 
 from vrdagger.live.bus_outage import RETRY_CAP_S
 from vrdagger.protocol.frames import Button, FrameType
+from vrdagger.settings import Settings
 from vrdagger.testing.live_probe import LiveProbe
+from vrdagger.testing.restartable import private_redis
 
 DOWN_S = 3.0
 
@@ -52,3 +56,26 @@ def test_a_round_and_a_live_session_ride_out_a_redis_restart(tmp_path: Path, val
         rows = assert_store_and_database_agree(deployed.place)
         recorded = [row for row in rows if row.round_id is None and row.n_steps]
         assert len(recorded) == 1, recorded  # the operator's one episode, across the outage
+
+
+def test_a_task_sent_while_redis_is_down_goes_out_when_it_is_back(tmp_path: Path):
+    """What the round above needs of every send in its workflow (a chord's callback, a stage's replacement): the
+    workers' app waits for the broker through a restart instead of failing the sending task (Celery's default
+    retries for about a second)."""
+    import redis
+
+    from vrdagger_worker.app import make_celery
+
+    with private_redis() as server:
+        app = make_celery(Settings(data_dir=tmp_path / "data", redis_url=server.url))
+        app.send_task("vrdagger.scenes.summary", queue="default")  # connected, as a worker is before the cut
+        server.kill()
+        back = threading.Timer(DOWN_S, server.start)
+        back.start()
+        cut = time.monotonic()
+        try:
+            app.send_task("vrdagger.scenes.summary", queue="default")
+        finally:
+            back.join()
+        assert time.monotonic() - cut >= DOWN_S  # it waited for the server, it did not queue the message elsewhere
+        assert redis.Redis.from_url(server.url).llen("default") == 2  # both messages, the first kept by its AOF
