@@ -24,6 +24,17 @@ def test_version(tmp_path):
     assert "mujoco 4." in result.stdout and "torch 2.13.0" in result.stdout
 
 
+def test_the_command_line_starts_without_torch_or_mujoco():
+    """Every command starts in a second or so (`vrdagger client` on an operator's laptop, `vrdagger users add`):
+    the commands that simulate or train load MuJoCo and torch when they run, not when `vrdagger` starts (they took
+    6 s of every start before)."""
+    probe = "import sys, vrdagger.cli, vrdagger.live.client; vrdagger.cli._mount_subcommands(); "
+    probe += "print(sorted({'mujoco', 'torch'} & set(sys.modules)))"
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "[]"
+
+
 def test_db_upgrade(tmp_path):
     result = _run(["db", "upgrade"], {}, tmp_path)
     assert result.returncode == 0, result.stderr

@@ -146,6 +146,13 @@ def up(
                 worker_process.kill()
 
 
+def _standard_motion_summary(spec) -> str:
+    """`vrdagger hand check`'s retargeting line, loading the retargeter (MuJoCo) only when that command runs."""
+    from vrdagger.retarget.standard_motion import standard_motion_summary
+
+    return standard_motion_summary(spec)
+
+
 def _mount_subcommands() -> None:
     """The commands each package owns: `hand` (sim), `dataset` (data), `client` (teleop),
     `train`, `evaluate`, `score` (policy)."""
@@ -155,10 +162,9 @@ def _mount_subcommands() -> None:
     from vrdagger.experiment.cli import experiment_app
     from vrdagger.live.cli import client
     from vrdagger.policy.cli import evaluate, score, train
-    from vrdagger.retarget.standard_motion import standard_motion_summary
     from vrdagger.sim.cli import RETARGET_REPORTERS, hand_app
 
-    RETARGET_REPORTERS.append(standard_motion_summary)  # sim may not import teleop; the CLI joins them
+    RETARGET_REPORTERS.append(_standard_motion_summary)  # sim may not import retarget; the CLI joins them
     app.add_typer(hand_app, name="hand")
     app.add_typer(dataset_app, name="dataset")
     app.add_typer(loop_app, name="loop")

@@ -25,7 +25,7 @@ from vrdagger.data.database import Database
 from vrdagger.data.durable_files import replacing, write_text_atomic
 from vrdagger.data.media import encode_mp4
 from vrdagger.data.store import EpisodeStore
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.replay import replay_body_poses, replay_frames
 
 REVIEW_SIZE = (240, 320)  # (height, width): legible on a laptop and on an in-VR panel, cheap to render on a CPU

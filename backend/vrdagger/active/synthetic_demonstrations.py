@@ -38,7 +38,7 @@ from vrdagger.operators.human_hand import keypoints_for_command
 from vrdagger.operators.time_model import TimeModel
 from vrdagger.policy.jobs.place import DataPlace
 from vrdagger.policy.live_policy import TRAINED_CONTROL_HZ
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.env import DEFAULT_TIME_LIMIT
 
 

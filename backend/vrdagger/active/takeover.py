@@ -15,7 +15,7 @@ from vrdagger.data.database import Database
 from vrdagger.data.models import Episode, Round
 from vrdagger.data.store import EpisodeStore
 from vrdagger.live.config import LiveConfig
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 TAKEOVER_MODE = {"corrective": "takeover", "hil": "hil_takeover"}
 

@@ -28,7 +28,7 @@ from vrdagger.data.models import Episode, ReviewDecision
 from vrdagger.data.paths import trace_path
 from vrdagger.experiment.workers import RunWorker
 from vrdagger.policy.jobs.place import DataPlace
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 HIT_SLACK_S = 1.0
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from vrdagger.live.next_episode import NextEpisode, sim_seconds
 from vrdagger.protocol import frames
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 WRIST_BODY_SUFFIX = "right_hand_base"
 

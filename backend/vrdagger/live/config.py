@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 from vrdagger.protocol.frames import Mode
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 # LiveConfig.mode -> the mode STATE frames carry; each has its controller (`vrdagger.live.controllers`)
 # a HIL takeover behaves as a takeover on the wire; only what it records differs (a "hil_correction")

@@ -30,7 +30,7 @@ import torch
 from vrdagger.data.durable_files import replacing
 from vrdagger.policy.configuration_diffusion import ConfigError, DiffusionConfig, PolicyShapes
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 FORMAT = "vrdagger.diffusion_policy"
 VERSION = 1

@@ -29,8 +29,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from vrdagger.policy.dropout import MASK_MODES
-
+MASK_MODES = ("pass", "step")  # MC-dropout masks at inference: one per pass, or fresh each call (policy.dropout)
 OBS_MODES = ("state", "rgb", "rgb+state")
 MC_OVER = ("first", "chunk")
 

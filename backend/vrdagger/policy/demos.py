@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vrdagger.policy.sim_adapter import policy_fields
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 
 @dataclass

@@ -24,7 +24,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-MASK_MODES = ("pass", "step")
+from vrdagger.policy.configuration_diffusion import MASK_MODES
 
 
 class SwitchableDropout(nn.Module):

@@ -23,7 +23,7 @@ import torch
 
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy
 from vrdagger.policy.sim_adapter import policy_fields, sanitize_actions
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 EVAL_SEED = 1_000_000
 

@@ -17,7 +17,7 @@ import torch
 
 from vrdagger.policy.evaluation import EVAL_SEED, rollout_batch
 from vrdagger.policy.modeling_diffusion import DiffusionPolicy
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 
 @dataclass

@@ -24,7 +24,7 @@ from vrdagger.data.store import EpisodeStore
 from vrdagger.data.store_errors import EpisodeNotFound
 from vrdagger.policy.dataset import DatasetError
 from vrdagger.policy.sim_adapter import policy_fields
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 
 def _recorded_with(database: Database, episode_id: str) -> tuple[str | None, str | None]:

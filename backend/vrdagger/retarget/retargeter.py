@@ -54,7 +54,8 @@ from vrdagger.retarget.terms import (
     PoseSmoothnessTerm,
     Term,
 )
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT, WEBXR_JOINTS, EmbodimentSpec, load_embodiment
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.embodiment import WEBXR_JOINTS, EmbodimentSpec, load_embodiment
 
 JOINT_INDEX = {name: i for i, name in enumerate(WEBXR_JOINTS)}
 FINGERTIP_JOINTS = ("thumb-tip", "index-finger-tip", "middle-finger-tip", "ring-finger-tip", "pinky-finger-tip")

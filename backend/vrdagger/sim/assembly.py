@@ -20,7 +20,8 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT, EmbodimentSpec, load_embodiment
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.embodiment import EmbodimentSpec, load_embodiment
 
 HAND_PREFIX = "hand/"
 WRIST_MOCAP = "wrist_mocap"

@@ -18,7 +18,7 @@ import numpy as np
 
 from vrdagger.sim import assembly as asm
 from vrdagger.sim.action import wrist_target_single
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.env import VRDaggerEnv
 from vrdagger.sim.episode_state import reset_state, update_latches
 from vrdagger.sim.observations import observe_batch

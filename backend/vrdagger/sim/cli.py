@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import typer
 
-from vrdagger.sim.embodiment import EmbodimentSpec, available_embodiments
-from vrdagger.sim.hand_check import check_embodiment
+if TYPE_CHECKING:  # the commands load MuJoCo when run, so that `vrdagger` starts without it
+    from vrdagger.sim.embodiment import EmbodimentSpec
 
 # `sim` does not import `retarget` (DESIGN: dependencies point one way). The main CLI, which may import both,
 # registers here a function that retargets the standard motion for a spec and returns a one-line summary,
@@ -20,6 +21,8 @@ hand_app = typer.Typer(help="Robot hands and grippers: list and check embodiment
 @hand_app.command("check")
 def check(spec: str = typer.Argument(..., help="embodiment id (e.g. xhand_right) or path to its YAML spec")) -> None:
     """Load SPEC, check it against its MJCF (limits, sites, sensors, mapping, self-collision at rest)."""
+    from vrdagger.sim.hand_check import check_embodiment
+
     report = check_embodiment(spec)
     if not report.ok:
         first = report.errors[0]
@@ -43,5 +46,7 @@ def check(spec: str = typer.Argument(..., help="embodiment id (e.g. xhand_right)
 @hand_app.command("list")
 def list_hands() -> None:
     """List the embodiments shipped under assets/embodiments."""
+    from vrdagger.sim.embodiment import available_embodiments
+
     for name in available_embodiments():
         typer.echo(name)

@@ -28,10 +28,6 @@ from vrdagger.sim.paths import embodiments_dir
 WEBXR_JOINTS: tuple[str, ...] = HAND_JOINTS
 """The 25 joints of the WebXR Hand Input layout, in its order: the protocol's, so specs and frames agree."""
 
-DEFAULT_EMBODIMENT = "xhand_right"
-"""The hand of every default: scripted demonstrations, a session that names none, rows and checkpoints recorded
-before episodes named their hand."""
-
 
 class EmbodimentError(ValueError):
     """A spec or MJCF that cannot be used; the message says what is wrong."""

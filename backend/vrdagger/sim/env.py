@@ -37,7 +37,8 @@ from vrdagger.sim.action import (  # noqa: E402
     WristLimits,
     wrist_target_single,
 )
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT, EmbodimentSpec, load_embodiment  # noqa: E402
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT  # noqa: E402
+from vrdagger.sim.embodiment import EmbodimentSpec, load_embodiment  # noqa: E402
 from vrdagger.sim.episode_state import reset_state, update_latches  # noqa: E402
 from vrdagger.sim.observations import ee_pose9  # noqa: E402
 from vrdagger.sim.rendering import offscreen_renderer  # noqa: E402

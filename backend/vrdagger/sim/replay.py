@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vrdagger.sim.assembly import HAND_PREFIX
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.env import VRDaggerEnv
 from vrdagger.sim.glb_export import body_names
 from vrdagger.sim.state import SimState, StateError, state_size

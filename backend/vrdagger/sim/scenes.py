@@ -13,8 +13,8 @@ from typing import Protocol
 
 import mujoco
 
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.demo_tabletop import DemoTabletopMotion, build_demo_tabletop
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
 
 
 class SceneMotion(Protocol):

@@ -27,7 +27,7 @@ from vrdagger.api.schemas.dashboard import (
 from vrdagger.api.schemas.rounds import Method
 from vrdagger.data.models import METHODS, Checkpoint, CollectionTime, Episode, Evaluation, Round, Task
 from vrdagger.data.models.vocabularies import DIFFICULTIES
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 router = APIRouter(tags=["dashboard"])
 

@@ -27,7 +27,7 @@ from vrdagger.data.media import episode_media
 from vrdagger.data.models import Episode, Snippet
 from vrdagger.data.paths import NAME
 from vrdagger.data.store_errors import EpisodeNotFound
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 router = APIRouter(tags=["episodes"])
 

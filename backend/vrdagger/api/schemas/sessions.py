@@ -10,7 +10,7 @@ from vrdagger.api.schemas.common import UtcDatetime
 from vrdagger.api.schemas.rows import RowOut
 from vrdagger.data.models import OperatorSession
 from vrdagger.data.paths import EPISODE_ID
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 
 class SessionCreate(BaseModel):

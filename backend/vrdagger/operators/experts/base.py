@@ -22,7 +22,7 @@ import numpy as np
 
 from vrdagger.geometry.rotations import mat_to_rotvec, r6_to_mat, rotvec_to_mat
 from vrdagger.sim.action import ActionLayout
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.tasks.base import Task
 
 

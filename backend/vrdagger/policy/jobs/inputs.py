@@ -11,7 +11,7 @@ import numpy as np
 from vrdagger.data.database import Database
 from vrdagger.policy.configuration_diffusion import DiffusionConfig
 from vrdagger.policy.jobs.place import DataPlace
-from vrdagger.sim.embodiment import DEFAULT_EMBODIMENT
+from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 
 
 def config_from(spec: DiffusionConfig | Mapping[str, Any]) -> DiffusionConfig:
