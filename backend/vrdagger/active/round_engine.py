@@ -17,7 +17,7 @@ from __future__ import annotations
 import threading
 from functools import lru_cache
 from pathlib import Path
-from typing import Unpack
+from typing import TYPE_CHECKING, NamedTuple, Unpack
 
 import numpy as np
 
@@ -34,6 +34,9 @@ from vrdagger.data.models import Episode, Round
 from vrdagger.data.paths import trace_path
 from vrdagger.policy.jobs.place import DataPlace
 
+if TYPE_CHECKING:
+    from vrdagger.policy.modeling_diffusion import DiffusionPolicy
+
 
 def settings_of(row: Round) -> LoopSettings:
     return LoopSettings.from_dict({k: v for k, v in row.config.items() if k != "checkpoint"})
@@ -43,7 +46,12 @@ def checkpoint_of(place: DataPlace, row: Round) -> Path:
     return place.data_dir / row.config["checkpoint"]
 
 
-def _policy(path: str):
+class LoadedPolicy(NamedTuple):
+    policy: DiffusionPolicy
+    embodiment: str  # the hand its checkpoint was trained for
+
+
+def _policy(path: str) -> LoadedPolicy:
     """One loaded policy per checkpoint and worker thread, with the hand it acts for: loading costs more than
     scoring a short episode, and a policy carries per-call state (the MC-dropout switch and a pass's frozen
     masks), so two tasks of a worker's thread pool (`--pool threads`) must not share one: a rollout would sample
@@ -52,11 +60,11 @@ def _policy(path: str):
 
 
 @lru_cache(maxsize=8)
-def _policy_of_thread(path: str, _thread: int):
+def _policy_of_thread(path: str, _thread: int) -> LoadedPolicy:
     from vrdagger.policy.checkpoint import checkpoint_embodiment, load_checkpoint, policy_from_checkpoint
 
     checkpoint = load_checkpoint(path)
-    return policy_from_checkpoint(checkpoint, where=path), checkpoint_embodiment(checkpoint)
+    return LoadedPolicy(policy_from_checkpoint(checkpoint, where=path), checkpoint_embodiment(checkpoint))
 
 
 def start_round(
@@ -147,7 +155,7 @@ def prepare_review(place: DataPlace, round_id: str, episode_id: str) -> int:
         if method == "hil":
             write_rollout_media(place.store, database, episode_id)
             return 0
-        scorer = MCDropoutScorer(_policy(str(path))[0], settings.n_passes)
+        scorer = MCDropoutScorer(_policy(str(path)).policy, settings.n_passes)
         scored = score_rollout(scorer, place.store, database, episode_id, control_hz, str(path))
         write_snippet_media(place.store, database, episode_id)
         return len(scored.windows)

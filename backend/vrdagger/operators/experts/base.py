@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vrdagger.geometry.rotations import mat_to_rotvec, r6_to_mat, rotvec_to_mat
+from vrdagger.operators.experts.postures import posture
 from vrdagger.sim.action import ActionLayout
 from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.tasks.base import Task
@@ -84,8 +85,8 @@ class Expert:
         self.layout = layout
         self.dt = control_dt
         self.embodiment = embodiment
-        # a correction: the first step starts in the phase the restored state is in (`_phase_from_state` of the
-        # task's expert), as a person taking over carries on; otherwise with the approach, as every demo does
+        # a correction: the first step starts in the phase the restored state is in (`takeover_phase`), as a
+        # person taking over carries on; otherwise with the approach, as every demo does
         self.taking_over = taking_over
         self.base_style = style
         self.reset(seed)
@@ -113,7 +114,16 @@ class Expert:
             self.phase = phase
             self.phase_steps = 0
 
+    def holds(self, hand_q: np.ndarray, name: str) -> bool:
+        """Whether the fingers are in posture `name` (each joint within 0.35 rad of it): hooked, wrapped."""
+        return bool(np.max(np.abs(hand_q - posture(self.embodiment, name))) < 0.35)
+
     # ---- control -------------------------------------------------------------------------------------------
+    def takeover_phase(self, obs: dict[str, np.ndarray], ee_pos: np.ndarray, ee_rot: np.ndarray) -> str:
+        """The phase a correction starts in from this (restored) state: the one whose target the hand can go
+        straight to, as a person taking over carries on. "approach" unless a task's expert says more."""
+        return "approach"
+
     def plan(
         self, obs: dict[str, np.ndarray], ee_pos: np.ndarray, ee_rot: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -124,6 +134,8 @@ class Expert:
         """One delta-mode action for this observation."""
         ee_pos = obs["ee_pose"][:3]
         ee_rot = r6_to_mat(obs["ee_pose"][3:9])
+        if self.phase == "start":  # the first step: a demonstration approaches, a correction carries on
+            self.set_phase(self.takeover_phase(obs, ee_pos, ee_rot) if self.taking_over else "approach")
         p_t, r_t, q_t = self.plan(obs, ee_pos, ee_rot)
         self.phase_steps += 1
         # slowly varying human-like offsets (smaller in precise phases: `noise_scale` set by plan)

@@ -12,7 +12,7 @@ hand frame (under the proximal phalanges, fingertips beyond it). Phases, re-deci
     release   open the fingers and back off once the drawer is open
 The gripper instead comes straight in front of the bar and pinches it (jaws opening vertically).
 If the hand drifts more than 3.5 cm from p_g while hooked, it lifts, re-opens and approaches again.
-Taking over mid-episode (a correction), it carries on from the phase the hand is in (`_phase_from_state`), as a
+Taking over mid-episode (a correction), it carries on from the phase the hand is in (`takeover_phase`), as a
 person would, rather than backing off to the approach pose: hooked at p_g pull, at p_g close, over or behind the
 bar descend, above it in front align (`taking_over`; a demonstration starts with the approach).
 """
@@ -45,12 +45,27 @@ class DrawerExpert(Expert):
             return np.array(PRE_HOOK[self.embodiment])
         return posture(self.embodiment, "hook_open" if name == "pre_hook" else name)
 
-    def _phase_from_state(self, rc: np.ndarray, offset: np.ndarray, hand_q: np.ndarray) -> str:
-        """The phase to start in with the wrist at `offset` (world) from the grasp pose p_g: the one whose target
-        the hand can go straight to without its fingers crossing the bar."""
+    def _grasp(self, obs) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+        """(cabinet rotation R_C, the target drawer's opening, grasp wrist position p_g, grasp rotation)."""
+        f = self.task.unpack(obs["privileged"])
+        k = int(np.argmax(f["target"]))
+        rc = quat_to_mat(f["cabinet_quat"])
+        xc = rc[:, 0]
+        opening = float(f["openings"][k])
+        handle = f["cabinet_pos"] + rc @ np.array([opening + HANDLE_STANDOFF, 0.0, DRAWER_HEIGHTS[k]])
+        if self.embodiment == "parallel_gripper":  # jaws into the cabinet, opening vertically: pinch the bar
+            rot = frame_from_axes(-xc, np.cross(-xc, np.array([0.0, 0.0, 1.0])))
+            return rc, opening, handle - rot @ np.array([0.1, 0.0, 0.0]), rot
+        rot = frame_from_axes(-xc, np.array([0.0, 0.0, 1.0]))
+        return rc, opening, handle - rot @ self.bar_in_hand, rot
+
+    def takeover_phase(self, obs, ee_pos, ee_rot) -> str:
+        """By the wrist's offset from the grasp pose p_g: the phase whose target the hand can go straight to
+        without its fingers crossing the bar."""
+        rc, _, p_g, _ = self._grasp(obs)
+        offset = ee_pos - p_g
         out, side, up = rc.T @ offset  # along x_C (out of the cabinet), sideways, up
-        hooked = np.max(np.abs(hand_q - self._posture("hook"))) < 0.35
-        if hooked and np.linalg.norm(offset) < 0.035:  # the tolerance of a hook while pulling (`plan`)
+        if self.holds(obs["hand_qpos"], "hook") and np.linalg.norm(offset) < 0.035:  # a hook's tolerance (`plan`)
             return "pull"
         if np.linalg.norm(offset) < 0.02:
             return "close"
@@ -63,18 +78,8 @@ class DrawerExpert(Expert):
         return "approach"
 
     def plan(self, obs, ee_pos, ee_rot):
-        f = self.task.unpack(obs["privileged"])
-        k = int(np.argmax(f["target"]))
-        rc = quat_to_mat(f["cabinet_quat"])
+        rc, opening, p_g, rot = self._grasp(obs)
         xc = rc[:, 0]
-        opening = float(f["openings"][k])
-        handle = f["cabinet_pos"] + rc @ np.array([opening + HANDLE_STANDOFF, 0.0, DRAWER_HEIGHTS[k]])
-        if self.embodiment == "parallel_gripper":  # jaws into the cabinet, opening vertically: pinch the bar
-            rot = frame_from_axes(-xc, np.cross(-xc, np.array([0.0, 0.0, 1.0])))
-            p_g = handle - rot @ np.array([0.1, 0.0, 0.0])
-        else:
-            rot = frame_from_axes(-xc, np.array([0.0, 0.0, 1.0]))
-            p_g = handle - rot @ self.bar_in_hand
         up = np.array([0.0, 0.0, 1.0])
         err = float(np.linalg.norm(ee_pos - p_g))
         if opening >= OPEN_GOAL + 0.03 or self.phase == "release":
@@ -84,10 +89,6 @@ class DrawerExpert(Expert):
             return target, rot, q
         if self.phase in ("close", "pull") and err > 0.035:
             self.set_phase("approach")
-        if self.phase == "start":
-            self.set_phase(
-                self._phase_from_state(rc, ee_pos - p_g, obs["hand_qpos"]) if self.taking_over else "approach"
-            )
         if self.phase == "approach" and self.embodiment == "parallel_gripper":
             target = p_g + 0.08 * xc  # straight in front of the bar, then in
             ep, er = pose_error(ee_pos, ee_rot, target, rot)

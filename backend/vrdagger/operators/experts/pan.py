@@ -9,7 +9,7 @@ pan's way-point (lift to 15 cm, carry over the burner, lower to the table), and 
 rotation that brings the pan's axis back to vertical (a person levels a pan that tips in the hand). Phases
 are re-decided each step; a handle more than 4 cm from its place in the hand during transport means a lost
 grasp: open, approach and grasp again. The gripper points its jaws down and pinches the handle across its width.
-Taking over mid-episode (a correction), it carries on from the phase the hand is in (`_phase_from_state`), as a
+Taking over mid-episode (a correction), it carries on from the phase the hand is in (`takeover_phase`), as a
 person would: holding the pan lift, carry, lower or release it by where the pan is, at the handle close, above it
 descend (`taking_over`; a demonstration starts with the approach).
 """
@@ -62,10 +62,12 @@ class PanExpert(Expert):
         t = np.clip((point - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
         return float(np.linalg.norm(point - (a + t * (b - a))))
 
-    def _phase_from_state(self, f, p_g: np.ndarray, ee_pos: np.ndarray, ee_rot: np.ndarray, hand_q) -> str:
-        """The phase to start in from this state: the one whose target the hand can go straight to."""
-        wrapped = np.max(np.abs(hand_q - posture(self.embodiment, "wrap"))) < 0.35
-        if wrapped and self.handle_distance(f, ee_pos, ee_rot) < 0.02:
+    def takeover_phase(self, obs, ee_pos, ee_rot) -> str:
+        """Holding the pan: lift, carry, lower or release it by where it is; else by the wrist's offset from the
+        grasp pose p_g: at it close, above the handle descend."""
+        f = self.task.unpack(obs["privileged"])
+        p_g, _ = self.grasp_pose(f)
+        if self.holds(obs["hand_qpos"], "wrap") and self.handle_distance(f, ee_pos, ee_rot) < 0.02:
             pan, target = f["pan_pos"], f["target_pos"]
             over_target = np.linalg.norm((target - pan)[:2]) < 0.015
             if over_target:  # where `plan` ends the carry, and the lowering
@@ -86,10 +88,6 @@ class PanExpert(Expert):
         held = self.phase in ("lift", "carry", "lower")
         if held and self.handle_distance(f, ee_pos, ee_rot) > 0.04:
             self.set_phase("regrasp")
-        if self.phase == "start":
-            self.set_phase(
-                self._phase_from_state(f, p_g, ee_pos, ee_rot, obs["hand_qpos"]) if self.taking_over else "approach"
-            )
         if self.phase == "regrasp":  # open and back off upwards, then approach again
             if self.phase_steps > 6:
                 self.set_phase("approach")

@@ -10,7 +10,7 @@ thumb outwards (y_h = rhat). Phases, re-decided from the state every step:
     push      alpha = phi_k - delta_contact + lead: the fingers drive the spoke counter-clockwise
     retract   after the goal rotation, lift the hand off the wheel
 Losing the spoke (hand ahead of it, or lifted off) sends the expert back to approach with a newly chosen spoke.
-Taking over mid-episode (a correction), it carries on from the phase the hand is in (`_phase_from_state`), as a
+Taking over mid-episode (a correction), it carries on from the phase the hand is in (`takeover_phase`), as a
 person would: at push height just behind a spoke push it, above the wheel behind one insert (`taking_over`;
 a demonstration starts with the approach).
 """
@@ -54,40 +54,47 @@ class ValveExpert(Expert):
         rot = rv @ frame_from_axes(np.array([0, 0, -1.0]), -that)
         return pos, rot
 
-    def _phase_from_state(self, spokes: np.ndarray, local: np.ndarray, h_push: float) -> tuple[str, int | None]:
-        """(phase, spoke) to start in with the wrist at `local` (valve frame): push when at push height just
-        behind a spoke (where pushing starts after an insert, or a little further on), insert when above the wheel
-        behind one; ("start", None) otherwise: approach, with the spoke chosen as at an episode's start."""
+    def _spokes(self, f) -> np.ndarray:
+        return float(f["angle"][0]) + 2 * np.pi * np.arange(N_SPOKES) / N_SPOKES
+
+    def _push_height(self) -> float:
+        return HAND_LENGTH.get(self.embodiment, 0.19) - self.depth
+
+    def takeover_phase(self, obs, ee_pos, ee_rot) -> str:
+        """Push (the spoke kept in `self.spoke`) when at push height just behind a spoke (where pushing starts
+        after an insert, or a little further on), insert when above the wheel behind one; otherwise approach,
+        with the spoke chosen as at an episode's start."""
+        f, rv, center = self._frame(obs)
+        spokes, h_push = self._spokes(f), self._push_height()
+        local = rv.T @ (ee_pos - center)
         alpha, height = float(np.arctan2(local[1], local[0])), float(local[2])
         if abs(np.hypot(local[0], local[1]) - self.r_h) > 0.03:
-            return "start", None
+            return "approach"
         for k, phi in enumerate(spokes):
             ahead = float(wrap(alpha - (phi - self.delta_contact)))
             if -0.45 <= ahead <= 0.25 and abs(height - h_push) < 0.03:
-                return "push", k
+                self.spoke = k
+                return "push"
         for k, phi in enumerate(spokes):
             behind = abs(float(wrap(alpha - (phi - self.delta_pre))))
             if behind < 0.25 and h_push <= height <= h_push + self.clearance + 0.03:
-                return "insert", k
-        return "start", None
+                self.spoke = k
+                return "insert"
+        return "approach"
 
     def plan(self, obs, ee_pos, ee_rot):
         f, rv, center = self._frame(obs)
-        theta = float(f["angle"][0])
         rotation, goal = float(f["rotation"][0]), float(f["goal"][0])
-        h_push = HAND_LENGTH.get(self.embodiment, 0.19) - self.depth
+        h_push = self._push_height()
         local = rv.T @ (ee_pos - center)
         alpha_hand = float(np.arctan2(local[1], local[0]))
         h_hand = float(local[2])
-        spokes = theta + 2 * np.pi * np.arange(N_SPOKES) / N_SPOKES
+        spokes = self._spokes(f)
         if rotation >= goal + 0.06 or self.phase == "retract":
             self.set_phase("retract")
             pos, rot = self.placement(rv, center, alpha_hand, h_push + 0.12)
             return pos, rot, posture(self.embodiment, "push")
-        if self.phase == "start" and self.taking_over:
-            phase, self.spoke = self._phase_from_state(spokes, local, h_push)
-            self.set_phase(phase)
-        if self.spoke is None or self.phase == "start":
+        if self.spoke is None:
             # the spoke needing the least wrist roll from the current orientation (y_h ~ rhat)
             yv = rv.T @ ee_rot[:, 1]
             alpha_pref = np.arctan2(yv[1], yv[0])
