@@ -4,6 +4,9 @@ and starts exactly where the rollout was taken over."""
 
 from __future__ import annotations
 
+import json
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 
@@ -17,6 +20,7 @@ from vrdagger.active.takeover import takeover_config
 from vrdagger.data.models import CollectionTime, Episode, OperatorSession, ReviewDecision
 from vrdagger.data.store import EpisodeStore
 from vrdagger.live.actor import LiveSessionActor
+from vrdagger.operators.experts import ExpertStyle
 from vrdagger.operators.time_model import TimeModel
 from vrdagger.policy.corrections import training_episode
 from vrdagger.policy.recorded_rollouts import record_rollouts
@@ -75,6 +79,10 @@ def test_the_synthetic_operator_corrects_through_the_live_path(database, picked)
         assert times.review_s == pytest.approx(6.5)
         assert times.correction_s == pytest.approx(row.n_steps / 20.0)
         assert times.alignment_s > correction.outcome.aligning_steps / 20.0  # the gate's time plus a reaction
+        # the row says who corrected and where the valve expert carried on from
+        notes = json.loads(row.notes)["synthetic_operator"]
+        assert notes["hand_scale"] == hand_for(0).scale and set(notes["expert_style"]) == set(asdict(ExpertStyle()))
+        assert notes["carried_on_from"] in ("approach", "insert", "push")
     reader = store.open(correction.episode_id)
     assert np.array_equal(reader.read("sim_state")[0], rollout.states[60])  # the clock stood still while aligning
     assert set(reader.modes()) == {"human"}

@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -105,7 +106,13 @@ def test_the_report_has_every_part(tiny_run):
         assert set(results["signal_check"][task]["hit_rates"]) == {"mc_dropout", "random", "action_change"}
         assert set(results["calibration"][task]) == {"default", "hard"}
     text = (out / "report.md").read_text()
-    for heading in ("## Table I", "## Data-collection time per sample", "## The uncertainty signal", "## Calibration"):
+    for heading in (
+        "## Table I",
+        "## Data-collection time per sample",
+        "## Where the corrections started",
+        "## The uncertainty signal",
+        "## Calibration",
+    ):
         assert heading in text
     commands = (out / "COMMANDS.md").read_text()
     for name in ("results.json", "report.md", "success_vs_demos.png", "collection_time.png", "signal_trace.png"):
@@ -135,7 +142,7 @@ def test_collection_time_comes_from_the_chains_databases(tiny_run):
     results = json.loads((out / "results.json").read_text())
     for task in TINY.tasks:
         for method in TINY.methods:
-            per_sample = []
+            per_sample, starts = [], []
             for seed in TINY.seeds:
                 chain = run.result(f"rounds/{task}/{method}/s{seed}")
                 assert chain is not None and [r["index"] for r in chain["rounds"]] == [1, 2]
@@ -153,7 +160,13 @@ def test_collection_time_comes_from_the_chains_databases(tiny_run):
                     ).all()
                 assert len(samples) == 2 * TINY.corrections_per_round
                 per_sample.append(sum(r.review_s + r.alignment_s + r.correction_s for r in rows) / len(samples))
-            assert results["collection_time"][task][method]["per_sample_s"]["values"] == pytest.approx(per_sample)
+                starts += [json.loads(e.notes)["synthetic_operator"]["carried_on_from"] for e in samples]
+            times = results["collection_time"][task][method]
+            assert times["per_sample_s"]["values"] == pytest.approx(per_sample)
+            # where each correction started, as its row's notes say
+            phases = times["takeover_starts"]["phases"]
+            assert times["takeover_starts"]["seeds"] == len(TINY.seeds)
+            assert {phase: p["corrections"] for phase, p in phases.items()} == dict(Counter(starts))
 
 
 def test_signal_check_rates_come_from_its_episodes(tiny_run):

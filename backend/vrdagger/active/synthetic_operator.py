@@ -8,12 +8,14 @@ keypoints go through the live session's own path (protocol codec -> calibration 
 live runtime's recorder into the store and the database. Nothing it saves is assumed: alignment time is what
 the gate took to open in that session plus the countdown it then held the hand still through
 (`LiveConfig.countdown_s`), correction time is the steps it recorded, review time is the time model's; the
-episode's CollectionTime row gets the time model's parts (`TimeModel`, constants documented there).
+episode's CollectionTime row gets the time model's parts (`TimeModel`, constants documented there), and its notes
+who corrected (hand scale, expert style) and the phase the expert carried on from (`Expert.takeover_phase`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from dataclasses import asdict, dataclass
 
 import numpy as np
 from sqlalchemy import select
@@ -26,7 +28,7 @@ from vrdagger.data.models import Episode
 from vrdagger.data.store import EpisodeStore
 from vrdagger.live.keypoint_driver import EpisodeOutcome, KeypointDriver
 from vrdagger.live.recording import store_recorder_factory
-from vrdagger.operators.experts import make_expert
+from vrdagger.operators.experts import Expert, make_expert
 from vrdagger.operators.experts.postures import posture
 from vrdagger.operators.human_hand import HumanHandModel, keypoints_for_command
 from vrdagger.operators.time_model import OperatorTime, TimeModel
@@ -54,9 +56,15 @@ class SyntheticOperator:
             store, database, round_id=round_id, episode_id=episode_id, operator_id=self.operator_id
         )
         embodiment = config.embodiment
+        experts: list[Expert] = []
+
+        def take_over(env, seed: int) -> Expert:
+            experts.append(make_expert(env, seed=seed, taking_over=True))
+            return experts[-1]
+
         driver = KeypointDriver(
             config,
-            controller_factory=lambda env, seed: make_expert(env, seed=seed, taking_over=True),
+            controller_factory=take_over,
             keypoints=lambda q, p, rot: keypoints_for_command(embodiment, q, p, rot, self.hand),
             open_hand_q=posture(embodiment, "open"),
             recorder_factory=store_recorder_factory(store, database, background=False),
@@ -76,6 +84,12 @@ class SyntheticOperator:
             if correction is None:
                 raise RuntimeError(f"the takeover of rollout {episode_id} recorded no correction")
             link_correction(db, round_id=round_id, episode_id=episode_id, correction_episode_id=correction.id)
+            # who corrected, as a demonstration's row says it (synthetic_demonstrations), and where it carried on
+            expert = experts[-1]
+            operator = {"hand_scale": self.hand.scale, "expert_style": asdict(expert.style)}
+            correction.notes = json.dumps(
+                {"synthetic_operator": operator | {"carried_on_from": expert.started_in}}, sort_keys=True
+            )
             # the review's parts were timed at the decision (watching + deciding, one column)
             time = OperatorTime(watching_s=config.review_s) + self.time_model.takeover(
                 gate_open_s, correction.n_steps, config.control_hz

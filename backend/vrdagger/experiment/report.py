@@ -103,6 +103,7 @@ def markdown(results: dict, preset: ExperimentPreset) -> str:
                     _pm(figures["takeover_position"], 2),
                 )
             )
+    out += _where_corrections_started(results)
     out += ["", "## The uncertainty signal", ""]
     out += _table("task", "windows", "hit rate (any of 3)", "hit rate (per window)")
     for task, check in results["signal_check"].items():
@@ -137,6 +138,31 @@ def markdown(results: dict, preset: ExperimentPreset) -> str:
     ):
         out += [f"![{caption}]({name})", ""]
     return "\n".join(out) + "\n"
+
+
+def _where_corrections_started(results: dict) -> list[str]:
+    """The corrections by the phase the synthetic operator's expert carried on from, where chains recorded it."""
+    recorded = [
+        (task, method, starts)
+        for task, methods in results["collection_time"].items()
+        for method, figures in methods.items()
+        if (starts := figures.get("takeover_starts")) and starts["seeds"]
+    ]
+    if not recorded:
+        return []
+    out = ["", "## Where the corrections started", ""]
+    out += [
+        "The phase the synthetic operator's expert carried on from at each takeover (`Expert.takeover_phase`) and"
+        " the steps it recorded from there to the episode's end, over the seeds whose chains recorded it.",
+        "",
+    ]
+    out += _table("task", "method", "seeds", "phase", "corrections", "share (%)", "median steps")
+    for task, method, starts in recorded:
+        total = sum(p["corrections"] for p in starts["phases"].values())
+        for phase, p in starts["phases"].items():
+            share = f"{100 * p['corrections'] / total:.0f}"
+            out.append(_row(task, method, starts["seeds"], phase, p["corrections"], share, f"{p['median_steps']:g}"))
+    return out
 
 
 def write_report(run: RunDir, out_dir: Path, command: str) -> dict[str, Any]:

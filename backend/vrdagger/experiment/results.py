@@ -7,6 +7,7 @@ corrections went, the signal check, the calibration) into one dict, each group n
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
@@ -129,7 +130,30 @@ def chain_figures(run: RunDir, name: str, method: str, upto: int) -> dict[str, A
             "gate_open_s": [t.alignment_s - model.reaction_s for t in times if t.alignment_s > 0],
             "corrections_succeeded": float(np.mean([bool(c.success) for c in corrections])) if n else None,
             "takeover_position": float(np.mean(positions)) if positions else None,
+            "correction_steps_by_start": steps_by_start(corrections),
         }
+
+
+def steps_by_start(corrections: list[Episode]) -> dict[str, list[int]]:
+    """Each correction's recorded steps, by the phase the synthetic operator carried on from (its row's notes;
+    none for corrections recorded before the notes said so)."""
+    out: dict[str, list[int]] = {}
+    for correction in corrections:
+        phase = json.loads(correction.notes or "{}").get("synthetic_operator", {}).get("carried_on_from")
+        if phase:
+            out.setdefault(phase, []).append(correction.n_steps)
+    return {phase: sorted(steps) for phase, steps in sorted(out.items())}
+
+
+def _takeover_starts(per_seed: list[dict]) -> dict[str, Any]:
+    """Corrections and their median length by start phase, over the seeds whose chains recorded it."""
+    recorded = [f["correction_steps_by_start"] for f in per_seed if f.get("correction_steps_by_start")]
+    steps: dict[str, list[int]] = {}
+    for by_start in recorded:
+        for phase, counts in by_start.items():
+            steps.setdefault(phase, []).extend(counts)
+    phases = {p: {"corrections": len(v), "median_steps": float(np.median(v))} for p, v in sorted(steps.items())}
+    return {"seeds": len(recorded), "phases": phases}
 
 
 def _corrections_per_round(run: RunDir, preset: ExperimentPreset, task: str, method: str) -> dict[str, dict]:
@@ -170,6 +194,7 @@ def collection_time(run: RunDir, preset: ExperimentPreset) -> dict:
                     [None if f["corrections_succeeded"] is None else 100 * f["corrections_succeeded"] for f in per_seed]
                 ),
                 "takeover_position": stats([f["takeover_position"] for f in per_seed]),
+                "takeover_starts": _takeover_starts(per_seed),
                 "corrections_per_round": _corrections_per_round(run, preset, task, method),
                 "source": "chain databases (CollectionTime, ReviewDecision, Snippet, Episode rows)",
             }

@@ -99,6 +99,7 @@ class Expert:
             self.style = self.base_style or ExpertStyle.sample(self.rng)
             self.jitter = self.rng.uniform(-1, 1, 8) * self.style.grasp_variation
         self.phase = "start"
+        self.started_in: str | None = None  # the first step's phase: approach, or where a correction carried on
         self.phase_steps = 0
         self.ou_pos = np.zeros(3)
         self.ou_rot = np.zeros(3)
@@ -136,6 +137,7 @@ class Expert:
         ee_rot = r6_to_mat(obs["ee_pose"][3:9])
         if self.phase == "start":  # the first step: a demonstration approaches, a correction carries on
             self.set_phase(self.takeover_phase(obs, ee_pos, ee_rot) if self.taking_over else "approach")
+            self.started_in = self.phase
         p_t, r_t, q_t = self.plan(obs, ee_pos, ee_rot)
         self.phase_steps += 1
         # slowly varying human-like offsets (smaller in precise phases: `noise_scale` set by plan)
