@@ -221,6 +221,25 @@ def test_the_report_says_where_a_round_took_fewer_corrections_than_its_budget():
     assert "within 12 batches of 64 rollouts" in line
 
 
+def test_the_report_says_where_the_corrections_started():
+    from vrdagger.experiment.findings import findings
+
+    quick = PRESETS["quick"]
+    phases = {
+        "approach": {"corrections": 6, "median_steps": 38.0},
+        "descend": {"corrections": 18, "median_steps": 21.5},
+    }
+    figures = {"takeover_starts": {"seeds": 2, "phases": phases}}
+    results = {"table_one": {}, "collection_time": {"drawer": {"hil": figures}}, "signal_check": {}}
+    (line,) = findings(results, quick)
+    assert line == (
+        "drawer: hil's corrections carried on from descend 75 % (median 21.5 steps), approach 25 % (median 38 steps)"
+        " (2 of 3 seeds recorded where they started)."
+    )
+    figures["takeover_starts"] = {"seeds": 0, "phases": {}}  # chains published before the notes said so
+    assert findings(results, quick) == []
+
+
 def test_the_report_says_where_the_retrained_policies_got_slower():
     from vrdagger.experiment.findings import findings
 

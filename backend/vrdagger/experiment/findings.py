@@ -52,6 +52,7 @@ def findings(results: dict, preset: ExperimentPreset) -> list[str]:
                     f"at {100 * position['mean']:.0f} % of the rollout on average "
                     f"({sum(figures['rejected'])} of {sum(figures['reviews'])} reviews rejected)."
                 )
+    lines += _where_corrections_started(results, preset)
     for task, methods in results["collection_time"].items():
         for method in preset.methods:
             for index, got in methods.get(method, {}).get("corrections_per_round", {}).items():
@@ -80,6 +81,27 @@ def findings(results: dict, preset: ExperimentPreset) -> list[str]:
                 f"{task}: the MC-dropout windows hold the expert's boundary (or precede it within 1 s) in "
                 f"{100 * mc:.0f} % of failed rollouts, random windows {100 * rnd:.0f} %, largest-action-change windows "
                 f"{100 * act:.0f} %; AUROC of peak uncertainty for failure {('-' if au is None else f'{au:.2f}')}."
+            )
+    return lines
+
+
+def _where_corrections_started(results: dict, preset: ExperimentPreset) -> list[str]:
+    """The phases the synthetic operator's corrections carried on from, most frequent first, with their length."""
+    lines = []
+    for task, methods in results["collection_time"].items():
+        for method in preset.methods:
+            starts = methods.get(method, {}).get("takeover_starts", {})
+            if not starts.get("seeds"):
+                continue
+            phases = sorted(starts["phases"].items(), key=lambda item: -item[1]["corrections"])
+            total = sum(p["corrections"] for _, p in phases)
+            parts = ", ".join(
+                f"{phase} {100 * p['corrections'] / total:.0f} % (median {p['median_steps']:g} steps)"
+                for phase, p in phases
+            )
+            lines.append(
+                f"{task}: {method}'s corrections carried on from {parts} "
+                f"({starts['seeds']} of {len(preset.seeds)} seeds recorded where they started)."
             )
     return lines
 
