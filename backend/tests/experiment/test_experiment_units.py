@@ -226,8 +226,8 @@ def test_the_report_says_where_the_corrections_started():
 
     quick = PRESETS["quick"]
     phases = {
-        "approach": {"corrections": 6, "median_steps": 38.0},
-        "descend": {"corrections": 18, "median_steps": 21.5},
+        "approach": {"corrections": 6, "share": 0.25, "median_steps": 38.0},
+        "descend": {"corrections": 18, "share": 0.75, "median_steps": 21.5},
     }
     figures = {"takeover_starts": {"seeds": 2, "phases": phases}}
     results = {"table_one": {}, "collection_time": {"drawer": {"hil": figures}}, "signal_check": {}}

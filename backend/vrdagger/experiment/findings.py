@@ -94,10 +94,8 @@ def _where_corrections_started(results: dict, preset: ExperimentPreset) -> list[
             if not starts.get("seeds"):
                 continue
             phases = sorted(starts["phases"].items(), key=lambda item: -item[1]["corrections"])
-            total = sum(p["corrections"] for _, p in phases)
             parts = ", ".join(
-                f"{phase} {100 * p['corrections'] / total:.0f} % (median {p['median_steps']:g} steps)"
-                for phase, p in phases
+                f"{phase} {100 * p['share']:.0f} % (median {p['median_steps']:g} steps)" for phase, p in phases
             )
             lines.append(
                 f"{task}: {method}'s corrections carried on from {parts} "

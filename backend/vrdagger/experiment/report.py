@@ -158,9 +158,8 @@ def _where_corrections_started(results: dict) -> list[str]:
     ]
     out += _table("task", "method", "seeds", "phase", "corrections", "share (%)", "median steps")
     for task, method, starts in recorded:
-        total = sum(p["corrections"] for p in starts["phases"].values())
         for phase, p in starts["phases"].items():
-            share = f"{100 * p['corrections'] / total:.0f}"
+            share = f"{100 * p['share']:.0f}"
             out.append(_row(task, method, starts["seeds"], phase, p["corrections"], share, f"{p['median_steps']:g}"))
     return out
 

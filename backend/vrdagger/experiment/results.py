@@ -152,7 +152,11 @@ def _takeover_starts(per_seed: list[dict]) -> dict[str, Any]:
     for by_start in recorded:
         for phase, counts in by_start.items():
             steps.setdefault(phase, []).extend(counts)
-    phases = {p: {"corrections": len(v), "median_steps": float(np.median(v))} for p, v in sorted(steps.items())}
+    total = sum(len(v) for v in steps.values())
+    phases = {
+        p: {"corrections": len(v), "share": len(v) / total, "median_steps": float(np.median(v))}
+        for p, v in sorted(steps.items())
+    }
     return {"seeds": len(recorded), "phases": phases}
 
 
