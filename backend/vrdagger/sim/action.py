@@ -14,7 +14,7 @@ Wrist modes:
 * ``absolute`` (teleoperation): (p, r6) is the wrist target in the world frame.
 
 The target is clipped into the task's workspace box and written to the wrist mocap body, which drives the hand
-through a 6-DoF weld. Everything broadcasts over a leading batch dimension.
+through a 6-DoF weld. Validation broadcasts over a leading batch dimension.
 """
 
 from __future__ import annotations
@@ -26,13 +26,8 @@ import numpy as np
 
 from vrdagger.geometry.rotations import (
     gram_schmidt,
-    mat_to_quat,
     mat_to_r6,
-    mat_to_rotvec,
-    quat_to_mat,
     r6_degenerate,
-    r6_to_mat,
-    rotvec_to_mat,
 )
 
 WRIST_MODES = ("delta", "absolute")
@@ -98,30 +93,6 @@ class WristLimits:
     hi: np.ndarray
 
 
-def wrist_targets(
-    action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, ee_quat: np.ndarray, mode: str, limits: WristLimits
-) -> tuple[np.ndarray, np.ndarray]:
-    """(target positions (..., 3), target quaternions (..., 4)) for validated actions, see the module doc."""
-    p = action[..., layout.wrist_pos]
-    rot = r6_to_mat(action[..., layout.wrist_rot6d])
-    max_delta_pos, max_delta_rot = limits.max_delta_pos, limits.max_delta_rot
-    if mode == "delta":
-        norm = np.linalg.norm(p, axis=-1, keepdims=True)
-        p = p * np.minimum(1.0, max_delta_pos / np.maximum(norm, 1e-12))
-        rv = mat_to_rotvec(rot)
-        angle = np.linalg.norm(rv, axis=-1, keepdims=True)
-        if np.any(angle > max_delta_rot):
-            rot = rotvec_to_mat(rv * np.minimum(1.0, max_delta_rot / np.maximum(angle, 1e-12)))
-        r_ee = quat_to_mat(ee_quat)
-        pos = ee_pos + np.einsum("...ij,...j->...i", r_ee, p)
-        rot = r_ee @ rot
-    elif mode == "absolute":
-        pos = p
-    else:
-        raise ActionError(f"wrist mode must be one of {WRIST_MODES}, got {mode!r}")
-    return np.clip(pos, limits.lo, limits.hi), mat_to_quat(rot)
-
-
 def _gram_schmidt_quat(r6: np.ndarray) -> np.ndarray:
     """One 6D rotation -> quaternion, with scalar routines (fast for a single action)."""
     quat = np.empty(4)
@@ -129,10 +100,11 @@ def _gram_schmidt_quat(r6: np.ndarray) -> np.ndarray:
     return quat
 
 
-def wrist_target_single(
+def wrist_target(
     action: np.ndarray, layout: ActionLayout, ee_pos: np.ndarray, ee_quat: np.ndarray, mode: str, limits: WristLimits
 ) -> tuple[np.ndarray, np.ndarray]:
-    """`wrist_targets` for one unbatched action (same maths, scalar MuJoCo routines)."""
+    """(target position (3,), target quaternion (4,)) for one validated action, see the module doc (scalar MuJoCo
+    routines: an environment steps one action at a time, and they are fast for one)."""
     p = action[layout.wrist_pos].copy()
     q = _gram_schmidt_quat(action[layout.wrist_rot6d])
     max_delta_pos, max_delta_rot = limits.max_delta_pos, limits.max_delta_rot

@@ -17,7 +17,7 @@ import mujoco.batch
 import numpy as np
 
 from vrdagger.sim import assembly as asm
-from vrdagger.sim.action import wrist_target_single
+from vrdagger.sim.action import wrist_target
 from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT
 from vrdagger.sim.env import VRDaggerEnv
 from vrdagger.sim.episode_state import reset_state, update_latches
@@ -96,7 +96,7 @@ class BatchedEnv:
             t = self.template
             # the single env's scalar routine, row by row: bit-identical wrist targets to VRDaggerEnv.step
             targets = [
-                wrist_target_single(a[i], self.layout, free[k, :3], free[k, 3:7], wrist_mode, t.wrist_limits)
+                wrist_target(a[i], self.layout, free[k, :3], free[k, 3:7], wrist_mode, t.wrist_limits)
                 for k, i in enumerate(active)
             ]
             pos = np.array([p for p, _ in targets])

@@ -35,7 +35,7 @@ from vrdagger.sim.action import (  # noqa: E402
     ActionError,
     ActionLayout,
     WristLimits,
-    wrist_target_single,
+    wrist_target,
 )
 from vrdagger.sim.default_embodiment import DEFAULT_EMBODIMENT  # noqa: E402
 from vrdagger.sim.embodiment import EmbodimentSpec, load_embodiment  # noqa: E402
@@ -167,7 +167,7 @@ class VRDaggerEnv:
         a = self.layout.validate(action)
         d, ix = self.data, self.index
         free = d.qpos[ix.free_qpos : ix.free_qpos + 7]
-        pos, quat = wrist_target_single(a, self.layout, free[:3], free[3:7], mode, self.wrist_limits)
+        pos, quat = wrist_target(a, self.layout, free[:3], free[3:7], mode, self.wrist_limits)
         d.ctrl[ix.actuators] = np.clip(a[self.layout.hand], ix.ctrl_lo, ix.ctrl_hi)
         d.mocap_pos[ix.mocap] = pos
         d.mocap_quat[ix.mocap] = quat
