@@ -333,14 +333,15 @@ def test_a_unit_left_unpublished_is_run_on_a_new_machine_from_the_published_rest
 
 
 def test_lanes_run_what_is_left_side_by_side_from_the_published_rest(tiny_run, tmp_path):
-    """`experiment lanes` splits what is not published (seed 1's HIL chain and BC 8) into two streams, runs them as
-    two runs side by side, each in its own directory, and both publish into one directory: everything is then
+    """`experiment lanes` splits what is not published (seed 1's two chains and BC 8) into three streams on two
+    lanes, each run in its own directory, all publishing into one directory. The second chain waits while the
+    first trains BC base and then borrows it (trained once), a lane taking BC 8 meanwhile; everything is then
     published, with the numbers of the run that made them in one go; run again, nothing is left."""
     from vrdagger.experiment.published_work import publish, published_units, unit_of
 
     run, _, _ = tiny_run
-    bigger = f"bc{TINY.demo_counts[-1]}"
-    missing = {(bigger, "valve", 1), ("hil", "valve", 1)}
+    base, bigger = f"bc{TINY.base_demos}", f"bc{TINY.demo_counts[-1]}"
+    missing = {(bigger, "valve", 1), ("hil", "valve", 1), ("corrective", "valve", 1)}
     published = tmp_path / "published"
     publish(run, TINY, [j for j in build_plan(TINY) if unit_of(j.key) not in missing], published)
     runs = tmp_path / "runs"
@@ -350,12 +351,19 @@ def test_lanes_run_what_is_left_side_by_side_from_the_published_rest(tiny_run, t
     )  # fmt: skip
     assert lanes.returncode == 0, lanes.stderr[-3000:]
     events = [line.split(": ")[:2] for line in lanes.stderr.splitlines() if line.startswith("valve/s1/")]
-    assert [e for e in events if e[1].startswith("started")] == [
-        ["valve/s1/hil", "started (6 jobs; log " + str(runs / "lanes" / "tiny-valve-s1-hil.log") + ")"],
-        ["valve/s1/rest", "started (3 jobs; log " + str(runs / "lanes" / "tiny-valve-s1-rest.log") + ")"],
+    log = runs / "lanes"
+    assert [e for e in events if e[1].startswith(("started", "BC base"))] == [
+        ["valve/s1/hil", f"started (6 jobs; log {log / 'tiny-valve-s1-hil.log'})"],
+        ["valve/s1/rest", f"started (3 jobs; log {log / 'tiny-valve-s1-rest.log'})"],
+        ["valve/s1/corrective", "BC base borrowed from tiny-valve-s1-hil"],
+        ["valve/s1/corrective", f"started (7 jobs; log {log / 'tiny-valve-s1-corrective.log'})"],
     ]
     assert all(e[1].startswith("started") for e in events[:2]), events  # both started before either ended
-    assert {"tiny-valve-s1-hil", "tiny-valve-s1-rest"} <= {p.name for p in runs.iterdir()}
+    hil, corrective = RunDir(runs / "tiny-valve-s1-hil"), RunDir(runs / "tiny-valve-s1-corrective")
+    trained = hil.result(f"train/valve/{base}/s1")
+    assert trained is not None and Path(trained["checkpoint"]).is_relative_to(hil.root)
+    assert corrective.result(f"train/valve/{base}/s1") == trained  # borrowed, not trained again
+    assert not (corrective.root / "models").exists()  # where a run trains its BC models
     plan = build_plan(TINY)
     assert published_units(published) == {u for j in plan if (u := unit_of(j.key)) is not None}
     for key in (j.key for j in plan if unit_of(j.key) in missing and j.key.startswith("evaluate/")):

@@ -347,6 +347,11 @@ def test_what_is_left_splits_into_streams_that_need_only_published_work():
         "signal/drawer/s0",
     )
     assert by_name["calibrate/drawer"].seed is None and by_name["calibrate/drawer"].keys == ("calibrate/drawer",)
+    # BC base: each chain of a cell names it (lanes trains it once for them); rest trains it where no chain is left
+    drawer_base = ("train/drawer/bc50/s0", "evaluate/drawer/bc50/s0")
+    assert by_name["drawer/s0/hil"].base == by_name["drawer/s0/corrective"].base == drawer_base
+    assert by_name["drawer/s0/rest"].base == () and by_name["calibrate/drawer"].base == ()
+    assert by_name["valve/s1/rest"].base == ("train/valve/bc50/s1", "evaluate/valve/bc50/s1")
     command = by_name["drawer/s1/hil"].command("quick", Path("/runs"), Path("/results"))
     assert command[command.index("--run-dir") + 1] == "/runs/quick-drawer-s1-hil"
     assert command[command.index("--seeds") + 1] == "1" and command[-2:] == ["--report-to", "/results"]
