@@ -276,7 +276,10 @@ def test_runs_of_other_cells_publish_side_by_side_into_one_report(tiny_run, tmp_
     original, together = (json.loads((d / "results.json").read_text()) for d in (out, shared))
     for part in ("table_one", "collection_time", "signal_check", "calibration"):
         assert together[part] == original[part], part
-    assert f"`vrdagger experiment report --published {shared}" in (shared / "COMMANDS.md").read_text()
+    commands = (shared / "COMMANDS.md").read_text()
+    assert f"`vrdagger experiment report --published {shared}" in commands
+    assert f"The runs themselves: {1 + len(TINY.seeds)} runs and continuations published into `{shared}`" in commands
+    assert "vrdagger-report-" not in commands  # the temporary directory the report was written from is not named
 
 
 def _rates(evaluation: dict | None) -> dict:

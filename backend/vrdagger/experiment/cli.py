@@ -307,5 +307,5 @@ def report(
         if not run_state.config_path.is_file():
             _fail(f"no experiment run in {published or run_state.root} (no run.json)")
         command = shlex.join(["vrdagger", "experiment", "report", *source, "--out", str(target)])
-        results = write_report(run_state, target, command)
+        results = write_report(run_state, target, command, published)
     typer.echo(f"report of {results['jobs']['done']} of {results['jobs']['planned']} jobs in {target}")

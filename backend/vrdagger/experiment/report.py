@@ -164,7 +164,22 @@ def _where_corrections_started(results: dict) -> list[str]:
     return out
 
 
-def write_report(run: RunDir, out_dir: Path, command: str) -> dict[str, Any]:
+def _runs_line(run: RunDir, preset_name: str, published: Path | None) -> str:
+    """Which run made the results: the run directory's command, or for a published directory (its report is
+    written from a temporary copy) every run that published there, as its run.json lists them."""
+    config = run.config()
+    if published is None:
+        command = config.get("command") or f"vrdagger experiment run --preset {preset_name}"
+        return f"The run itself: `{command}` (run directory `{run.root}`)."
+    runs = 1 + len(config.get("continued", []))
+    return (
+        f"The runs themselves: {runs} runs and continuations published into `{published}`; `{published}/run.json`"
+        f" lists each one's command and code version (the first: `{config.get('command')}`)."
+    )
+
+
+def write_report(run: RunDir, out_dir: Path, command: str, published: Path | None = None) -> dict[str, Any]:
+    """`published`: the results directory `run` was seeded from (a report of published work)."""
     from vrdagger.experiment.plots import plot_all
 
     results = collect(run)
@@ -178,7 +193,6 @@ def write_report(run: RunDir, out_dir: Path, command: str) -> dict[str, Any]:
         out_dir / "COMMANDS.md",
         "# How each file here was made\n\n| file | command |\n|---|---|\n"
         + "".join(f"| {f} | `{command}` |\n" for f in files)
-        + f"\nThe run itself: `{run.config().get('command') or 'vrdagger experiment run --preset ' + preset.name}` "
-        f"(run directory `{run.root}`).\n",
+        + f"\n{_runs_line(run, preset.name, published)}\n",
     )
     return results
